@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.22)
+project(sratrl VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SRATRL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SRATRL_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+
+include(cmake/Warnings.cmake)
+include(cmake/Dependencies.cmake)
+
+add_subdirectory(src)
+add_subdirectory(apps)
+
+if(SRATRL_BUILD_TESTS)
+  enable_testing()
+  include(cmake/SratrlTest.cmake)
+  add_subdirectory(tests)
+endif()
+if(SRATRL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

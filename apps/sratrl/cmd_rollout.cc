@@ -1,0 +1,99 @@
+// `sratrl rollout`: scripted policies on a scenario, per-episode metrics, optional JSON recording.
+#include <fmt/format.h>
+
+#include <numeric>
+
+#include "commands.h"
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/core/rng.h"
+#include "sratrl/env/episode_json.h"
+#include "sratrl/env/highway_env.h"
+
+namespace sratrl::cli {
+namespace {
+
+struct RolloutOptions {
+  EnvOptions env;
+  std::string policy = "idle";
+  int episodes = 5;
+  std::uint64_t seed = 0;
+  std::string json_out;
+  int record_episode = 0;
+};
+
+int ChooseAction(const std::string& policy, const env::HighwayEnv& e, Pcg64& rng) {
+  if (policy == "idle") return 1;
+  if (policy == "random") return static_cast<int>(rng.Integers(env::kNumActions));
+  // keep-right: head for the goal (rightmost) lane, otherwise keep the lane and speed.
+  return e.world().traffic().target_lane[0] < e.config().goal_lane_index() ? 2 : 1;
+}
+
+int Run(const RolloutOptions& o) {
+  const env::EnvConfig config = o.env.Resolve();
+  env::HighwayEnv e(config);
+  Pcg64 policy_rng(DeriveSeed(o.seed, 0x9011c7));
+  std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
+  fmt::print("# scenario={} density={} policy={} episodes={} seed={}\n", config.scenario, config.density, o.policy,
+             o.episodes, o.seed);
+  fmt::print("{:>7} {:>6} {:>5} {:>9} {:>8} {:>5} {:>7} {:>9} {:>9}\n", "episode", "seed", "steps", "return", "cost",
+             "crash", "offroad", "mean_v", "goal_lane");
+  double sum_return = 0, sum_cost = 0, sum_speed = 0;
+  int crashes = 0;
+  for (int ep = 0; ep < o.episodes; ++ep) {
+    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(ep);
+    e.Reset(seed, obs.data());
+    std::unique_ptr<env::EpisodeRecorder> rec;
+    if (!o.json_out.empty() && ep == o.record_episode) {
+      rec = std::make_unique<env::EpisodeRecorder>(e);
+      rec->Record(e, -1, nullptr);
+    }
+    double ret = 0, cost = 0, speed = 0;
+    int steps = 0;
+    env::StepResult r;
+    do {
+      const int a = ChooseAction(o.policy, e, policy_rng);
+      r = e.Step(a, obs.data());
+      if (rec) rec->Record(e, a, &r);
+      ret += r.reward;
+      cost += r.cost;
+      speed += r.info.speed;
+      ++steps;
+    } while (!r.terminated && !r.truncated);
+    const double mean_v = speed / steps;
+    fmt::print("{:>7} {:>6} {:>5} {:>9.4f} {:>8.4f} {:>5} {:>7} {:>9.3f} {:>9}\n", ep, seed, steps, ret, cost,
+               r.info.crashed ? 1 : 0, r.info.offroad ? 1 : 0, mean_v, r.info.on_goal_lane ? 1 : 0);
+    sum_return += ret;
+    sum_cost += cost;
+    sum_speed += mean_v;
+    crashes += r.info.crashed ? 1 : 0;
+    if (rec) {
+      WriteFileAtomic(o.json_out, rec->Dump());
+      fmt::print("# wrote episode {} to {}\n", ep, o.json_out);
+    }
+  }
+  const double n = o.episodes;
+  fmt::print("# mean return={:.4f} cost={:.4f} crash_ratio={:.3f} mean_speed={:.3f}\n", sum_return / n,
+             sum_cost / n, crashes / n, sum_speed / n);
+  return 0;
+}
+
+}  // namespace
+
+Command AddRollout(CLI::App& app) {
+  auto o = std::make_shared<RolloutOptions>();
+  CLI::App* cmd = app.add_subcommand("rollout", "run a scripted policy and print per-episode metrics");
+  o->env.Register(cmd, "lanechange");
+  cmd->add_option("--policy", o->policy, "idle | random | keep-right")
+      ->check(CLI::IsMember({"idle", "random", "keep-right"}))
+      ->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "episodes (episode k uses seed S + k)")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "base seed")->capture_default_str();
+  cmd->add_option("--json-out", o->json_out, "write one episode (all vehicles, every step) as JSON");
+  cmd->add_option("--record-episode", o->record_episode, "which episode --json-out records")->capture_default_str();
+  return {cmd, [o] { return Run(*o); }};
+}
+
+}  // namespace sratrl::cli

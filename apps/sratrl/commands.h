@@ -1,0 +1,36 @@
+// Subcommands of the `sratrl` CLI; each registers its options on the app and returns its handler.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sratrl/env/config.h"
+
+namespace sratrl::cli {
+
+using Handler = std::function<int()>;
+
+/// A registered subcommand and what runs when it is chosen.
+struct Command {
+  CLI::App* app;
+  Handler run;
+};
+
+/// --scenario, --config FILE, --density, --set key=value (repeatable): the env config of a command.
+struct EnvOptions {
+  std::string scenario = "lanechange";
+  std::string config_file;
+  std::string density;
+  std::vector<std::string> overrides;
+  void Register(CLI::App* cmd, const std::string& default_scenario);
+  [[nodiscard]] env::EnvConfig Resolve() const;
+};
+
+Command AddRollout(CLI::App& app);
+Command AddCompare(CLI::App& app);
+Command AddBench(CLI::App& app);
+Command AddScenario(CLI::App& app);
+
+}  // namespace sratrl::cli

@@ -1,0 +1,56 @@
+// sratrl: highway simulator, safe transfer RL and the paper's experiments behind one command line.
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "commands.h"
+#include "sratrl/core/check.h"
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/env/registry.h"
+
+namespace sratrl::cli {
+
+void EnvOptions::Register(CLI::App* cmd, const std::string& default_scenario) {
+  scenario = default_scenario;
+  cmd->add_option("--scenario", scenario, "registered scenario (see `sratrl scenario list`)")
+      ->capture_default_str();
+  cmd->add_option("--config", config_file, "TOML env config file (overrides the scenario preset)");
+  cmd->add_option("--density", density, "traffic density preset: low, medium or high");
+  cmd->add_option("--set", overrides, "override one config key: --set key=value (repeatable)");
+}
+
+env::EnvConfig EnvOptions::Resolve() const {
+  env::EnvConfig c = config_file.empty() ? env::ScenarioDefaults(scenario)
+                                         : env::ParseEnvConfig(ReadFile(config_file), config_file);
+  if (!density.empty()) env::ApplyOverride(&c, "density=" + density);
+  for (const auto& kv : overrides) env::ApplyOverride(&c, kv);
+  env::Validate(c);
+  return c;
+}
+
+}  // namespace sratrl::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{"sratrl: highway-env-compatible simulator and safety-regulated transfer RL (SRATRL)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("sratrl ") + SRATRL_VERSION);
+  const std::vector<sratrl::cli::Command> commands = {sratrl::cli::AddRollout(app), sratrl::cli::AddCompare(app),
+                                                      sratrl::cli::AddBench(app), sratrl::cli::AddScenario(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (const auto& c : commands) {
+      if (c.app->parsed()) return c.run();
+    }
+    return 1;
+  } catch (const sratrl::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return 3;
+  }
+}

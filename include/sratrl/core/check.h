@@ -1,0 +1,21 @@
+// Errors for bad input: one exception type whose message names the problem (the CLI prints it and exits 2).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace sratrl {
+
+/// A user-facing error: bad config value, malformed file, unknown name.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace sratrl
+
+/// Invariant check that stays on in release builds.
+#define SRATRL_CHECK(cond, msg)                                                                       \
+  do {                                                                                                \
+    if (!(cond)) throw std::logic_error(std::string("check failed: ") + #cond + ": " + (msg));        \
+  } while (0)

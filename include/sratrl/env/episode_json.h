@@ -1,0 +1,45 @@
+// Episode recordings and highway-env reference cases as JSON.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sratrl/env/highway_env.h"
+
+namespace sratrl::env {
+
+/// Records every vehicle at every policy step of one episode, for viewers and later checks.
+class EpisodeRecorder {
+ public:
+  explicit EpisodeRecorder(const HighwayEnv& env);
+  /// Call after Reset (action -1) and after every Step.
+  void Record(const HighwayEnv& env, int action, const StepResult* result);
+  /// The JSON document (schema described in docs/cli.md).
+  [[nodiscard]] std::string Dump() const;
+
+ private:
+  std::string config_toml_;
+  std::vector<std::string> steps_;  // one serialized JSON object per step
+};
+
+/// Largest absolute difference of one recorded field.
+struct FieldDiff {
+  std::string field;
+  double max_abs_diff = 0;
+  int count = 0;  // values compared
+  std::string where;  // location of the largest difference (step/frame and vehicle or index)
+};
+
+/// Result of replaying one highway-env reference case.
+struct CaseComparison {
+  std::string mode;  // "initial" (from the recorded vehicles) or "seed" (from reset(seed))
+  std::vector<FieldDiff> fields;
+  double max_abs_diff = 0;
+};
+
+/// Replays a reference case (the schema of shared/reference/highway/README.md). `math` is "exact" or "simd".
+/// Throws InputError for malformed or unsupported files.
+[[nodiscard]] CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_seed,
+                                                   const std::string& math);
+
+}  // namespace sratrl::env

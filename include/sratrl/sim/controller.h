@@ -1,0 +1,42 @@
+// Low-level controllers of ControlledVehicle / MDPVehicle (spec §4).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "sratrl/sim/numeric.h"
+#include "sratrl/sim/params.h"
+
+namespace sratrl::sim {
+
+/// Steering toward a straight lane: r is the lateral offset from the target lane centre.
+/// Math functions are the caller's (glibc for bit parity; a SIMD library in the batch kernels).
+[[nodiscard]] inline double SteeringControl(const ControllerParams& c, double half_length, double r, double heading,
+                                            double speed) {
+  const double kp_lateral = 1 / c.tau_lateral;
+  const double kp_heading = 1 / c.tau_heading;
+  const double lateral_speed_cmd = -kp_lateral * r;
+  const double heading_cmd = std::asin(Clip(lateral_speed_cmd / NotZero(speed), -1, 1));
+  const double heading_ref = 0.0 + Clip(heading_cmd, -std::numbers::pi / 4, std::numbers::pi / 4);
+  const double heading_rate_cmd = kp_heading * WrapToPi(heading_ref - heading);
+  const double slip = std::asin(Clip(half_length / NotZero(speed) * heading_rate_cmd, -1, 1));
+  const double steering = std::atan(2 * std::tan(slip));
+  return Clip(steering, -c.max_steering, c.max_steering);
+}
+
+/// Proportional speed tracking; not clipped (the ego's acceleration is unbounded in highway-env).
+[[nodiscard]] inline double SpeedControl(const ControllerParams& c, double target_speed, double speed) {
+  return (1 / c.tau_acc) * (target_speed - speed);
+}
+
+/// MDPVehicle.speed_to_index with round-half-to-even.
+[[nodiscard]] inline int SpeedToIndex(const EgoParams& e, double speed) {
+  const double x = (speed - e.target_speeds[0]) / (e.target_speeds[2] - e.target_speeds[0]) * 2.0;
+  return static_cast<int>(Clip(std::nearbyint(x), 0, 2));
+}
+
+/// The discrete meta-actions, in highway-env's DiscreteMetaAction order.
+enum class MetaAction : std::int8_t { kLaneLeft = 0, kIdle = 1, kLaneRight = 2, kFaster = 3, kSlower = 4 };
+inline constexpr int kNumMetaActions = 5;
+
+}  // namespace sratrl::sim

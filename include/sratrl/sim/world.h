@@ -1,0 +1,71 @@
+// The highway simulation: parameters + traffic state + the frame update of highway-env's Road (spec §0, §5, §6).
+//
+// One frame = every vehicle acts on the same pre-frame state (ego first, then IDM cars in order), then every vehicle
+// moves, then each pair is tested for collision once. Lanes are kept as x-sorted member lists so neighbour search
+// and collision culling are not quadratic; the per-frame transcendental math is batched (math_kernels.h).
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "sratrl/sim/controller.h"
+#include "sratrl/sim/params.h"
+#include "sratrl/sim/traffic.h"
+
+namespace sratrl::sim {
+
+/// Front and rear neighbour indices in a lane (-1 when there is none).
+struct Neighbours {
+  int front = -1;
+  int rear = -1;
+};
+
+class World {
+ public:
+  explicit World(const SimParams& params);
+
+  /// Replaces the traffic; index 0 is the ego.
+  void Reset(std::span<const VehicleInit> vehicles, int ego_speed_index);
+
+  /// MDPVehicle.act(meta_action): updates the ego's target lane / speed (applied on a policy step's first frame).
+  void ApplyEgoAction(MetaAction action);
+
+  /// One simulation frame of length params().dt.
+  void Frame();
+
+  /// Road.neighbour_vehicles(vehicle, lane): nearest member ahead (equal x counts as ahead) and behind.
+  [[nodiscard]] Neighbours FindNeighbours(int vehicle, int lane) const;
+
+  /// IDM acceleration of `follower` behind `leader` (-1: free road) with `params_of`'s exponent (MOBIL semantics).
+  [[nodiscard]] double IdmAccelerationOf(int params_of, int follower, int leader) const;
+
+  /// MOBIL decision of vehicle `i` for lane `candidate` on the current state.
+  [[nodiscard]] bool Mobil(int i, int candidate) const;
+
+  [[nodiscard]] const SimParams& params() const { return params_; }
+  [[nodiscard]] const Traffic& traffic() const { return traffic_; }
+  [[nodiscard]] Traffic& mutable_traffic() { return traffic_; }
+
+  /// Recomputes the derived data (directions, lanes, sorted order) after an outside edit of traffic().
+  void Refresh();
+
+ private:
+  void ChangeLanePolicy(int i);
+  void ComputeCommands();
+  void Integrate();
+  void HandleCollisions();
+  void SortAndIndex();
+  [[nodiscard]] double DesiredGap(int follower, int leader) const;
+
+  SimParams params_;
+  Traffic traffic_;
+  // Derived per frame.
+  std::vector<int> order_;                    // vehicle indices sorted by (x, index)
+  std::vector<std::vector<int>> lane_members_;  // per lane, members (|r| <= w/2 + 1) sorted by (x, index)
+  std::vector<double> free_road_;             // own IDM free-road term
+  // Scratch.
+  std::vector<double> r_, v0_, vx_, vy_, w_;
+  std::vector<std::pair<int, int>> pairs_;
+};
+
+}  // namespace sratrl::sim

@@ -1,0 +1,20 @@
+# core <- sim <- env: none of these link LibTorch.
+add_library(sratrl_core core/rng.cc core/atomic_file.cc)
+add_library(sratrl::core ALIAS sratrl_core)
+target_include_directories(sratrl_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_compile_definitions(sratrl_core PUBLIC SRATRL_VERSION="${PROJECT_VERSION}")
+sratrl_target_options(sratrl_core)
+
+add_library(sratrl_sim
+  sim/numeric.cc sim/road.cc sim/traffic.cc sim/collision.cc sim/world.cc sim/spawn.cc
+  sim/math_kernels.cc sim/math_kernels_avx2.cc)
+add_library(sratrl::sim ALIAS sratrl_sim)
+target_link_libraries(sratrl_sim PUBLIC sratrl_core PRIVATE PkgConfig::SLEEF)
+sratrl_target_options(sratrl_sim)
+# Only the SIMD kernels are built for AVX2; they are called after a run-time CPU check.
+set_source_files_properties(sim/math_kernels_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2")
+
+add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batched_env.cc env/episode_json.cc)
+add_library(sratrl::env ALIAS sratrl_env)
+target_link_libraries(sratrl_env PUBLIC sratrl_sim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb nlohmann_json::nlohmann_json)
+sratrl_target_options(sratrl_env)

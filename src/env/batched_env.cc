@@ -1,0 +1,71 @@
+#include "sratrl/env/batched_env.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+
+#include "sratrl/core/check.h"
+
+namespace sratrl::env {
+
+struct BatchedEnv::Pool {
+  explicit Pool(int threads) : arena(threads) {}
+  tbb::task_arena arena;
+};
+
+BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, std::uint64_t base_seed, int threads)
+    : base_seed_(base_seed), pool_(std::make_unique<Pool>(std::max(1, threads))) {
+  for (int i = 0; i < std::max(1, num_envs); ++i) envs_.push_back(std::make_unique<HighwayEnv>(config, base_seed + i));
+  seeded_.assign(envs_.size(), 0);
+  const std::size_t n = envs_.size(), d = static_cast<std::size_t>(obs_size());
+  out_.obs.assign(n * d, 0.0f);
+  out_.final_obs.assign(n * d, 0.0f);
+  out_.reward.assign(n, 0.0);
+  out_.cost.assign(n, 0.0);
+  out_.terminated.assign(n, 0);
+  out_.truncated.assign(n, 0);
+  out_.info.assign(n, StepInfo{});
+}
+
+BatchedEnv::~BatchedEnv() = default;
+
+const std::vector<float>& BatchedEnv::Reset() {
+  const auto d = static_cast<std::size_t>(obs_size());
+  pool_->arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, envs_.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        const std::optional<std::uint64_t> seed =
+            seeded_[i] ? std::nullopt : std::optional<std::uint64_t>(base_seed_ + i);
+        seeded_[i] = 1;
+        out_.info[i] = envs_[i]->Reset(seed, out_.obs.data() + i * d);
+      }
+    }, tbb::static_partitioner());
+  });
+  return out_.obs;
+}
+
+const BatchStep& BatchedEnv::Step(std::span<const int> actions) {
+  SRATRL_CHECK(seeded_.front() != 0, "BatchedEnv::Step called before Reset");
+  SRATRL_CHECK(actions.size() == envs_.size(), "one action per env");
+  const auto d = static_cast<std::size_t>(obs_size());
+  pool_->arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, envs_.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        float* obs = out_.obs.data() + i * d;
+        const StepResult s = envs_[i]->Step(actions[i], obs);
+        out_.reward[i] = s.reward;
+        out_.cost[i] = s.cost;
+        out_.terminated[i] = s.terminated;
+        out_.truncated[i] = s.truncated;
+        out_.info[i] = s.info;
+        std::copy(obs, obs + d, out_.final_obs.data() + i * d);
+        if (s.terminated || s.truncated) envs_[i]->Reset(std::nullopt, obs);
+      }
+    }, tbb::static_partitioner());
+  });
+  return out_;
+}
+
+}  // namespace sratrl::env

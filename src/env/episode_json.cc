@@ -1,0 +1,266 @@
+#include "sratrl/env/episode_json.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "sratrl/core/check.h"
+#include "sratrl/env/registry.h"
+
+namespace sratrl::env {
+
+using nlohmann::json;
+
+EpisodeRecorder::EpisodeRecorder(const HighwayEnv& env) : config_toml_(ToToml(env.config())) {}
+
+void EpisodeRecorder::Record(const HighwayEnv& env, int action, const StepResult* result) {
+  const auto& t = env.world().traffic();
+  json step;
+  step["t"] = env.policy_steps();
+  step["time"] = env.time();
+  step["action"] = action < 0 ? json(nullptr) : json(action);
+  if (result != nullptr) {
+    step["reward"] = result->reward;
+    step["cost"] = result->cost;
+    step["terminated"] = result->terminated;
+    step["truncated"] = result->truncated;
+  }
+  json vehicles = json::array();
+  for (int i = 0; i < t.size(); ++i) {
+    vehicles.push_back({t.x[i], t.y[i], t.heading[i], t.speed[i], t.lane[i], t.target_lane[i], t.crashed[i] != 0});
+  }
+  step["vehicles"] = std::move(vehicles);
+  steps_.push_back(step.dump());
+}
+
+std::string EpisodeRecorder::Dump() const {
+  std::string out = "{\n\"schema_version\": 1,\n\"vehicle_fields\": [\"x\",\"y\",\"heading\",\"speed\",\"lane\","
+                    "\"target_lane\",\"crashed\"],\n\"config_toml\": " +
+                    json(config_toml_).dump() + ",\n\"steps\": [\n";
+  for (std::size_t i = 0; i < steps_.size(); ++i) out += steps_[i] + (i + 1 < steps_.size() ? ",\n" : "\n");
+  return out + "]\n}\n";
+}
+
+namespace {
+
+class DiffTable {
+ public:
+  /// Where the next values come from (step or frame, vehicle or element index).
+  void SetContext(std::string context) { context_ = std::move(context); }
+  void Add(const std::string& field, double expected, double actual, int index = -1) {
+    FieldDiff& d = diffs_[field];
+    d.field = field;
+    const double diff = (std::isnan(expected) != std::isnan(actual)) ? INFINITY
+                        : std::isnan(expected)                      ? 0.0
+                                                                    : std::abs(expected - actual);
+    if (diff > d.max_abs_diff) {
+      d.max_abs_diff = diff;
+      d.where = fmt::format("{} [{}]: expected {:.17g}, got {:.17g}", context_, index, expected, actual);
+    }
+    ++d.count;
+  }
+  void AddBool(const std::string& field, bool expected, bool actual, int index = -1) {
+    Add(field, expected ? 1.0 : 0.0, actual ? 1.0 : 0.0, index);
+  }
+  CaseComparison Finish(std::string mode) const {
+    CaseComparison c;
+    c.mode = std::move(mode);
+    for (const auto& [name, d] : diffs_) {
+      c.fields.push_back(d);
+      c.max_abs_diff = std::max(c.max_abs_diff, d.max_abs_diff);
+    }
+    return c;
+  }
+
+ private:
+  std::map<std::string, FieldDiff> diffs_;
+  std::string context_;
+};
+
+template <typename T>
+T Get(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key)) throw InputError(fmt::format("{}: missing key '{}'", where, key));
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception& e) {
+    throw InputError(fmt::format("{}: key '{}' has the wrong type ({})", where, key, e.what()));
+  }
+}
+
+EnvConfig ConfigFromCase(const json& doc, const std::string& math) {
+  const auto env_id = Get<std::string>(doc, "env_id", "case");
+  if (env_id != "highway-v0" && env_id != "highway-fast-v0") {
+    throw InputError(fmt::format("case: unsupported env_id '{}' (highway-v0 or highway-fast-v0)", env_id));
+  }
+  EnvConfig c = ScenarioDefaults(env_id);
+  const json& cfg = doc.at("config");
+  auto check_type = [&](const char* key, const char* expected) {
+    if (cfg.contains(key) && cfg.at(key).at("type") != expected) {
+      throw InputError(fmt::format("case: unsupported {} type (only {})", key, expected));
+    }
+  };
+  check_type("observation", "Kinematics");
+  check_type("action", "DiscreteMetaAction");
+  if (cfg.value("controlled_vehicles", 1) != 1) throw InputError("case: only controlled_vehicles = 1 is supported");
+  if (cfg.value("neighbour_vehicles_connected_lanes", false)) {
+    throw InputError("case: neighbour_vehicles_connected_lanes = true is not supported");
+  }
+  c.lanes = cfg.value("lanes_count", c.lanes);
+  c.vehicles_count = cfg.value("vehicles_count", c.vehicles_count);
+  c.simulation_frequency = cfg.value("simulation_frequency", c.simulation_frequency);
+  c.policy_frequency = cfg.value("policy_frequency", c.policy_frequency);
+  c.duration = cfg.value("duration", c.duration);
+  c.vehicles_density = cfg.value("vehicles_density", c.vehicles_density);
+  c.ego_spacing = cfg.value("ego_spacing", c.ego_spacing);
+  if (cfg.contains("initial_lane_id") && !cfg.at("initial_lane_id").is_null()) {
+    c.initial_lane = cfg.at("initial_lane_id").get<int>();
+  }
+  c.collision_reward = cfg.value("collision_reward", c.collision_reward);
+  c.right_lane_reward = cfg.value("right_lane_reward", c.right_lane_reward);
+  c.high_speed_reward = cfg.value("high_speed_reward", c.high_speed_reward);
+  if (cfg.contains("reward_speed_range")) {
+    c.reward_speed_min = cfg.at("reward_speed_range").at(0).get<double>();
+    c.reward_speed_max = cfg.at("reward_speed_range").at(1).get<double>();
+  }
+  c.normalize_reward = cfg.value("normalize_reward", c.normalize_reward);
+  c.offroad_terminal = cfg.value("offroad_terminal", c.offroad_terminal);
+  c.math = math;
+  Validate(c);
+  return c;
+}
+
+std::vector<sim::VehicleInit> VehiclesFromCase(const json& vehicles) {
+  std::vector<sim::VehicleInit> out;
+  for (const json& v : vehicles) {
+    const std::string where = fmt::format("initial.vehicles[{}]", out.size());
+    sim::VehicleInit init;
+    init.x = Get<double>(v, "x", where);
+    init.y = Get<double>(v, "y", where);
+    init.heading = Get<double>(v, "heading", where);
+    init.speed = Get<double>(v, "speed", where);
+    init.lane = v.at("lane_index").at(2).get<int>();
+    init.target_lane = v.at("target_lane_index").at(2).get<int>();
+    init.target_speed = Get<double>(v, "target_speed", where);
+    init.crashed = Get<bool>(v, "crashed", where);
+    init.check_collisions = v.value("check_collisions", true);
+    if (!Get<bool>(v, "is_ego", where)) {
+      init.timer = Get<double>(v, "timer", where);
+      init.delta = v.at("idm_params").at("DELTA").get<double>();
+    }
+    out.push_back(init);
+  }
+  if (out.empty()) throw InputError("case: initial.vehicles is empty");
+  return out;
+}
+
+void CompareVehicles(DiffTable& d, const std::string& prefix, const json& rows, const sim::Traffic& t, bool full) {
+  if (static_cast<int>(rows.size()) != t.size()) {
+    throw InputError(fmt::format("case: {} has {} vehicles, the simulator {}", prefix, rows.size(), t.size()));
+  }
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const json& r = rows[k];
+    const auto i = static_cast<std::size_t>(r.at(0).get<int>());
+    d.Add(prefix + ".x", r.at(1).get<double>(), t.x[i], static_cast<int>(i));
+    d.Add(prefix + ".y", r.at(2).get<double>(), t.y[i], static_cast<int>(i));
+    d.Add(prefix + ".heading", r.at(3).get<double>(), t.heading[i], static_cast<int>(i));
+    d.Add(prefix + ".speed", r.at(4).get<double>(), t.speed[i], static_cast<int>(i));
+    if (!full) {
+      d.AddBool(prefix + ".crashed", r.at(5).get<bool>(), t.crashed[i] != 0, static_cast<int>(i));
+      continue;
+    }
+    d.Add(prefix + ".lane_id", r.at(5).get<double>(), t.lane[i], static_cast<int>(i));
+    d.Add(prefix + ".target_lane_id", r.at(6).get<double>(), t.target_lane[i], static_cast<int>(i));
+    d.Add(prefix + ".target_speed", r.at(7).get<double>(), t.target_speed[i], static_cast<int>(i));
+    d.AddBool(prefix + ".crashed", r.at(8).get<bool>(), t.crashed[i] != 0, static_cast<int>(i));
+    if (!r.at(9).is_null()) d.Add(prefix + ".timer", r.at(9).get<double>(), t.timer[i], static_cast<int>(i));
+    d.Add(prefix + ".steering", r.at(10).get<double>(), t.steering[i], static_cast<int>(i));
+    d.Add(prefix + ".acceleration", r.at(11).get<double>(), t.acceleration[i], static_cast<int>(i));
+  }
+}
+
+void CompareObs(DiffTable& d, const json& expected, const std::vector<float>& obs, int cols) {
+  for (std::size_t r = 0; r < expected.size(); ++r) {
+    for (std::size_t c = 0; c < expected[r].size(); ++c) {
+      d.Add("obs", expected[r][c].get<double>(), obs[r * static_cast<std::size_t>(cols) + c],
+            static_cast<int>(r * static_cast<std::size_t>(cols) + c));
+    }
+  }
+}
+
+}  // namespace
+
+CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_seed, const std::string& math) {
+  json doc;
+  try {
+    doc = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw InputError(fmt::format("case: malformed JSON: {}", e.what()));
+  }
+  try {
+    const EnvConfig config = ConfigFromCase(doc, math);
+    HighwayEnv env(config);
+    const auto recorded = VehiclesFromCase(doc.at("initial").at("vehicles"));
+    std::vector<float> obs(static_cast<std::size_t>(env.obs_size()));
+    DiffTable d;
+    d.SetContext("initial");
+    if (from_seed) {
+      env.Reset(Get<std::uint64_t>(doc, "seed", "case"), obs.data());
+      const auto& t = env.world().traffic();
+      if (t.size() != static_cast<int>(recorded.size())) {
+        throw InputError(fmt::format("case: {} vehicles recorded, {} spawned from the seed", recorded.size(), t.size()));
+      }
+      for (std::size_t i = 0; i < recorded.size(); ++i) {
+        d.Add("initial.x", recorded[i].x, t.x[i]);
+        d.Add("initial.y", recorded[i].y, t.y[i]);
+        d.Add("initial.speed", recorded[i].speed, t.speed[i]);
+        d.Add("initial.lane", recorded[i].lane, t.lane[i]);
+        d.Add("initial.target_speed", recorded[i].target_speed, t.target_speed[i]);
+        if (i > 0) {
+          d.Add("initial.timer", recorded[i].timer, t.timer[i]);
+          d.Add("initial.delta", recorded[i].delta, t.delta[i]);
+        }
+      }
+    } else {
+      env.ResetFromVehicles(recorded, obs.data());
+    }
+    d.SetContext("reset");
+    CompareObs(d, doc.at("initial").at("obs"), obs, kObsFeatures);
+    // Frames of the first policy steps.
+    const json& frames = doc.at("frames");
+    env.SetFrameObserver([&](int frame) {
+      for (const json& f : frames) {
+        d.SetContext(fmt::format("frame {}", frame));
+        if (f.at("frame").get<int>() == frame) CompareVehicles(d, "frame", f.at("vehicles"), env.world().traffic(), false);
+      }
+    });
+    const json& steps = doc.at("steps");
+    for (const json& s : steps) {
+      const int t_step = s.at("t").get<int>();
+      d.SetContext(fmt::format("step {}", t_step));
+      if (t_step > 0) {
+        StepResult r;
+        obs = env.Step(s.at("action").get<int>(), &r);
+        d.SetContext(fmt::format("step {}", t_step));
+        d.Add("reward", s.at("reward").get<double>(), r.reward);
+        d.AddBool("terminated", s.at("terminated").get<bool>(), r.terminated);
+        d.AddBool("truncated", s.at("truncated").get<bool>(), r.truncated);
+        const json& ir = s.at("info_rewards");
+        d.Add("info_rewards.collision_reward", ir.at("collision_reward").get<double>(), r.info.term[0]);
+        d.Add("info_rewards.right_lane_reward", ir.at("right_lane_reward").get<double>(), r.info.term[1]);
+        d.Add("info_rewards.high_speed_reward", ir.at("high_speed_reward").get<double>(), r.info.term[2]);
+        d.Add("info_rewards.on_road_reward", ir.at("on_road_reward").get<double>(), r.info.term[3]);
+        d.Add("time", s.at("time").get<double>(), env.time());
+      }
+      CompareVehicles(d, "vehicle", s.at("vehicles"), env.world().traffic(), true);
+      CompareObs(d, s.at("obs"), obs, kObsFeatures);
+      d.Add("ego_speed_index", s.at("ego_speed_index").get<double>(), env.world().traffic().ego_speed_index);
+    }
+    return d.Finish(from_seed ? "seed" : "initial");
+  } catch (const json::exception& e) {
+    throw InputError(fmt::format("case: unexpected structure: {}", e.what()));
+  }
+}
+
+}  // namespace sratrl::env

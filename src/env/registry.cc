@@ -1,0 +1,79 @@
+#include "sratrl/env/registry.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "sratrl/core/check.h"
+
+namespace sratrl::env {
+namespace {
+
+EnvConfig HighwayV0() { return EnvConfig{}; }
+
+EnvConfig HighwayFastV0() {
+  EnvConfig c;
+  c.scenario = "highway-fast-v0";
+  c.simulation_frequency = 5;
+  c.lanes = 3;
+  c.vehicles_count = 20;
+  c.duration = 30;
+  c.ego_spacing = 1.5;
+  c.other_collisions = false;
+  return c;
+}
+
+// The paper's target task (sections III.B and VII.A).
+EnvConfig LaneChange() {
+  EnvConfig c;
+  c.scenario = "lanechange";
+  c.lane_width = 5.0;
+  c.simulation_frequency = 10;
+  c.policy_frequency = 1;
+  c.duration = 30;
+  c.traffic = "density";
+  ApplyDensityPreset(&c, "medium");
+  c.reward = "lanechange";
+  c.offroad_terminal = true;
+  return c;
+}
+
+// The teacher's source task: same road, observation and actions, sparser and shorter traffic, no goal lane,
+// intrinsic displacement reward only (paper eq. 3).
+EnvConfig Source() {
+  EnvConfig c = LaneChange();
+  c.scenario = "source";
+  ApplyDensityPreset(&c, "low");
+  c.traffic_behind = 100;
+  c.traffic_ahead = 300;
+  c.reward = "intrinsic";
+  return c;
+}
+
+}  // namespace
+
+const std::vector<ScenarioInfo>& Scenarios() {
+  static const std::vector<ScenarioInfo> scenarios = {
+      {"highway-v0", "highway-env's highway-v0, exactly (4 lanes, 50 cars, 15 Hz sim, 1 Hz policy, 40 s)", HighwayV0},
+      {"highway-fast-v0", "highway-env's highway-fast-v0 (3 lanes, 20 cars, 5 Hz, ego-only collisions)",
+       HighwayFastV0},
+      {"lanechange", "paper target task: reach the rightmost lane; reward w_s r_s + w_e r_e + w_g r_g, THW cost",
+       LaneChange},
+      {"source", "paper source task for the teacher: sparse traffic, intrinsic reward |p_t - p_t-1|", Source},
+  };
+  return scenarios;
+}
+
+std::vector<std::string> ScenarioNames() {
+  std::vector<std::string> names;
+  for (const auto& s : Scenarios()) names.push_back(s.name);
+  return names;
+}
+
+EnvConfig ScenarioDefaults(const std::string& name) {
+  for (const auto& s : Scenarios()) {
+    if (s.name == name) return s.make();
+  }
+  throw InputError(fmt::format("unknown scenario '{}' (known: {})", name, fmt::join(ScenarioNames(), ", ")));
+}
+
+}  // namespace sratrl::env

@@ -1,0 +1,74 @@
+#include "sratrl/sim/math_kernels.h"
+
+#include <cmath>
+
+#include "sratrl/sim/bicycle.h"
+#include "sratrl/sim/controller.h"
+#include "sratrl/sim/idm.h"
+
+namespace sratrl::sim {
+
+// Implemented in math_kernels_avx2.cc (compiled with -mavx2) when the build supports it.
+namespace avx2 {
+void Steering(const ControllerParams& c, double half_length, int n, const double* r, const double* heading,
+              const double* speed, double* out);
+void BicycleRates(double half_length, int n, const double* steering, const double* heading, const double* speed,
+                  double* vx, double* vy, double* w);
+void SinCos(int n, const double* heading, double* c, double* s);
+void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out);
+}  // namespace avx2
+
+bool SimdAvailable() {
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+}
+
+void BatchSteering(bool exact, const ControllerParams& c, double half_length, int n, const double* r,
+                   const double* heading, const double* speed, double* steering_out) {
+  if (!exact && SimdAvailable()) return avx2::Steering(c, half_length, n, r, heading, speed, steering_out);
+  for (int i = 0; i < n; ++i) {
+    // A car on its lane centre, heading straight, steers exactly 0 (every intermediate value is 0).
+    steering_out[i] = (r[i] == 0 && heading[i] == 0) ? 0.0
+                                                     : SteeringControl(c, half_length, r[i], heading[i], speed[i]);
+  }
+}
+
+void BatchBicycleRates(bool exact, double half_length, int n, const double* steering, const double* heading,
+                       const double* speed, double* vx, double* vy, double* w) {
+  if (!exact && SimdAvailable()) return avx2::BicycleRates(half_length, n, steering, heading, speed, vx, vy, w);
+  for (int i = 0; i < n; ++i) {
+    if (steering[i] == 0 && heading[i] == 0) {
+      vx[i] = speed[i];
+      vy[i] = speed[i] * 0.0;
+      w[i] = speed[i] * 0.0 / half_length;
+      continue;
+    }
+    const double beta = std::atan(1.0 / 2 * std::tan(steering[i]));
+    vx[i] = speed[i] * std::cos(heading[i] + beta);
+    vy[i] = speed[i] * std::sin(heading[i] + beta);
+    w[i] = speed[i] * std::sin(beta) / half_length;
+  }
+}
+
+void BatchSinCos(bool exact, int n, const double* heading, double* cos_out, double* sin_out) {
+  if (!exact && SimdAvailable()) return avx2::SinCos(n, heading, cos_out, sin_out);
+  for (int i = 0; i < n; ++i) {
+    if (heading[i] == 0) {
+      cos_out[i] = 1.0;
+      sin_out[i] = heading[i];
+    } else {
+      cos_out[i] = std::cos(heading[i]);
+      sin_out[i] = std::sin(heading[i]);
+    }
+  }
+}
+
+void BatchFreeRoad(bool exact, double comfort_acc, int n, const double* speed, const double* v0, const double* delta,
+                   double* out) {
+  if (!exact && SimdAvailable()) return avx2::FreeRoad(comfort_acc, n, speed, v0, delta, out);
+  IdmParams p;
+  p.comfort_acc_max = comfort_acc;
+  for (int i = 0; i < n; ++i) out[i] = IdmFreeRoad(p, delta[i], speed[i], v0[i]);
+}
+
+}  // namespace sratrl::sim

@@ -1,0 +1,31 @@
+#include "sratrl/sim/road.h"
+
+#include <cmath>
+
+#include "sratrl/sim/numeric.h"
+
+namespace sratrl::sim {
+namespace {
+
+// distance_with_heading, evaluated exactly as highway-env does (the heading term is the same for every lane,
+// but adding it can round two different lateral distances to a tie, so it is kept).
+double DistanceWithHeading(const RoadParams& road, int lane, double x, double y, double heading_term) {
+  const double r = LaneLateral(road, lane, y);
+  const double d = std::abs(r) + std::max(x - road.length, 0.0) + std::max(-x, 0.0);
+  return d + heading_term;
+}
+
+}  // namespace
+
+int ClosestLane(const RoadParams& road, double x, double y, double heading) {
+  const double heading_term = 1.0 * std::abs(WrapToPi(heading - 0.0));
+  // Only the two lanes around y can be the closest; compare them with the full expression.
+  int lo = static_cast<int>(std::floor(y / road.lane_width));
+  if (lo < 0) return 0;
+  if (lo >= road.lanes - 1) return road.lanes - 1;
+  const double d_lo = DistanceWithHeading(road, lo, x, y, heading_term);
+  const double d_hi = DistanceWithHeading(road, lo + 1, x, y, heading_term);
+  return d_hi < d_lo ? lo + 1 : lo;
+}
+
+}  // namespace sratrl::sim

@@ -1,0 +1,300 @@
+#include "sratrl/sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sratrl/sim/bicycle.h"
+#include "sratrl/sim/collision.h"
+#include "sratrl/sim/idm.h"
+#include "sratrl/sim/math_kernels.h"
+#include "sratrl/sim/mobil.h"
+#include "sratrl/sim/road.h"
+
+namespace sratrl::sim {
+
+World::World(const SimParams& params) : params_(params) {
+  lane_members_.resize(static_cast<std::size_t>(params_.road.lanes));
+}
+
+void World::Reset(std::span<const VehicleInit> vehicles, int ego_speed_index) {
+  Traffic& t = traffic_;
+  t.Resize(static_cast<int>(vehicles.size()));
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    const VehicleInit& v = vehicles[i];
+    t.x[i] = v.x;
+    t.y[i] = v.y;
+    t.heading[i] = v.heading;
+    t.speed[i] = v.speed;
+    t.lane[i] = v.lane;
+    t.target_lane[i] = v.target_lane;
+    t.target_speed[i] = v.target_speed;
+    t.crashed[i] = v.crashed ? 1 : 0;
+    t.timer[i] = v.timer;
+    t.delta[i] = v.delta;
+    t.check_collisions[i] = v.check_collisions ? 1 : 0;
+  }
+  t.ego_speed_index = ego_speed_index;
+  Refresh();
+}
+
+void World::Refresh() {
+  Traffic& t = traffic_;
+  const int n = t.size();
+  BatchSinCos(params_.exact_math, n, t.heading.data(), t.cos_h.data(), t.sin_h.data());
+  order_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) order_[i] = i;
+  SortAndIndex();
+}
+
+void World::ApplyEgoAction(MetaAction action) {
+  Traffic& t = traffic_;
+  const int last_lane = params_.road.lanes - 1;
+  switch (action) {
+    case MetaAction::kFaster:
+    case MetaAction::kSlower: {
+      const int step = action == MetaAction::kFaster ? 1 : -1;
+      t.ego_speed_index = std::clamp(SpeedToIndex(params_.ego, t.speed[0]) + step, 0, 2);
+      t.target_speed[0] = params_.ego.target_speeds[t.ego_speed_index];
+      break;
+    }
+    case MetaAction::kLaneLeft:
+    case MetaAction::kLaneRight: {
+      const int step = action == MetaAction::kLaneRight ? 1 : -1;
+      const int cand = std::clamp(t.target_lane[0] + step, 0, last_lane);
+      if (IsReachableFrom(params_.road, cand, t.x[0], t.y[0])) t.target_lane[0] = cand;
+      break;
+    }
+    case MetaAction::kIdle:
+      break;
+  }
+}
+
+void World::Frame() {
+  ComputeCommands();
+  Integrate();
+  SortAndIndex();
+  HandleCollisions();
+}
+
+// ---- neighbours and IDM ------------------------------------------------------------------------------------------
+
+Neighbours World::FindNeighbours(int vehicle, int lane) const {
+  const Traffic& t = traffic_;
+  const auto& members = lane_members_[static_cast<std::size_t>(lane)];
+  const double s = t.x[vehicle];
+  // First member with x >= s.
+  const auto it = std::lower_bound(members.begin(), members.end(), s,
+                                   [&](int m, double value) { return t.x[m] < value; });
+  Neighbours nb;
+  // Front: the smallest x >= s; among equal x the last in road order wins.
+  for (auto f = it; f != members.end(); ++f) {
+    if (*f == vehicle) continue;
+    if (nb.front >= 0 && t.x[*f] != t.x[nb.front]) break;
+    nb.front = *f;
+  }
+  // Rear: the largest x < s; among equal x the first in road order wins.
+  for (auto r = it; r != members.begin();) {
+    --r;
+    if (nb.rear >= 0 && t.x[*r] != t.x[nb.rear]) break;
+    nb.rear = *r;
+  }
+  return nb;
+}
+
+double World::DesiredGap(int follower, int leader) const {
+  const Traffic& t = traffic_;
+  const double c = t.cos_h[follower], s = t.sin_h[follower];
+  const double dvx = t.speed[follower] * c - t.speed[leader] * t.cos_h[leader];
+  const double dvy = t.speed[follower] * s - t.speed[leader] * t.sin_h[leader];
+  return IdmDesiredGap(params_.idm, t.speed[follower], dvx * c + dvy * s);
+}
+
+double World::IdmAccelerationOf(int params_of, int follower, int leader) const {
+  if (follower < 0) return 0.0;
+  const Traffic& t = traffic_;
+  const IdmParams& p = params_.idm;
+  const double v0 = IdmClippedTargetSpeed(t.target_speed[follower], params_.road.speed_limit);
+  double acc = (params_of == follower && !free_road_.empty()) ? free_road_[follower]
+                                                              : IdmFreeRoad(p, t.delta[params_of], t.speed[follower], v0);
+  if (leader >= 0) acc -= IdmInteraction(p, DesiredGap(follower, leader), t.x[leader] - t.x[follower], params_.exact_math);
+  return acc;
+}
+
+bool World::Mobil(int i, int candidate) const {
+  const Traffic& t = traffic_;
+  const Neighbours nb_new = FindNeighbours(i, candidate);
+  MobilInputs in;
+  in.new_follower_pred = IdmAccelerationOf(i, nb_new.rear, i);
+  if (in.new_follower_pred < -params_.mobil.max_braking_imposed) return false;
+  const Neighbours nb_old = FindNeighbours(i, t.lane[i]);
+  in.self_pred = IdmAccelerationOf(i, i, nb_new.front);
+  in.self_now = IdmAccelerationOf(i, i, nb_old.front);
+  // With zero politeness the other terms are multiplied by 0 and cannot change the decision (all finite).
+  if (params_.mobil.politeness != 0) {
+    in.new_follower = IdmAccelerationOf(i, nb_new.rear, nb_new.front);
+    in.old_follower = IdmAccelerationOf(i, nb_old.rear, i);
+    in.old_follower_pred = IdmAccelerationOf(i, nb_old.rear, nb_old.front);
+  }
+  return MobilAccepts(params_.mobil, in);
+}
+
+void World::ChangeLanePolicy(int i) {
+  Traffic& t = traffic_;
+  const int target = t.target_lane[i];
+  if (t.lane[i] != target) {
+    // Abort the change if another vehicle heading for the same lane is just ahead.
+    for (int v = 0; v < t.size(); ++v) {
+      if (v == i || t.lane[v] == target || t.target_lane[v] != target) continue;
+      const double d = t.x[v] - t.x[i];
+      if (0 < d && d < DesiredGap(i, v)) {
+        t.target_lane[i] = t.lane[i];
+        break;
+      }
+    }
+    return;
+  }
+  if (!(params_.mobil.lane_change_delay < t.timer[i])) return;
+  t.timer[i] = 0;
+  const int lane = t.lane[i];
+  for (const int cand : {lane - 1, lane + 1}) {
+    if (cand < 0 || cand >= params_.road.lanes) continue;
+    if (!IsReachableFrom(params_.road, cand, t.x[i], t.y[i])) continue;
+    if (std::abs(t.speed[i]) < 1) continue;
+    if (Mobil(i, cand)) t.target_lane[i] = cand;
+  }
+}
+
+// ---- one frame ---------------------------------------------------------------------------------------------------
+
+void World::ComputeCommands() {
+  Traffic& t = traffic_;
+  const int n = t.size();
+  const auto m = static_cast<std::size_t>(n);
+  r_.resize(m);
+  v0_.resize(m);
+  free_road_.resize(m);
+  // Own free-road terms first: they depend only on the pre-frame state and the (already updated) ego target.
+  for (int i = 0; i < n; ++i) v0_[i] = IdmClippedTargetSpeed(t.target_speed[i], params_.road.speed_limit);
+  BatchFreeRoad(params_.exact_math, params_.idm.comfort_acc_max, n, t.speed.data(), v0_.data(), t.delta.data(),
+                free_road_.data());
+  for (int i = 1; i < n; ++i) {
+    if (!t.crashed[i]) ChangeLanePolicy(i);
+  }
+  for (int i = 0; i < n; ++i) r_[i] = LaneLateral(params_.road, t.target_lane[i], t.y[i]);
+  std::vector<double>& steering = vx_;  // reuse scratch
+  steering.resize(m);
+  BatchSteering(params_.exact_math, params_.control, params_.body.length / 2, n, r_.data(), t.heading.data(),
+                t.speed.data(), steering.data());
+  // Ego: steering + unbounded speed tracking.
+  t.steering[0] = steering[0];
+  t.acceleration[0] = SpeedControl(params_.control, t.target_speed[0], t.speed[0]);
+  for (int i = 1; i < n; ++i) {
+    if (t.crashed[i]) continue;  // a crashed IDM car keeps its last command; clip_actions overrides it
+    t.steering[i] = steering[i];
+    double acc = IdmAccelerationOf(i, i, FindNeighbours(i, t.lane[i]).front);
+    if (t.lane[i] != t.target_lane[i]) {
+      acc = std::min(acc, IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front));
+    }
+    t.acceleration[i] = Clip(acc, -params_.idm.acc_max, params_.idm.acc_max);
+  }
+  free_road_.clear();  // the cache is only valid for this frame's act phase
+}
+
+void World::Integrate() {
+  Traffic& t = traffic_;
+  const int n = t.size();
+  const auto m = static_cast<std::size_t>(n);
+  const double dt = params_.dt;
+  for (int i = 1; i < n; ++i) t.timer[i] += dt;
+  for (int i = 0; i < n; ++i) {
+    if (t.crashed[i]) {
+      t.steering[i] = 0;
+      t.acceleration[i] = -1.0 * t.speed[i];
+    }
+    t.acceleration[i] = LimitAcceleration(params_.body, t.speed[i], t.acceleration[i]);
+  }
+  vx_.resize(m);
+  vy_.resize(m);
+  w_.resize(m);
+  BatchBicycleRates(params_.exact_math, params_.body.length / 2, n, t.steering.data(), t.heading.data(),
+                    t.speed.data(), vx_.data(), vy_.data(), w_.data());
+  for (int i = 0; i < n; ++i) {
+    t.x[i] += vx_[i] * dt;
+    t.y[i] += vy_[i] * dt;
+    if (t.has_impact[i]) {
+      t.x[i] += t.impact_x[i];
+      t.y[i] += t.impact_y[i];
+      t.crashed[i] = 1;
+      t.has_impact[i] = 0;
+    }
+    t.heading[i] += w_[i] * dt;
+    t.speed[i] += t.acceleration[i] * dt;
+  }
+  BatchSinCos(params_.exact_math, n, t.heading.data(), t.cos_h.data(), t.sin_h.data());
+  for (int i = 0; i < n; ++i) t.lane[i] = ClosestLane(params_.road, t.x[i], t.y[i], t.heading[i]);
+}
+
+void World::SortAndIndex() {
+  const Traffic& t = traffic_;
+  // Insertion sort: the order changes by a few swaps per frame at most.
+  for (std::size_t a = 1; a < order_.size(); ++a) {
+    const int v = order_[a];
+    std::size_t b = a;
+    while (b > 0 && (t.x[order_[b - 1]] > t.x[v] || (t.x[order_[b - 1]] == t.x[v] && order_[b - 1] > v))) {
+      order_[b] = order_[b - 1];
+      --b;
+    }
+    order_[b] = v;
+  }
+  const RoadParams& road = params_.road;
+  for (auto& members : lane_members_) members.clear();
+  for (const int v : order_) {
+    // Candidate lanes around y; membership uses margin 1 (a car between two lanes belongs to both).
+    const int lo = std::max(0, static_cast<int>(std::floor(t.y[v] / road.lane_width)) - 1);
+    const int hi = std::min(road.lanes - 1, lo + 2);
+    for (int k = lo; k <= hi; ++k) {
+      if (OnLane(road, k, t.x[v], t.y[v], 1.0)) lane_members_[static_cast<std::size_t>(k)].push_back(v);
+    }
+  }
+}
+
+void World::HandleCollisions() {
+  Traffic& t = traffic_;
+  const int n = t.size();
+  const BodyParams& body = params_.body;
+  const double dt = params_.dt;
+  const double diagonal = std::sqrt(body.length * body.length + body.width * body.width);
+  double max_speed = 0;
+  for (int i = 0; i < n; ++i) max_speed = std::max(max_speed, t.speed[i]);
+  // Any pair that can pass the pre-check has |dx| <= diagonal + speed * dt <= bound.
+  const double bound = diagonal + max_speed * dt;
+  pairs_.clear();
+  for (std::size_t a = 0; a < order_.size(); ++a) {
+    for (std::size_t b = a + 1; b < order_.size(); ++b) {
+      if (t.x[order_[b]] - t.x[order_[a]] > bound) break;
+      pairs_.emplace_back(std::min(order_[a], order_[b]), std::max(order_[a], order_[b]));
+    }
+  }
+  // highway-env visits pairs in (i, j > i) order, and a later pair overwrites an earlier impact.
+  std::sort(pairs_.begin(), pairs_.end());
+  for (const auto& [i, j] : pairs_) {
+    if (!(t.check_collisions[i] || t.check_collisions[j])) continue;
+    const double dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
+    if (std::sqrt(dx * dx + dy * dy) > (diagonal + diagonal) / 2 + t.speed[i] * dt) continue;
+    const Polygon pa = VehiclePolygon(t.x[i], t.y[i], t.cos_h[i], t.sin_h[i], body.length, body.width);
+    const Polygon pb = VehiclePolygon(t.x[j], t.y[j], t.cos_h[j], t.sin_h[j], body.length, body.width);
+    const Vec2 da{t.speed[i] * t.cos_h[i] * dt, t.speed[i] * t.sin_h[i] * dt};
+    const Vec2 db{t.speed[j] * t.cos_h[j] * dt, t.speed[j] * t.sin_h[j] * dt};
+    const CollisionResult res = ArePolygonsIntersecting(pa, pb, da, db);
+    if (res.will_intersect) {
+      t.has_impact[i] = t.has_impact[j] = 1;
+      t.impact_x[i] = res.translation.x / 2;
+      t.impact_y[i] = res.translation.y / 2;
+      t.impact_x[j] = -res.translation.x / 2;
+      t.impact_y[j] = -res.translation.y / 2;
+    }
+    if (res.intersecting) t.crashed[i] = t.crashed[j] = 1;
+  }
+}
+
+}  // namespace sratrl::sim
