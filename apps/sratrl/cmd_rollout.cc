@@ -25,8 +25,8 @@ struct RolloutOptions {
 int ChooseAction(const std::string& policy, const env::HighwayEnv& e, Pcg64& rng) {
   if (policy == "idle") return 1;
   if (policy == "random") return static_cast<int>(rng.Integers(env::kNumActions));
-  // keep-right: head for the goal (rightmost) lane, otherwise keep the lane and speed.
-  return e.world().traffic().target_lane[0] < e.config().goal_lane_index() ? 2 : 1;
+  // keep-right: head for the goal (rightmost) lane, then hold the lowest target speed (20 m/s, below all traffic).
+  return e.world().traffic().target_lane[0] < e.config().goal_lane_index() ? 2 : 4;
 }
 
 int Run(const RolloutOptions& o) {

@@ -11,11 +11,11 @@ namespace sratrl::sim {
 // Implemented in math_kernels_avx2.cc (compiled with -mavx2) when the build supports it.
 namespace avx2 {
 void Steering(const ControllerParams& c, double half_length, int n, const double* r, const double* heading,
-              const double* speed, double* out);
-void BicycleRates(double half_length, int n, const double* steering, const double* heading, const double* speed,
-                  double* vx, double* vy, double* w);
-void SinCos(int n, const double* heading, double* c, double* s);
-void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out);
+              const double* speed, double* out, double* half_tan);
+void BicycleRates(double half_length, int n, const BicycleInputs& in, double* vx, double* vy, double* w);
+void SinCos(int n, const int* idx, const double* heading, double* c, double* s);
+void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
+              double* log_ratio);
 }  // namespace avx2
 
 bool SimdAvailable() {
@@ -23,9 +23,10 @@ bool SimdAvailable() {
   return available;
 }
 
+// The exact forms below evaluate highway-env's expressions with glibc, element by element; half_tan is not used.
 void BatchSteering(bool exact, const ControllerParams& c, double half_length, int n, const double* r,
-                   const double* heading, const double* speed, double* steering_out) {
-  if (!exact && SimdAvailable()) return avx2::Steering(c, half_length, n, r, heading, speed, steering_out);
+                   const double* heading, const double* speed, double* steering_out, double* half_tan_out) {
+  if (!exact && SimdAvailable()) return avx2::Steering(c, half_length, n, r, heading, speed, steering_out, half_tan_out);
   for (int i = 0; i < n; ++i) {
     // A car on its lane centre, heading straight, steers exactly 0 (every intermediate value is 0).
     steering_out[i] = (r[i] == 0 && heading[i] == 0) ? 0.0
@@ -33,9 +34,12 @@ void BatchSteering(bool exact, const ControllerParams& c, double half_length, in
   }
 }
 
-void BatchBicycleRates(bool exact, double half_length, int n, const double* steering, const double* heading,
-                       const double* speed, double* vx, double* vy, double* w) {
-  if (!exact && SimdAvailable()) return avx2::BicycleRates(half_length, n, steering, heading, speed, vx, vy, w);
+void BatchBicycleRates(bool exact, double half_length, int n, const BicycleInputs& in, double* vx, double* vy,
+                       double* w) {
+  if (!exact && SimdAvailable()) return avx2::BicycleRates(half_length, n, in, vx, vy, w);
+  const double* steering = in.steering;
+  const double* heading = in.heading;
+  const double* speed = in.speed;
   for (int i = 0; i < n; ++i) {
     if (steering[i] == 0 && heading[i] == 0) {
       vx[i] = speed[i];
@@ -50,9 +54,10 @@ void BatchBicycleRates(bool exact, double half_length, int n, const double* stee
   }
 }
 
-void BatchSinCos(bool exact, int n, const double* heading, double* cos_out, double* sin_out) {
-  if (!exact && SimdAvailable()) return avx2::SinCos(n, heading, cos_out, sin_out);
-  for (int i = 0; i < n; ++i) {
+void BatchSinCos(bool exact, int n, const int* idx, const double* heading, double* cos_out, double* sin_out) {
+  if (!exact && SimdAvailable()) return avx2::SinCos(n, idx, heading, cos_out, sin_out);
+  for (int k = 0; k < n; ++k) {
+    const int i = idx[k];
     if (heading[i] == 0) {
       cos_out[i] = 1.0;
       sin_out[i] = heading[i];
@@ -64,8 +69,8 @@ void BatchSinCos(bool exact, int n, const double* heading, double* cos_out, doub
 }
 
 void BatchFreeRoad(bool exact, double comfort_acc, int n, const double* speed, const double* v0, const double* delta,
-                   double* out) {
-  if (!exact && SimdAvailable()) return avx2::FreeRoad(comfort_acc, n, speed, v0, delta, out);
+                   double* out, double* log_ratio) {
+  if (!exact && SimdAvailable()) return avx2::FreeRoad(comfort_acc, n, speed, v0, delta, out, log_ratio);
   IdmParams p;
   p.comfort_acc_max = comfort_acc;
   for (int i = 0; i < n; ++i) out[i] = IdmFreeRoad(p, delta[i], speed[i], v0[i]);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sratrl/sim/controller.h"
+#include "sratrl/sim/math_kernels.h"
 #include "sratrl/sim/numeric.h"
 #include "sratrl/sim/params.h"
 
@@ -65,11 +66,12 @@ Pack& Scratch() {
 }  // namespace
 
 void Steering(const ControllerParams& c, double half_length, int n, const double* r, const double* heading,
-              const double* speed, double* out) {
+              const double* speed, double* out, double* half_tan) {
   Pack& p = Scratch();
   for (int i = 0; i < n; ++i) {
     if (r[i] == 0 && heading[i] == 0) {
       out[i] = 0.0;
+      half_tan[i] = 0.0;
     } else {
       p.idx.push_back(i);
       p.a.push_back(r[i]);
@@ -80,10 +82,15 @@ void Steering(const ControllerParams& c, double half_length, int n, const double
   if (p.idx.empty()) return;
   p.Pad();
   const __m256d one = _mm256_set1_pd(1.0), minus_one = _mm256_set1_pd(-1.0);
-  const __m256d quarter_pi = _mm256_set1_pd(std::numbers::pi / 4), minus_quarter_pi = _mm256_set1_pd(-std::numbers::pi / 4);
+  const __m256d quarter_pi = _mm256_set1_pd(std::numbers::pi / 4);
+  const __m256d minus_quarter_pi = _mm256_set1_pd(-std::numbers::pi / 4);
   const __m256d kp_lat = _mm256_set1_pd(-(1 / c.tau_lateral)), kp_head = _mm256_set1_pd(1 / c.tau_heading);
   const __m256d half_len = _mm256_set1_pd(half_length), two = _mm256_set1_pd(2.0);
   const __m256d max_st = _mm256_set1_pd(c.max_steering), min_st = _mm256_set1_pd(-c.max_steering);
+  static const double kClippedTan = 0.5 * std::tan(ControllerParams{}.max_steering);
+  const __m256d clipped_tan =
+      _mm256_set1_pd(c.max_steering == ControllerParams{}.max_steering ? kClippedTan : 0.5 * std::tan(c.max_steering));
+  const __m256d sign_mask = _mm256_set1_pd(-0.0);
   for (int k = 0; k < p.Size4(); k += 4) {
     const __m256d rv = _mm256_loadu_pd(&p.a[k]), hv = _mm256_loadu_pd(&p.b[k]), vv = _mm256_loadu_pd(&p.c[k]);
     const __m256d nz = NotZero4(vv);
@@ -91,49 +98,44 @@ void Steering(const ControllerParams& c, double half_length, int n, const double
     const __m256d head_cmd = Sleef_asind4_u10(Clip4(_mm256_div_pd(lat_cmd, nz), minus_one, one));
     const __m256d head_ref = _mm256_add_pd(_mm256_setzero_pd(), Clip4(head_cmd, minus_quarter_pi, quarter_pi));
     const __m256d rate = _mm256_mul_pd(kp_head, WrapToPi4(_mm256_sub_pd(head_ref, hv)));
-    const __m256d slip = Sleef_asind4_u10(Clip4(_mm256_mul_pd(_mm256_div_pd(half_len, nz), rate), minus_one, one));
-    const __m256d steer = Sleef_atand4_u10(_mm256_mul_pd(two, Sleef_tand4_u10(slip)));
-    _mm256_storeu_pd(&p.o1[k], Clip4(steer, min_st, max_st));
-  }
-  for (std::size_t j = 0; j < p.idx.size(); ++j) out[p.idx[j]] = p.o1[j];
-}
-
-void BicycleRates(double half_length, int n, const double* steering, const double* heading, const double* speed,
-                  double* vx, double* vy, double* w) {
-  Pack& p = Scratch();
-  for (int i = 0; i < n; ++i) {
-    if (steering[i] == 0 && heading[i] == 0) {
-      vx[i] = speed[i];
-      vy[i] = speed[i] * 0.0;
-      w[i] = speed[i] * 0.0 / half_length;
-    } else {
-      p.idx.push_back(i);
-      p.a.push_back(steering[i]);
-      p.b.push_back(heading[i]);
-      p.c.push_back(speed[i]);
-    }
-  }
-  if (p.idx.empty()) return;
-  p.Pad();
-  const __m256d half = _mm256_set1_pd(0.5), half_len = _mm256_set1_pd(half_length);
-  for (int k = 0; k < p.Size4(); k += 4) {
-    const __m256d sv = _mm256_loadu_pd(&p.a[k]), hv = _mm256_loadu_pd(&p.b[k]), vv = _mm256_loadu_pd(&p.c[k]);
-    const __m256d beta = Sleef_atand4_u10(_mm256_mul_pd(half, Sleef_tand4_u10(sv)));
-    const Sleef___m256d_2 cs = Sleef_sincosd4_u10(_mm256_add_pd(hv, beta));
-    _mm256_storeu_pd(&p.o1[k], _mm256_mul_pd(vv, cs.y));
-    _mm256_storeu_pd(&p.o2[k], _mm256_mul_pd(vv, cs.x));
-    _mm256_storeu_pd(&p.o3[k], _mm256_div_pd(_mm256_mul_pd(vv, Sleef_sind4_u10(beta)), half_len));
+    // slip = asin(z) is only needed through tan(slip) = z / sqrt(1 - z^2).
+    const __m256d z = Clip4(_mm256_mul_pd(_mm256_div_pd(half_len, nz), rate), minus_one, one);
+    const __m256d tan_slip = _mm256_div_pd(z, _mm256_sqrt_pd(_mm256_sub_pd(one, _mm256_mul_pd(z, z))));
+    const __m256d raw = Sleef_atand4_u10(_mm256_mul_pd(two, tan_slip));
+    const __m256d steer = Clip4(raw, min_st, max_st);
+    // tan(steering) / 2 is tan(slip) unless the steering was clipped.
+    const __m256d was_clipped = _mm256_cmp_pd(steer, raw, _CMP_NEQ_UQ);
+    const __m256d clip_tan = _mm256_or_pd(clipped_tan, _mm256_and_pd(sign_mask, steer));
+    _mm256_storeu_pd(&p.o1[k], steer);
+    _mm256_storeu_pd(&p.o2[k], _mm256_blendv_pd(tan_slip, clip_tan, was_clipped));
   }
   for (std::size_t j = 0; j < p.idx.size(); ++j) {
-    vx[p.idx[j]] = p.o1[j];
-    vy[p.idx[j]] = p.o2[j];
-    w[p.idx[j]] = p.o3[j];
+    out[p.idx[j]] = p.o1[j];
+    half_tan[p.idx[j]] = p.o2[j];
   }
 }
 
-void SinCos(int n, const double* heading, double* c, double* s) {
-  Pack& p = Scratch();
+void BicycleRates(double half_length, int n, const BicycleInputs& in, double* __restrict vx, double* __restrict vy,
+                  double* __restrict w) {
+  // Plain arithmetic: the compiler vectorises this loop (AVX2 for this file).
+  const double* __restrict ht = in.half_tan;
+  const double* __restrict ch = in.cos_h;
+  const double* __restrict sh = in.sin_h;
+  const double* __restrict v = in.speed;
   for (int i = 0; i < n; ++i) {
+    const double t = ht[i];
+    const double cb = 1.0 / std::sqrt(1.0 + t * t);
+    const double sb = t * cb;
+    vx[i] = v[i] * (ch[i] * cb - sh[i] * sb);
+    vy[i] = v[i] * (sh[i] * cb + ch[i] * sb);
+    w[i] = v[i] * sb / half_length;
+  }
+}
+
+void SinCos(int n, const int* idx, const double* heading, double* c, double* s) {
+  Pack& p = Scratch();
+  for (int k = 0; k < n; ++k) {
+    const int i = idx[k];
     if (heading[i] == 0) {
       c[i] = 1.0;
       s[i] = heading[i];
@@ -155,16 +157,24 @@ void SinCos(int n, const double* heading, double* c, double* s) {
   }
 }
 
-void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out) {
+void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
+              double* log_ratio) {
+  // x^delta = exp(delta log x): two 1-ulp functions, several times cheaper than SLEEF's pow.
   const __m256d a = _mm256_set1_pd(comfort_acc), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
   int i = 0;
   for (; i + 4 <= n; i += 4) {
     const __m256d ratio = _mm256_div_pd(_mm256_max_pd(_mm256_loadu_pd(speed + i), zero),
                                         Abs4(NotZero4(_mm256_loadu_pd(v0 + i))));
-    const __m256d pw = Sleef_powd4_u10(ratio, _mm256_loadu_pd(delta + i));
+    const __m256d lr = Sleef_logd4_u10(ratio);
+    _mm256_storeu_pd(log_ratio + i, lr);
+    const __m256d pw = Sleef_expd4_u10(_mm256_mul_pd(_mm256_loadu_pd(delta + i), lr));
+    // log(0) = -inf gives exp(-inf) = 0, as pow(0, delta) for delta > 0.
     _mm256_storeu_pd(out + i, _mm256_mul_pd(a, _mm256_sub_pd(one, pw)));
   }
-  for (; i < n; ++i) out[i] = comfort_acc * (1 - std::pow(std::max(speed[i], 0.0) / std::abs(NotZero(v0[i])), delta[i]));
+  for (; i < n; ++i) {
+    log_ratio[i] = std::log(std::max(speed[i], 0.0) / std::abs(NotZero(v0[i])));
+    out[i] = comfort_acc * (1 - std::exp(delta[i] * log_ratio[i]));
+  }
 }
 
 }  // namespace sratrl::sim::avx2

@@ -18,11 +18,15 @@ double DistanceWithHeading(const RoadParams& road, int lane, double x, double y,
 }  // namespace
 
 int ClosestLane(const RoadParams& road, double x, double y, double heading) {
-  const double heading_term = 1.0 * std::abs(WrapToPi(heading - 0.0));
-  // Only the two lanes around y can be the closest; compare them with the full expression.
-  int lo = static_cast<int>(std::floor(y / road.lane_width));
+  // Only the two lanes around y can be the closest.
+  const int lo = static_cast<int>(std::floor(y / road.lane_width));
   if (lo < 0) return 0;
   if (lo >= road.lanes - 1) return road.lanes - 1;
+  // Adding the same heading and end-of-road terms cannot reorder two distances this far apart; only near a tie is
+  // the full expression (whose rounding decides the tie) evaluated.
+  const double gap = std::abs(LaneLateral(road, lo, y)) - std::abs(LaneLateral(road, lo + 1, y));
+  if (std::abs(gap) > 1e-6) return gap > 0 ? lo + 1 : lo;
+  const double heading_term = 1.0 * std::abs(WrapToPi(heading - 0.0));
   const double d_lo = DistanceWithHeading(road, lo, x, y, heading_term);
   const double d_hi = DistanceWithHeading(road, lo + 1, x, y, heading_term);
   return d_hi < d_lo ? lo + 1 : lo;

@@ -1,7 +1,9 @@
 #include "sratrl/sim/world.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "sratrl/sim/bicycle.h"
 #include "sratrl/sim/collision.h"
@@ -13,7 +15,8 @@
 namespace sratrl::sim {
 
 World::World(const SimParams& params) : params_(params) {
-  lane_members_.resize(static_cast<std::size_t>(params_.road.lanes));
+  lane_x_.resize(static_cast<std::size_t>(params_.road.lanes));
+  lane_idx_.resize(static_cast<std::size_t>(params_.road.lanes));
 }
 
 void World::Reset(std::span<const VehicleInit> vehicles, int ego_speed_index) {
@@ -40,7 +43,9 @@ void World::Reset(std::span<const VehicleInit> vehicles, int ego_speed_index) {
 void World::Refresh() {
   Traffic& t = traffic_;
   const int n = t.size();
-  BatchSinCos(params_.exact_math, n, t.heading.data(), t.cos_h.data(), t.sin_h.data());
+  all_idx_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all_idx_[i] = i;
+  BatchSinCos(params_.exact_math, n, all_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
   order_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) order_[i] = i;
   SortAndIndex();
@@ -78,25 +83,55 @@ void World::Frame() {
 
 // ---- neighbours and IDM ------------------------------------------------------------------------------------------
 
+// In its own lane a car is itself a member, so its neighbours are next to its own slot; only an exact x tie with
+// a car listed before it needs the general search.
+bool World::OwnLaneNeighbours(int vehicle, Neighbours* nb) const {
+  const int slot = own_slot_[vehicle];
+  if (slot < 0) return false;
+  const auto& xs = lane_x_[static_cast<std::size_t>(traffic_.lane[vehicle])];
+  const auto& idx = lane_idx_[static_cast<std::size_t>(traffic_.lane[vehicle])];
+  const double s = xs[slot];
+  if (slot > 0 && xs[slot - 1] == s) return false;
+  const int n = static_cast<int>(xs.size());
+  if (slot + 1 < n) {
+    int k = slot + 1;
+    while (k + 1 < n && xs[k + 1] == xs[slot + 1]) ++k;
+    nb->front = idx[k];
+  }
+  if (slot > 0) {
+    int k = slot - 1;
+    while (k > 0 && xs[k - 1] == xs[slot - 1]) --k;
+    nb->rear = idx[k];
+  }
+  return true;
+}
+
 Neighbours World::FindNeighbours(int vehicle, int lane) const {
-  const Traffic& t = traffic_;
-  const auto& members = lane_members_[static_cast<std::size_t>(lane)];
-  const double s = t.x[vehicle];
+  if (lane == traffic_.lane[vehicle] && !own_slot_.empty()) {
+    Neighbours nb;
+    if (OwnLaneNeighbours(vehicle, &nb)) return nb;
+  }
+  const auto& xs = lane_x_[static_cast<std::size_t>(lane)];
+  const auto& idx = lane_idx_[static_cast<std::size_t>(lane)];
+  const double s = traffic_.x[vehicle];
+  const auto n = static_cast<std::ptrdiff_t>(xs.size());
   // First member with x >= s.
-  const auto it = std::lower_bound(members.begin(), members.end(), s,
-                                   [&](int m, double value) { return t.x[m] < value; });
+  const std::ptrdiff_t first = std::lower_bound(xs.begin(), xs.end(), s) - xs.begin();
   Neighbours nb;
   // Front: the smallest x >= s; among equal x the last in road order wins.
-  for (auto f = it; f != members.end(); ++f) {
-    if (*f == vehicle) continue;
-    if (nb.front >= 0 && t.x[*f] != t.x[nb.front]) break;
-    nb.front = *f;
+  double front_x = 0;
+  for (std::ptrdiff_t k = first; k < n; ++k) {
+    if (idx[k] == vehicle) continue;
+    if (nb.front >= 0 && xs[k] != front_x) break;
+    nb.front = idx[k];
+    front_x = xs[k];
   }
   // Rear: the largest x < s; among equal x the first in road order wins.
-  for (auto r = it; r != members.begin();) {
-    --r;
-    if (nb.rear >= 0 && t.x[*r] != t.x[nb.rear]) break;
-    nb.rear = *r;
+  double rear_x = 0;
+  for (std::ptrdiff_t k = first - 1; k >= 0; --k) {
+    if (nb.rear >= 0 && xs[k] != rear_x) break;
+    nb.rear = idx[k];
+    rear_x = xs[k];
   }
   return nb;
 }
@@ -114,8 +149,14 @@ double World::IdmAccelerationOf(int params_of, int follower, int leader) const {
   const Traffic& t = traffic_;
   const IdmParams& p = params_.idm;
   const double v0 = IdmClippedTargetSpeed(t.target_speed[follower], params_.road.speed_limit);
-  double acc = (params_of == follower && !free_road_.empty()) ? free_road_[follower]
-                                                              : IdmFreeRoad(p, t.delta[params_of], t.speed[follower], v0);
+  double acc = 0;
+  if (params_of == follower && !free_road_.empty()) {
+    acc = free_road_[follower];
+  } else if (!params_.exact_math && !free_road_.empty() && SimdAvailable()) {
+    acc = p.comfort_acc_max * (1 - std::exp(t.delta[params_of] * log_ratio_[follower]));
+  } else {
+    acc = IdmFreeRoad(p, t.delta[params_of], t.speed[follower], v0);
+  }
   if (leader >= 0) acc -= IdmInteraction(p, DesiredGap(follower, leader), t.x[leader] - t.x[follower], params_.exact_math);
   return acc;
 }
@@ -173,18 +214,20 @@ void World::ComputeCommands() {
   r_.resize(m);
   v0_.resize(m);
   free_road_.resize(m);
+  log_ratio_.resize(m);
   // Own free-road terms first: they depend only on the pre-frame state and the (already updated) ego target.
   for (int i = 0; i < n; ++i) v0_[i] = IdmClippedTargetSpeed(t.target_speed[i], params_.road.speed_limit);
   BatchFreeRoad(params_.exact_math, params_.idm.comfort_acc_max, n, t.speed.data(), v0_.data(), t.delta.data(),
-                free_road_.data());
+                free_road_.data(), log_ratio_.data());
   for (int i = 1; i < n; ++i) {
     if (!t.crashed[i]) ChangeLanePolicy(i);
   }
   for (int i = 0; i < n; ++i) r_[i] = LaneLateral(params_.road, t.target_lane[i], t.y[i]);
-  std::vector<double>& steering = vx_;  // reuse scratch
-  steering.resize(m);
+  steer_.resize(m);
+  half_tan_.resize(m);
+  std::vector<double>& steering = steer_;
   BatchSteering(params_.exact_math, params_.control, params_.body.length / 2, n, r_.data(), t.heading.data(),
-                t.speed.data(), steering.data());
+                t.speed.data(), steering.data(), half_tan_.data());
   // Ego: steering + unbounded speed tracking.
   t.steering[0] = steering[0];
   t.acceleration[0] = SpeedControl(params_.control, t.target_speed[0], t.speed[0]);
@@ -209,6 +252,7 @@ void World::Integrate() {
   for (int i = 0; i < n; ++i) {
     if (t.crashed[i]) {
       t.steering[i] = 0;
+      half_tan_[i] = 0;
       t.acceleration[i] = -1.0 * t.speed[i];
     }
     t.acceleration[i] = LimitAcceleration(params_.body, t.speed[i], t.acceleration[i]);
@@ -216,8 +260,10 @@ void World::Integrate() {
   vx_.resize(m);
   vy_.resize(m);
   w_.resize(m);
-  BatchBicycleRates(params_.exact_math, params_.body.length / 2, n, t.steering.data(), t.heading.data(),
-                    t.speed.data(), vx_.data(), vy_.data(), w_.data());
+  const BicycleInputs in{t.steering.data(), half_tan_.data(), t.heading.data(),
+                        t.cos_h.data(),    t.sin_h.data(),    t.speed.data()};
+  BatchBicycleRates(params_.exact_math, params_.body.length / 2, n, in, vx_.data(), vy_.data(), w_.data());
+  changed_idx_.clear();
   for (int i = 0; i < n; ++i) {
     t.x[i] += vx_[i] * dt;
     t.y[i] += vy_[i] * dt;
@@ -227,33 +273,53 @@ void World::Integrate() {
       t.crashed[i] = 1;
       t.has_impact[i] = 0;
     }
-    t.heading[i] += w_[i] * dt;
+    const double heading = t.heading[i] + w_[i] * dt;
+    // Same bits, same cos/sin: only changed headings are re-evaluated.
+    if (std::bit_cast<std::uint64_t>(heading) != std::bit_cast<std::uint64_t>(t.heading[i])) changed_idx_.push_back(i);
+    t.heading[i] = heading;
     t.speed[i] += t.acceleration[i] * dt;
   }
-  BatchSinCos(params_.exact_math, n, t.heading.data(), t.cos_h.data(), t.sin_h.data());
+  BatchSinCos(params_.exact_math, static_cast<int>(changed_idx_.size()), changed_idx_.data(), t.heading.data(),
+              t.cos_h.data(), t.sin_h.data());
   for (int i = 0; i < n; ++i) t.lane[i] = ClosestLane(params_.road, t.x[i], t.y[i], t.heading[i]);
 }
 
 void World::SortAndIndex() {
   const Traffic& t = traffic_;
-  // Insertion sort: the order changes by a few swaps per frame at most.
-  for (std::size_t a = 1; a < order_.size(); ++a) {
+  const std::size_t n = order_.size();
+  sorted_x_.resize(n);
+  for (std::size_t a = 0; a < n; ++a) sorted_x_[a] = t.x[order_[a]];
+  // Insertion sort by (x, index): the order changes by a few swaps per frame at most.
+  for (std::size_t a = 1; a < n; ++a) {
     const int v = order_[a];
+    const double xv = sorted_x_[a];
     std::size_t b = a;
-    while (b > 0 && (t.x[order_[b - 1]] > t.x[v] || (t.x[order_[b - 1]] == t.x[v] && order_[b - 1] > v))) {
+    while (b > 0 && (sorted_x_[b - 1] > xv || (sorted_x_[b - 1] == xv && order_[b - 1] > v))) {
       order_[b] = order_[b - 1];
+      sorted_x_[b] = sorted_x_[b - 1];
       --b;
     }
     order_[b] = v;
+    sorted_x_[b] = xv;
   }
   const RoadParams& road = params_.road;
-  for (auto& members : lane_members_) members.clear();
-  for (const int v : order_) {
-    // Candidate lanes around y; membership uses margin 1 (a car between two lanes belongs to both).
-    const int lo = std::max(0, static_cast<int>(std::floor(t.y[v] / road.lane_width)) - 1);
-    const int hi = std::min(road.lanes - 1, lo + 2);
-    for (int k = lo; k <= hi; ++k) {
-      if (OnLane(road, k, t.x[v], t.y[v], 1.0)) lane_members_[static_cast<std::size_t>(k)].push_back(v);
+  for (auto& v : lane_x_) v.clear();
+  for (auto& v : lane_idx_) v.clear();
+  own_slot_.assign(n, -1);
+  const double half_band = road.lane_width / 2 + 1.0;  // membership margin 1 m: a car between lanes is in both
+  const double inv_width = 1.0 / road.lane_width;      // only picks the candidate lanes; membership is exact
+  for (std::size_t a = 0; a < n; ++a) {
+    const int v = order_[a];
+    const double x = sorted_x_[a], y = t.y[v];
+    if (!(-kLaneVehicleLength <= x && x < road.length + kLaneVehicleLength)) continue;
+    const int lo = static_cast<int>(std::floor(y * inv_width));
+    for (int k = std::max(lo, 0); k <= std::min(lo + 1, road.lanes - 1); ++k) {
+      if (std::abs(LaneLateral(road, k, y)) <= half_band) {
+        auto& xs = lane_x_[static_cast<std::size_t>(k)];
+        if (k == t.lane[v]) own_slot_[v] = static_cast<int>(xs.size());
+        xs.push_back(x);
+        lane_idx_[static_cast<std::size_t>(k)].push_back(v);
+      }
     }
   }
 }
@@ -279,6 +345,9 @@ void World::HandleCollisions() {
   std::sort(pairs_.begin(), pairs_.end());
   for (const auto& [i, j] : pairs_) {
     if (!(t.check_collisions[i] || t.check_collisions[j])) continue;
+    // Two cars both heading exactly 0 are axis-aligned boxes whose y axis is one of the SAT normals, and they do
+    // not move laterally: more than one car width apart in y, the SAT reports neither overlap nor impact.
+    if (t.heading[i] == 0 && t.heading[j] == 0 && std::abs(t.y[j] - t.y[i]) > body.width + 1e-9) continue;
     const double dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
     if (std::sqrt(dx * dx + dy * dy) > (diagonal + diagonal) / 2 + t.speed[i] * dt) continue;
     const Polygon pa = VehiclePolygon(t.x[i], t.y[i], t.cos_h[i], t.sin_h[i], body.length, body.width);

@@ -46,8 +46,8 @@ struct EnvConfig {
   double w_s = 1.0;                     // lanechange: collision weight
   double w_e = 0.4;                     // lanechange: efficiency weight
   double w_g = 0.6;                     // lanechange: goal-lane weight
-  double v_min = 20.0;                  // lanechange: r_e = min((v - v_min) / (v_max - v_min), 1) [m/s]
-  double v_max = 30.0;
+  double v_min = 15.0;                  // lanechange: r_e = min((v - v_min) / (v_max - v_min), 1) [m/s]
+  double v_max = 25.0;
   int goal_lane = -1;                   // lanechange: -1 means the rightmost lane
   double intrinsic_ref_speed = 30.0;    // intrinsic: r = |p_t - p_t-1| / (ref_speed / policy_frequency); 0: metres
   bool offroad_terminal = false;        // leaving the road ends the episode

@@ -7,21 +7,33 @@
 
 namespace sratrl::sim {
 
-/// Steering command toward lateral offset r[i] (spec §4.2) for n vehicles.
+/// Steering command toward lateral offset r[i] (spec §4.2) for n vehicles. The simd form also returns
+/// half_tan[i] = tan(beta) = tan(steering) / 2, the slip tangent the bicycle step needs (exact form: untouched).
 void BatchSteering(bool exact, const ControllerParams& c, double half_length, int n, const double* r,
-                   const double* heading, const double* speed, double* steering_out);
+                   const double* heading, const double* speed, double* steering_out, double* half_tan_out);
 
-/// Bicycle increments for n vehicles: dx, dy (before * dt), heading rate (before * dt), spec §3.
-/// Outputs: vx = v cos(h + beta), vy = v sin(h + beta), w = v sin(beta) / half_length.
-void BatchBicycleRates(bool exact, double half_length, int n, const double* steering, const double* heading,
-                       const double* speed, double* vx, double* vy, double* w);
+/// Bicycle rates for n vehicles (spec §3): vx = v cos(h + beta), vy = v sin(h + beta), w = v sin(beta) / half_length
+/// with beta = atan(tan(steering) / 2). The exact form evaluates that with glibc from steering and heading; the simd
+/// form uses the identities cos(h + beta) = cos h cos beta - sin h sin beta (and sin likewise) with cos beta =
+/// 1 / sqrt(1 + half_tan^2), from half_tan and the cached cos h, sin h: no transcendental calls at all.
+struct BicycleInputs {
+  const double* steering;
+  const double* half_tan;
+  const double* heading;
+  const double* cos_h;
+  const double* sin_h;
+  const double* speed;
+};
+void BatchBicycleRates(bool exact, double half_length, int n, const BicycleInputs& in, double* vx, double* vy,
+                       double* w);
 
-/// cos and sin of n headings.
-void BatchSinCos(bool exact, int n, const double* heading, double* cos_out, double* sin_out);
+/// cos and sin of the headings listed in idx (n of them).
+void BatchSinCos(bool exact, int n, const int* idx, const double* heading, double* cos_out, double* sin_out);
 
-/// IDM free-road term a (1 - (max(v,0)/|nz(v0)|)^delta) for n vehicles.
+/// IDM free-road term a (1 - (max(v,0)/|nz(v0)|)^delta) for n vehicles. The simd form also returns
+/// log_ratio[i] = log(max(v,0)/|nz(v0)|), so MOBIL can raise it to another car's delta with one exp.
 void BatchFreeRoad(bool exact, double comfort_acc, int n, const double* speed, const double* v0, const double* delta,
-                   double* out);
+                   double* out, double* log_ratio);
 
 /// Whether this process can run the SIMD kernels (AVX2); otherwise `simd` falls back to `exact`.
 [[nodiscard]] bool SimdAvailable();

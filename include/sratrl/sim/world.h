@@ -46,6 +46,9 @@ class World {
   [[nodiscard]] const Traffic& traffic() const { return traffic_; }
   [[nodiscard]] Traffic& mutable_traffic() { return traffic_; }
 
+  /// The collision pass alone (Road.step's pairwise handle_collisions) on the current state.
+  void DetectCollisions() { HandleCollisions(); }
+
   /// Recomputes the derived data (directions, lanes, sorted order) after an outside edit of traffic().
   void Refresh();
 
@@ -56,15 +59,22 @@ class World {
   void HandleCollisions();
   void SortAndIndex();
   [[nodiscard]] double DesiredGap(int follower, int leader) const;
+  [[nodiscard]] bool OwnLaneNeighbours(int vehicle, Neighbours* nb) const;
 
   SimParams params_;
   Traffic traffic_;
   // Derived per frame.
   std::vector<int> order_;                    // vehicle indices sorted by (x, index)
-  std::vector<std::vector<int>> lane_members_;  // per lane, members (|r| <= w/2 + 1) sorted by (x, index)
-  std::vector<double> free_road_;             // own IDM free-road term
+  // Per lane, the members (|r| <= w/2 + 1) sorted by (x, index): their x (contiguous, for the search) and index.
+  std::vector<std::vector<double>> lane_x_;
+  std::vector<std::vector<int>> lane_idx_;
+  std::vector<double> free_road_;             // own IDM free-road term (valid during the act phase only)
+  std::vector<double> log_ratio_;             // simd: log(v / v0) of each car (for MOBIL with another delta)
+  std::vector<int> own_slot_;                 // position of each car in its own lane's member list (-1: none)
+  std::vector<double> sorted_x_;              // x of order_[k]
   // Scratch.
-  std::vector<double> r_, v0_, vx_, vy_, w_;
+  std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_, old_heading_;
+  std::vector<int> all_idx_, changed_idx_;
   std::vector<std::pair<int, int>> pairs_;
 };
 

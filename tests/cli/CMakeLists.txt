@@ -1,0 +1,25 @@
+# End-to-end checks of the CLI, run the way a user runs it.
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
+set(REF ${SRATRL_SHARED_DIR}/reference/highway)
+file(GLOB REF_CASES ${REF}/case_*.json)
+
+function(sratrl_cli_test name rc regex)
+  add_test(NAME ${name} COMMAND ${EXPECT} ${rc} ${regex} ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS cli)
+endfunction()
+
+sratrl_cli_test(cli_rollout_writes_episode 0 "wrote episode 0"
+  $<TARGET_FILE:sratrl> rollout --scenario lanechange --density medium --policy random --episodes 3 --seed 1
+  --json-out ${CMAKE_CURRENT_BINARY_DIR}/episode.json)
+sratrl_cli_test(cli_compare_highway_env 0 "^max_abs_diff=0$" $<TARGET_FILE:sratrl> compare-highway-env ${REF_CASES})
+sratrl_cli_test(cli_compare_simd 0 "^max_abs_diff=" $<TARGET_FILE:sratrl> compare-highway-env --math simd ${REF_CASES})
+sratrl_cli_test(cli_compare_rejects_corrupt_file 2 "malformed JSON"
+  $<TARGET_FILE:sratrl> compare-highway-env ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+sratrl_cli_test(cli_bad_flag 109 "episodez" $<TARGET_FILE:sratrl> rollout --episodez 3)
+sratrl_cli_test(cli_unknown_scenario 2 "unknown scenario 'nope'" $<TARGET_FILE:sratrl> rollout --scenario nope)
+sratrl_cli_test(cli_bad_override 2 "'lanes' = 99.0 is out of range" $<TARGET_FILE:sratrl> rollout --set lanes=99)
+sratrl_cli_test(cli_bench_sim 0 "\"env_steps_per_s\"" $<TARGET_FILE:sratrl> bench sim --scenario lanechange
+  --seconds 0.2 --repeats 1)
+sratrl_cli_test(cli_bench_sim_batched 0 "\"threads\":2" $<TARGET_FILE:sratrl> bench sim --vehicles 50 --sim-hz 10
+  --policy-hz 1 --threads 2 --seconds 0.2 --repeats 1)
+sratrl_cli_test(cli_scenario_list 0 "lanechange" $<TARGET_FILE:sratrl> scenario list)
