@@ -1,11 +1,42 @@
 // `sratrl scenario list|show|check`: the registered scenarios and their configs as text.
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "commands.h"
+#include "sratrl/env/highway_env.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/env/registry.h"
 
 namespace sratrl::cli {
+namespace {
+
+// Mean vehicle count, density per km and lane over the occupied stretch, and the mean centre gap between
+// consecutive cars of a lane.
+void PrintStats(const env::EnvConfig& c, int resets) {
+  env::HighwayEnv e(c);
+  double vehicles = 0, per_km_lane = 0, gap_sum = 0;
+  long gaps = 0;
+  for (int k = 0; k < resets; ++k) {
+    e.Reset(static_cast<std::uint64_t>(k));
+    const auto& t = e.world().traffic();
+    vehicles += t.size();
+    std::vector<std::vector<double>> xs(static_cast<std::size_t>(c.lanes));
+    for (int i = 0; i < t.size(); ++i) xs[static_cast<std::size_t>(t.lane[i])].push_back(t.x[i]);
+    double lo = t.x[0], hi = t.x[0];
+    for (int i = 0; i < t.size(); ++i) lo = std::min(lo, t.x[i]), hi = std::max(hi, t.x[i]);
+    per_km_lane += t.size() / ((hi - lo) / 1000.0) / c.lanes;
+    for (auto& lane : xs) {
+      std::sort(lane.begin(), lane.end());
+      for (std::size_t j = 1; j < lane.size(); ++j) gap_sum += lane[j] - lane[j - 1], ++gaps;
+    }
+  }
+  fmt::print("scenario={} density={} resets={}\n", c.scenario, c.density, resets);
+  fmt::print("vehicles={:.1f} per_km_per_lane={:.1f} mean_same_lane_gap_m={:.1f}\n", vehicles / resets,
+             per_km_lane / resets, gaps ? gap_sum / static_cast<double>(gaps) : 0.0);
+}
+
+}  // namespace
 
 Command AddScenario(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("scenario", "list scenarios, print or check a config");
@@ -14,6 +45,11 @@ Command AddScenario(CLI::App& app) {
   CLI::App* show = cmd->add_subcommand("show", "print a scenario's full config as TOML");
   auto env = std::make_shared<EnvOptions>();
   env->Register(show, "lanechange");
+  CLI::App* stats = cmd->add_subcommand("stats", "initial traffic statistics over many resets");
+  auto stats_env = std::make_shared<EnvOptions>();
+  stats_env->Register(stats, "lanechange");
+  auto resets = std::make_shared<int>(100);
+  stats->add_option("--resets", *resets, "resets to average over")->check(CLI::Range(1, 100000));
   CLI::App* check = cmd->add_subcommand("check", "parse and validate a TOML config file, print it resolved");
   auto file = std::make_shared<std::string>();
   check->add_option("file", *file, "config file")->required();
@@ -22,6 +58,8 @@ Command AddScenario(CLI::App& app) {
               for (const auto& s : env::Scenarios()) fmt::print("{:<16} {}\n", s.name, s.description);
             } else if (show->parsed()) {
               fmt::print("{}", env::ToToml(env->Resolve()));
+            } else if (stats->parsed()) {
+              PrintStats(stats_env->Resolve(), *resets);
             } else if (check->parsed()) {
               fmt::print("{}", env::ToToml(env::ParseEnvConfig(ReadFile(*file), *file)));
             }
