@@ -83,44 +83,23 @@ void World::Frame() {
 
 // ---- neighbours and IDM ------------------------------------------------------------------------------------------
 
-// In its own lane a car is itself a member, so its neighbours are next to its own slot; only an exact x tie with
-// a car listed before it needs the general search.
-bool World::OwnLaneNeighbours(int vehicle, Neighbours* nb) const {
-  const int slot = own_slot_[vehicle];
-  if (slot < 0) return false;
-  const auto& xs = lane_x_[static_cast<std::size_t>(traffic_.lane[vehicle])];
-  const auto& idx = lane_idx_[static_cast<std::size_t>(traffic_.lane[vehicle])];
-  const double s = xs[slot];
-  if (slot > 0 && xs[slot - 1] == s) return false;
-  const int n = static_cast<int>(xs.size());
-  if (slot + 1 < n) {
-    int k = slot + 1;
-    while (k + 1 < n && xs[k + 1] == xs[slot + 1]) ++k;
-    nb->front = idx[k];
-  }
-  if (slot > 0) {
-    int k = slot - 1;
-    while (k > 0 && xs[k - 1] == xs[slot - 1]) --k;
-    nb->rear = idx[k];
-  }
-  return true;
+Neighbours World::FindNeighbours(int vehicle, int lane) const {
+  if (lane == traffic_.lane[vehicle] && own_front_[vehicle] != -2) return {own_front_[vehicle], own_rear_[vehicle]};
+  return SearchLane(vehicle, lane);
 }
 
-Neighbours World::FindNeighbours(int vehicle, int lane) const {
-  if (lane == traffic_.lane[vehicle] && !own_slot_.empty()) {
-    Neighbours nb;
-    if (OwnLaneNeighbours(vehicle, &nb)) return nb;
-  }
-  const auto& xs = lane_x_[static_cast<std::size_t>(lane)];
-  const auto& idx = lane_idx_[static_cast<std::size_t>(lane)];
+Neighbours World::SearchLane(int vehicle, int lane) const {
+  const std::size_t n = order_.size();
+  const double* xs = lane_x_.data() + static_cast<std::size_t>(lane) * n;
+  const int* idx = lane_idx_.data() + static_cast<std::size_t>(lane) * n;
+  const int count = lane_count_[static_cast<std::size_t>(lane)];
   const double s = traffic_.x[vehicle];
-  const auto n = static_cast<std::ptrdiff_t>(xs.size());
   // First member with x >= s.
-  const std::ptrdiff_t first = std::lower_bound(xs.begin(), xs.end(), s) - xs.begin();
+  const int first = static_cast<int>(std::lower_bound(xs, xs + count, s) - xs);
   Neighbours nb;
   // Front: the smallest x >= s; among equal x the last in road order wins.
   double front_x = 0;
-  for (std::ptrdiff_t k = first; k < n; ++k) {
+  for (int k = first; k < count; ++k) {
     if (idx[k] == vehicle) continue;
     if (nb.front >= 0 && xs[k] != front_x) break;
     nb.front = idx[k];
@@ -128,7 +107,7 @@ Neighbours World::FindNeighbours(int vehicle, int lane) const {
   }
   // Rear: the largest x < s; among equal x the first in road order wins.
   double rear_x = 0;
-  for (std::ptrdiff_t k = first - 1; k >= 0; --k) {
+  for (int k = first - 1; k >= 0; --k) {
     if (nb.rear >= 0 && xs[k] != rear_x) break;
     nb.rear = idx[k];
     rear_x = xs[k];
@@ -183,8 +162,9 @@ void World::ChangeLanePolicy(int i) {
   Traffic& t = traffic_;
   const int target = t.target_lane[i];
   if (t.lane[i] != target) {
-    // Abort the change if another vehicle heading for the same lane is just ahead.
-    for (int v = 0; v < t.size(); ++v) {
+    // Abort the change if another vehicle heading for the same lane is just ahead. Only cars that are changing
+    // lane (listed in changing_) can qualify, and which one triggers the abort does not matter.
+    for (const int v : changing_) {
       if (v == i || t.lane[v] == target || t.target_lane[v] != target) continue;
       const double d = t.x[v] - t.x[i];
       if (0 < d && d < DesiredGap(i, v)) {
@@ -203,6 +183,7 @@ void World::ChangeLanePolicy(int i) {
     if (std::abs(t.speed[i]) < 1) continue;
     if (Mobil(i, cand)) t.target_lane[i] = cand;
   }
+  if (t.target_lane[i] != lane) changing_.push_back(i);
 }
 
 // ---- one frame ---------------------------------------------------------------------------------------------------
@@ -219,6 +200,10 @@ void World::ComputeCommands() {
   for (int i = 0; i < n; ++i) v0_[i] = IdmClippedTargetSpeed(t.target_speed[i], params_.road.speed_limit);
   BatchFreeRoad(params_.exact_math, params_.idm.comfort_acc_max, n, t.speed.data(), v0_.data(), t.delta.data(),
                 free_road_.data(), log_ratio_.data());
+  changing_.clear();
+  for (int i = 0; i < n; ++i) {
+    if (t.lane[i] != t.target_lane[i]) changing_.push_back(i);
+  }
   for (int i = 1; i < n; ++i) {
     if (!t.crashed[i]) ChangeLanePolicy(i);
   }
@@ -228,13 +213,16 @@ void World::ComputeCommands() {
   std::vector<double>& steering = steer_;
   BatchSteering(params_.exact_math, params_.control, params_.body.length / 2, n, r_.data(), t.heading.data(),
                 t.speed.data(), steering.data(), half_tan_.data());
+  const IdmParams& idm = params_.idm;
   // Ego: steering + unbounded speed tracking.
   t.steering[0] = steering[0];
   t.acceleration[0] = SpeedControl(params_.control, t.target_speed[0], t.speed[0]);
   for (int i = 1; i < n; ++i) {
     if (t.crashed[i]) continue;  // a crashed IDM car keeps its last command; clip_actions overrides it
     t.steering[i] = steering[i];
-    double acc = IdmAccelerationOf(i, i, FindNeighbours(i, t.lane[i]).front);
+    double acc = free_road_[i];
+    const int front = FindNeighbours(i, t.lane[i]).front;
+    if (front >= 0) acc -= IdmInteraction(idm, DesiredGap(i, front), t.x[front] - t.x[i], params_.exact_math);
     if (t.lane[i] != t.target_lane[i]) {
       acc = std::min(acc, IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front));
     }
@@ -281,7 +269,19 @@ void World::Integrate() {
   }
   BatchSinCos(params_.exact_math, static_cast<int>(changed_idx_.size()), changed_idx_.data(), t.heading.data(),
               t.cos_h.data(), t.sin_h.data());
-  for (int i = 0; i < n; ++i) t.lane[i] = ClosestLane(params_.road, t.x[i], t.y[i], t.heading[i]);
+  // Closest lane; the common case (well inside a lane) without the full distance expression of ClosestLane.
+  const RoadParams& road = params_.road;
+  const double inv_width = 1.0 / road.lane_width;
+  for (int i = 0; i < n; ++i) {
+    const double fy = t.y[i] * inv_width;
+    const int k = static_cast<int>(fy + 0.5);
+    if (k >= 0 && k < road.lanes && std::abs(t.y[i] - road.lane_width * k) < 0.45 * road.lane_width &&
+        t.x[i] >= 0 && t.x[i] <= road.length) {
+      t.lane[i] = k;
+    } else {
+      t.lane[i] = ClosestLane(road, t.x[i], t.y[i], t.heading[i]);
+    }
+  }
 }
 
 void World::SortAndIndex() {
@@ -303,23 +303,44 @@ void World::SortAndIndex() {
     sorted_x_[b] = xv;
   }
   const RoadParams& road = params_.road;
-  for (auto& v : lane_x_) v.clear();
-  for (auto& v : lane_idx_) v.clear();
-  own_slot_.assign(n, -1);
+  const auto lanes = static_cast<std::size_t>(road.lanes);
+  lane_x_.resize(lanes * n);
+  lane_idx_.resize(lanes * n);
+  lane_count_.assign(lanes, 0);
+  own_front_.resize(n);
+  own_rear_.resize(n);
   const double half_band = road.lane_width / 2 + 1.0;  // membership margin 1 m: a car between lanes is in both
   const double inv_width = 1.0 / road.lane_width;      // only picks the candidate lanes; membership is exact
   for (std::size_t a = 0; a < n; ++a) {
     const int v = order_[a];
+    own_front_[v] = -2;  // not a member of its own lane (off the road's ends): searched when asked
     const double x = sorted_x_[a], y = t.y[v];
     if (!(-kLaneVehicleLength <= x && x < road.length + kLaneVehicleLength)) continue;
-    const int lo = static_cast<int>(std::floor(y * inv_width));
+    const double fy = y * inv_width;
+    int lo = static_cast<int>(fy);
+    if (fy < lo) --lo;
     for (int k = std::max(lo, 0); k <= std::min(lo + 1, road.lanes - 1); ++k) {
-      if (std::abs(LaneLateral(road, k, y)) <= half_band) {
-        auto& xs = lane_x_[static_cast<std::size_t>(k)];
-        if (k == t.lane[v]) own_slot_[v] = static_cast<int>(xs.size());
-        xs.push_back(x);
-        lane_idx_[static_cast<std::size_t>(k)].push_back(v);
+      if (std::abs(y - road.lane_width * k) <= half_band) {
+        const std::size_t slot = static_cast<std::size_t>(k) * n + static_cast<std::size_t>(lane_count_[k]++);
+        lane_x_[slot] = x;
+        lane_idx_[slot] = v;
       }
+    }
+  }
+  // Own-lane neighbours of every car: the members next to it. An exact x tie with a neighbour is left to the
+  // general search (its tie rules are subtle and it almost never happens).
+  for (std::size_t k = 0; k < lanes; ++k) {
+    const double* xs = lane_x_.data() + k * n;
+    const int* idx = lane_idx_.data() + k * n;
+    const int count = lane_count_[k];
+    for (int s = 0; s < count; ++s) {
+      const int v = idx[s];
+      if (t.lane[v] != static_cast<int>(k)) continue;
+      const bool tie = (s > 0 && xs[s - 1] == xs[s]) || (s + 1 < count && xs[s + 1] == xs[s]) ||
+                       (s + 2 < count && xs[s + 2] == xs[s + 1]) || (s > 1 && xs[s - 2] == xs[s - 1]);
+      if (tie) continue;
+      own_front_[v] = s + 1 < count ? idx[s + 1] : -1;
+      own_rear_[v] = s > 0 ? idx[s - 1] : -1;
     }
   }
 }

@@ -59,22 +59,24 @@ class World {
   void HandleCollisions();
   void SortAndIndex();
   [[nodiscard]] double DesiredGap(int follower, int leader) const;
-  [[nodiscard]] bool OwnLaneNeighbours(int vehicle, Neighbours* nb) const;
+  [[nodiscard]] Neighbours SearchLane(int vehicle, int lane) const;
 
   SimParams params_;
   Traffic traffic_;
   // Derived per frame.
   std::vector<int> order_;                    // vehicle indices sorted by (x, index)
-  // Per lane, the members (|r| <= w/2 + 1) sorted by (x, index): their x (contiguous, for the search) and index.
-  std::vector<std::vector<double>> lane_x_;
-  std::vector<std::vector<int>> lane_idx_;
+  // Per lane k, the members (|r| <= w/2 + 1) sorted by (x, index): lane_x_[k * n + s] and lane_idx_[k * n + s]
+  // for s < lane_count_[k] (flat, preallocated: no allocation per frame).
+  std::vector<double> lane_x_;
+  std::vector<int> lane_idx_;
+  std::vector<int> lane_count_;
+  std::vector<int> own_front_, own_rear_;     // neighbours in the own lane; own_front_ = -2: not known (tie)
   std::vector<double> free_road_;             // own IDM free-road term (valid during the act phase only)
   std::vector<double> log_ratio_;             // simd: log(v / v0) of each car (for MOBIL with another delta)
-  std::vector<int> own_slot_;                 // position of each car in its own lane's member list (-1: none)
   std::vector<double> sorted_x_;              // x of order_[k]
   // Scratch.
   std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_, old_heading_;
-  std::vector<int> all_idx_, changed_idx_;
+  std::vector<int> all_idx_, changed_idx_, changing_;
   std::vector<std::pair<int, int>> pairs_;
 };
 
