@@ -63,7 +63,9 @@ CollisionResult ArePolygonsIntersecting(const Polygon& a, const Polygon& b, Vec2
       }
       const double distance = IntervalDistance(min_a, max_a, min_b, max_b);
       if (distance > 0) res.will_intersect = false;
-      if (!res.intersecting && !res.will_intersect) break;
+      // Once both are false they stay false and no translation is returned: stop (highway-env only leaves the inner
+      // loop, with the same result).
+      if (!res.intersecting && !res.will_intersect) return res;
       if (std::abs(distance) < min_distance) {
         min_distance = std::abs(distance);
         const Vec2 ca = Centre(a), cb = Centre(b);

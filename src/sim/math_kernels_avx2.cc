@@ -1,5 +1,6 @@
-// AVX2 + SLEEF (1-ulp) versions of the batched kernels. Vehicles whose result is trivially exact (on the lane
-// centre, heading 0) skip the transcendental calls; the rest are packed 4 at a time.
+// AVX2 + SLEEF versions of the batched kernels (3.5-ulp functions where SLEEF has them, 1-ulp exp). Vehicles whose
+// result is trivially exact (on the lane centre, heading 0) skip the transcendental calls; the rest are packed 4 at
+// a time.
 #include <immintrin.h>
 #include <sleef.h>
 
@@ -95,13 +96,13 @@ void Steering(const ControllerParams& c, double half_length, int n, const double
     const __m256d rv = _mm256_loadu_pd(&p.a[k]), hv = _mm256_loadu_pd(&p.b[k]), vv = _mm256_loadu_pd(&p.c[k]);
     const __m256d nz = NotZero4(vv);
     const __m256d lat_cmd = _mm256_mul_pd(kp_lat, rv);
-    const __m256d head_cmd = Sleef_asind4_u10(Clip4(_mm256_div_pd(lat_cmd, nz), minus_one, one));
+    const __m256d head_cmd = Sleef_asind4_u35(Clip4(_mm256_div_pd(lat_cmd, nz), minus_one, one));
     const __m256d head_ref = _mm256_add_pd(_mm256_setzero_pd(), Clip4(head_cmd, minus_quarter_pi, quarter_pi));
     const __m256d rate = _mm256_mul_pd(kp_head, WrapToPi4(_mm256_sub_pd(head_ref, hv)));
     // slip = asin(z) is only needed through tan(slip) = z / sqrt(1 - z^2).
     const __m256d z = Clip4(_mm256_mul_pd(_mm256_div_pd(half_len, nz), rate), minus_one, one);
     const __m256d tan_slip = _mm256_div_pd(z, _mm256_sqrt_pd(_mm256_sub_pd(one, _mm256_mul_pd(z, z))));
-    const __m256d raw = Sleef_atand4_u10(_mm256_mul_pd(two, tan_slip));
+    const __m256d raw = Sleef_atand4_u35(_mm256_mul_pd(two, tan_slip));
     const __m256d steer = Clip4(raw, min_st, max_st);
     // tan(steering) / 2 is tan(slip) unless the steering was clipped.
     const __m256d was_clipped = _mm256_cmp_pd(steer, raw, _CMP_NEQ_UQ);
@@ -147,7 +148,7 @@ void SinCos(int n, const int* idx, const double* heading, double* c, double* s) 
   if (p.idx.empty()) return;
   p.Pad();
   for (int k = 0; k < p.Size4(); k += 4) {
-    const Sleef___m256d_2 cs = Sleef_sincosd4_u10(_mm256_loadu_pd(&p.a[k]));
+    const Sleef___m256d_2 cs = Sleef_sincosd4_u35(_mm256_loadu_pd(&p.a[k]));
     _mm256_storeu_pd(&p.o1[k], cs.y);
     _mm256_storeu_pd(&p.o2[k], cs.x);
   }
@@ -159,13 +160,13 @@ void SinCos(int n, const int* idx, const double* heading, double* c, double* s) 
 
 void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
               double* log_ratio) {
-  // x^delta = exp(delta log x): two 1-ulp functions, several times cheaper than SLEEF's pow.
+  // x^delta = exp(delta log x): several times cheaper than SLEEF's pow, a few ulp from glibc's.
   const __m256d a = _mm256_set1_pd(comfort_acc), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
   int i = 0;
   for (; i + 4 <= n; i += 4) {
     const __m256d ratio = _mm256_div_pd(_mm256_max_pd(_mm256_loadu_pd(speed + i), zero),
                                         Abs4(NotZero4(_mm256_loadu_pd(v0 + i))));
-    const __m256d lr = Sleef_logd4_u10(ratio);
+    const __m256d lr = Sleef_logd4_u35(ratio);
     _mm256_storeu_pd(log_ratio + i, lr);
     const __m256d pw = Sleef_expd4_u10(_mm256_mul_pd(_mm256_loadu_pd(delta + i), lr));
     // log(0) = -inf gives exp(-inf) = 0, as pow(0, delta) for delta > 0.

@@ -14,10 +14,8 @@
 
 namespace sratrl::sim {
 
-World::World(const SimParams& params) : params_(params) {
-  lane_x_.resize(static_cast<std::size_t>(params_.road.lanes));
-  lane_idx_.resize(static_cast<std::size_t>(params_.road.lanes));
-}
+World::World(const SimParams& params)
+    : params_(params), two_sqrt_ab_(2 * std::sqrt(-params.idm.comfort_acc_max * params.idm.comfort_acc_min)) {}
 
 void World::Reset(std::span<const VehicleInit> vehicles, int ego_speed_index) {
   Traffic& t = traffic_;
@@ -48,6 +46,7 @@ void World::Refresh() {
   BatchSinCos(params_.exact_math, n, all_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
   order_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) order_[i] = i;
+  member_mask_.clear();  // forces a full rebuild of the lane lists
   SortAndIndex();
 }
 
@@ -117,10 +116,12 @@ Neighbours World::SearchLane(int vehicle, int lane) const {
 
 double World::DesiredGap(int follower, int leader) const {
   const Traffic& t = traffic_;
-  const double c = t.cos_h[follower], s = t.sin_h[follower];
-  const double dvx = t.speed[follower] * c - t.speed[leader] * t.cos_h[leader];
-  const double dvy = t.speed[follower] * s - t.speed[leader] * t.sin_h[leader];
-  return IdmDesiredGap(params_.idm, t.speed[follower], dvx * c + dvy * s);
+  const double c = t.cos_h[follower], s = t.sin_h[follower], v = t.speed[follower];
+  const double dvx = v * c - t.speed[leader] * t.cos_h[leader];
+  const double dvy = v * s - t.speed[leader] * t.sin_h[leader];
+  // IdmDesiredGap with 2 sqrt(a b) precomputed.
+  const IdmParams& p = params_.idm;
+  return (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab_;
 }
 
 double World::IdmAccelerationOf(int params_of, int follower, int leader) const {
@@ -236,112 +237,171 @@ void World::Integrate() {
   const int n = t.size();
   const auto m = static_cast<std::size_t>(n);
   const double dt = params_.dt;
-  for (int i = 1; i < n; ++i) t.timer[i] += dt;
+  const BodyParams body = params_.body;
+  double* __restrict acc = t.acceleration.data();
+  double* __restrict steering = t.steering.data();
+  double* __restrict half_tan = half_tan_.data();
+  const double* __restrict speed = t.speed.data();
+  const std::uint8_t* __restrict crashed = t.crashed.data();
+  double* __restrict timer = t.timer.data();
+  for (int i = 1; i < n; ++i) timer[i] += dt;
   for (int i = 0; i < n; ++i) {
-    if (t.crashed[i]) {
-      t.steering[i] = 0;
-      half_tan_[i] = 0;
-      t.acceleration[i] = -1.0 * t.speed[i];
+    if (crashed[i]) {  // clip_actions: a crashed car steers straight and brakes with a = -v
+      steering[i] = 0;
+      half_tan[i] = 0;
+      acc[i] = -1.0 * speed[i];
     }
-    t.acceleration[i] = LimitAcceleration(params_.body, t.speed[i], t.acceleration[i]);
+    acc[i] = LimitAcceleration(body, speed[i], acc[i]);
   }
   vx_.resize(m);
   vy_.resize(m);
   w_.resize(m);
   const BicycleInputs in{t.steering.data(), half_tan_.data(), t.heading.data(),
                         t.cos_h.data(),    t.sin_h.data(),    t.speed.data()};
-  BatchBicycleRates(params_.exact_math, params_.body.length / 2, n, in, vx_.data(), vy_.data(), w_.data());
-  changed_idx_.clear();
-  for (int i = 0; i < n; ++i) {
-    t.x[i] += vx_[i] * dt;
-    t.y[i] += vy_[i] * dt;
-    if (t.has_impact[i]) {
-      t.x[i] += t.impact_x[i];
-      t.y[i] += t.impact_y[i];
-      t.crashed[i] = 1;
-      t.has_impact[i] = 0;
+  BatchBicycleRates(params_.exact_math, body.length / 2, n, in, vx_.data(), vy_.data(), w_.data());
+  changed_idx_.resize(m);
+  int changed = 0;
+  {
+    double* __restrict x = t.x.data();
+    double* __restrict y = t.y.data();
+    double* __restrict heading = t.heading.data();
+    double* __restrict v = t.speed.data();
+    const double* __restrict vx = vx_.data();
+    const double* __restrict vy = vy_.data();
+    const double* __restrict w = w_.data();
+    int* __restrict changed_idx = changed_idx_.data();
+    for (int i = 0; i < n; ++i) {
+      x[i] += vx[i] * dt;
+      y[i] += vy[i] * dt;
+      const double h = heading[i] + w[i] * dt;
+      // Same bits, same cos/sin: only changed headings are re-evaluated.
+      changed_idx[changed] = i;
+      changed += std::bit_cast<std::uint64_t>(h) != std::bit_cast<std::uint64_t>(heading[i]) ? 1 : 0;
+      heading[i] = h;
+      v[i] += acc[i] * dt;
     }
-    const double heading = t.heading[i] + w_[i] * dt;
-    // Same bits, same cos/sin: only changed headings are re-evaluated.
-    if (std::bit_cast<std::uint64_t>(heading) != std::bit_cast<std::uint64_t>(t.heading[i])) changed_idx_.push_back(i);
-    t.heading[i] = heading;
-    t.speed[i] += t.acceleration[i] * dt;
   }
-  BatchSinCos(params_.exact_math, static_cast<int>(changed_idx_.size()), changed_idx_.data(), t.heading.data(),
-              t.cos_h.data(), t.sin_h.data());
+  // A predicted collision of the previous frame: pushed apart (after the move, as Vehicle.step) and crashed.
+  for (int i = 0; i < n; ++i) {
+    if (!t.has_impact[i]) continue;
+    t.x[i] += t.impact_x[i];
+    t.y[i] += t.impact_y[i];
+    t.crashed[i] = 1;
+    t.has_impact[i] = 0;
+  }
+  BatchSinCos(params_.exact_math, changed, changed_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
   // Closest lane; the common case (well inside a lane) without the full distance expression of ClosestLane.
   const RoadParams& road = params_.road;
-  const double inv_width = 1.0 / road.lane_width;
+  const double inv_width = 1.0 / road.lane_width, width = road.lane_width, length = road.length;
+  const double* __restrict x = t.x.data();
+  const double* __restrict y = t.y.data();
+  int* __restrict lane = t.lane.data();
   for (int i = 0; i < n; ++i) {
-    const double fy = t.y[i] * inv_width;
-    const int k = static_cast<int>(fy + 0.5);
-    if (k >= 0 && k < road.lanes && std::abs(t.y[i] - road.lane_width * k) < 0.45 * road.lane_width &&
-        t.x[i] >= 0 && t.x[i] <= road.length) {
-      t.lane[i] = k;
-    } else {
-      t.lane[i] = ClosestLane(road, t.x[i], t.y[i], t.heading[i]);
-    }
+    const int k = static_cast<int>(y[i] * inv_width + 0.5);
+    const bool clear = k >= 0 && k < road.lanes && std::abs(y[i] - width * k) < 0.45 * width && x[i] >= 0 &&
+                       x[i] <= length;
+    lane[i] = clear ? k : ClosestLane(road, x[i], y[i], t.heading[i]);
   }
 }
 
 void World::SortAndIndex() {
   const Traffic& t = traffic_;
   const std::size_t n = order_.size();
+  // Global x order: refresh the keys; sort only if they are no longer increasing.
   sorted_x_.resize(n);
-  for (std::size_t a = 0; a < n; ++a) sorted_x_[a] = t.x[order_[a]];
-  // Insertion sort by (x, index): the order changes by a few swaps per frame at most.
-  for (std::size_t a = 1; a < n; ++a) {
-    const int v = order_[a];
-    const double xv = sorted_x_[a];
-    std::size_t b = a;
-    while (b > 0 && (sorted_x_[b - 1] > xv || (sorted_x_[b - 1] == xv && order_[b - 1] > v))) {
-      order_[b] = order_[b - 1];
-      sorted_x_[b] = sorted_x_[b - 1];
-      --b;
-    }
-    order_[b] = v;
-    sorted_x_[b] = xv;
-  }
-  const RoadParams& road = params_.road;
-  const auto lanes = static_cast<std::size_t>(road.lanes);
-  lane_x_.resize(lanes * n);
-  lane_idx_.resize(lanes * n);
-  lane_count_.assign(lanes, 0);
-  own_front_.resize(n);
-  own_rear_.resize(n);
-  const double half_band = road.lane_width / 2 + 1.0;  // membership margin 1 m: a car between lanes is in both
-  const double inv_width = 1.0 / road.lane_width;      // only picks the candidate lanes; membership is exact
+  bool sorted = true;
   for (std::size_t a = 0; a < n; ++a) {
-    const int v = order_[a];
-    own_front_[v] = -2;  // not a member of its own lane (off the road's ends): searched when asked
-    const double x = sorted_x_[a], y = t.y[v];
-    if (!(-kLaneVehicleLength <= x && x < road.length + kLaneVehicleLength)) continue;
-    const double fy = y * inv_width;
-    int lo = static_cast<int>(fy);
-    if (fy < lo) --lo;
-    for (int k = std::max(lo, 0); k <= std::min(lo + 1, road.lanes - 1); ++k) {
-      if (std::abs(y - road.lane_width * k) <= half_band) {
-        const std::size_t slot = static_cast<std::size_t>(k) * n + static_cast<std::size_t>(lane_count_[k]++);
-        lane_x_[slot] = x;
-        lane_idx_[slot] = v;
+    sorted_x_[a] = t.x[order_[a]];
+    sorted &= a == 0 || sorted_x_[a - 1] < sorted_x_[a];
+  }
+  if (!sorted) {
+    // Insertion sort by (x, index): the order changes by a few swaps per frame at most.
+    for (std::size_t a = 1; a < n; ++a) {
+      const int v = order_[a];
+      const double xv = sorted_x_[a];
+      std::size_t b = a;
+      while (b > 0 && (sorted_x_[b - 1] > xv || (sorted_x_[b - 1] == xv && order_[b - 1] > v))) {
+        order_[b] = order_[b - 1];
+        sorted_x_[b] = sorted_x_[b - 1];
+        --b;
+      }
+      order_[b] = v;
+      sorted_x_[b] = xv;
+    }
+  }
+  // Lane membership (centre within lane_width/2 + 1 m; a car between two lanes is in both) as a bit mask per car.
+  const RoadParams& road = params_.road;
+  const double half_band = road.lane_width / 2 + 1.0;
+  const double inv_width = 1.0 / road.lane_width;  // only picks the candidate lanes; membership is exact
+  const int last_lane = road.lanes - 1;
+  bool rebuild = member_mask_.size() != n || lane_x_.size() != static_cast<std::size_t>(road.lanes) * n;
+  member_mask_.resize(n, 0);
+  own_lane_.resize(n, -1);
+  for (std::size_t v = 0; v < n; ++v) {
+    const double x = t.x[v], y = t.y[v];
+    std::uint32_t mask = 0;
+    if (-kLaneVehicleLength <= x && x < road.length + kLaneVehicleLength) {
+      const double fy = y * inv_width;
+      int lo = static_cast<int>(fy);
+      lo -= fy < lo ? 1 : 0;
+      for (int k = std::max(lo, 0); k <= std::min(lo + 1, last_lane); ++k) {
+        mask |= std::abs(y - road.lane_width * k) <= half_band ? (1U << k) : 0U;
+      }
+    }
+    rebuild |= mask != member_mask_[v] || t.lane[v] != own_lane_[v];
+    member_mask_[v] = mask;
+    own_lane_[v] = t.lane[v];
+  }
+  // Same members in the same lanes: refresh their x; the lists stay valid while x increases strictly along them.
+  if (!rebuild) {
+    for (std::size_t k = 0; k < static_cast<std::size_t>(road.lanes) && !rebuild; ++k) {
+      double* xs = lane_x_.data() + k * n;
+      const int* idx = lane_idx_.data() + k * n;
+      const int count = lane_count_[k];
+      for (int s = 0; s < count; ++s) {
+        xs[s] = t.x[idx[s]];
+        rebuild |= s > 0 && !(xs[s - 1] < xs[s]);
       }
     }
   }
-  // Own-lane neighbours of every car: the members next to it. An exact x tie with a neighbour is left to the
-  // general search (its tie rules are subtle and it almost never happens).
-  for (std::size_t k = 0; k < lanes; ++k) {
-    const double* xs = lane_x_.data() + k * n;
-    const int* idx = lane_idx_.data() + k * n;
-    const int count = lane_count_[k];
-    for (int s = 0; s < count; ++s) {
-      const int v = idx[s];
-      if (t.lane[v] != static_cast<int>(k)) continue;
-      const bool tie = (s > 0 && xs[s - 1] == xs[s]) || (s + 1 < count && xs[s + 1] == xs[s]) ||
-                       (s + 2 < count && xs[s + 2] == xs[s + 1]) || (s > 1 && xs[s - 2] == xs[s - 1]);
-      if (tie) continue;
-      own_front_[v] = s + 1 < count ? idx[s + 1] : -1;
-      own_rear_[v] = s > 0 ? idx[s - 1] : -1;
+  if (rebuild) RebuildLanes();
+}
+
+void World::RebuildLanes() {
+  const Traffic& t = traffic_;
+  const std::size_t n = order_.size();
+  const auto lanes = static_cast<std::size_t>(params_.road.lanes);
+  lane_x_.resize(lanes * n);
+  lane_idx_.resize(lanes * n);
+  lane_count_.assign(lanes, 0);
+  own_front_.assign(n, -2);
+  own_rear_.assign(n, -1);
+  own_slot_.assign(n, -1);
+  for (std::size_t a = 0; a < n; ++a) {
+    const int v = order_[a];
+    for (std::uint32_t mask = member_mask_[v]; mask != 0; mask &= mask - 1) {
+      const int k = std::countr_zero(mask);
+      const std::size_t slot = static_cast<std::size_t>(k) * n + static_cast<std::size_t>(lane_count_[k]);
+      if (k == t.lane[v]) own_slot_[v] = lane_count_[k];
+      lane_x_[slot] = sorted_x_[a];
+      lane_idx_[slot] = v;
+      ++lane_count_[k];
     }
+  }
+  // Own-lane neighbours of every car: the members next to it. An exact x tie with a neighbour is left to the
+  // general search (its tie rules are subtle and it almost never happens); a car off the road's ends has none.
+  for (std::size_t v = 0; v < n; ++v) {
+    const int s = own_slot_[v];
+    if (s < 0) continue;
+    const std::size_t base = static_cast<std::size_t>(t.lane[v]) * n;
+    const double* xs = lane_x_.data() + base;
+    const int* idx = lane_idx_.data() + base;
+    const int count = lane_count_[static_cast<std::size_t>(t.lane[v])];
+    const bool tie = (s > 0 && xs[s - 1] == xs[s]) || (s + 1 < count && xs[s + 1] == xs[s]) ||
+                     (s + 2 < count && xs[s + 2] == xs[s + 1]) || (s > 1 && xs[s - 2] == xs[s - 1]);
+    if (tie) continue;
+    own_front_[v] = s + 1 < count ? idx[s + 1] : -1;
+    own_rear_[v] = s > 0 ? idx[s - 1] : -1;
   }
 }
 
@@ -358,7 +418,7 @@ void World::HandleCollisions() {
   pairs_.clear();
   for (std::size_t a = 0; a < order_.size(); ++a) {
     for (std::size_t b = a + 1; b < order_.size(); ++b) {
-      if (t.x[order_[b]] - t.x[order_[a]] > bound) break;
+      if (sorted_x_[b] - sorted_x_[a] > bound) break;
       pairs_.emplace_back(std::min(order_[a], order_[b]), std::max(order_[a], order_[b]));
     }
   }

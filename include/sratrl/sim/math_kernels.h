@@ -1,6 +1,6 @@
 // The per-frame transcendental math, batched over vehicles. Two implementations with one contract:
 // `exact` calls glibc per element (bit-identical with highway-env run on glibc libm); `simd` evaluates 4 vehicles at
-// once with SLEEF's 1-ulp AVX2 functions (differences ~1e-15, far inside the 1e-9 parity tolerance).
+// once with SLEEF AVX2 functions (a few ulp; trajectories differ by ~1e-13, far inside the 1e-9 tolerance).
 #pragma once
 
 #include "sratrl/sim/params.h"

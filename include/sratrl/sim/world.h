@@ -5,6 +5,7 @@
 // and collision culling are not quadratic; the per-frame transcendental math is batched (math_kernels.h).
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -58,10 +59,12 @@ class World {
   void Integrate();
   void HandleCollisions();
   void SortAndIndex();
+  void RebuildLanes();
   [[nodiscard]] double DesiredGap(int follower, int leader) const;
   [[nodiscard]] Neighbours SearchLane(int vehicle, int lane) const;
 
   SimParams params_;
+  double two_sqrt_ab_;  // 2 sqrt(a b) of the IDM desired gap
   Traffic traffic_;
   // Derived per frame.
   std::vector<int> order_;                    // vehicle indices sorted by (x, index)
@@ -71,6 +74,9 @@ class World {
   std::vector<int> lane_idx_;
   std::vector<int> lane_count_;
   std::vector<int> own_front_, own_rear_;     // neighbours in the own lane; own_front_ = -2: not known (tie)
+  std::vector<int> own_slot_;                 // each car's slot in its own lane's list (-1: not a member)
+  std::vector<std::uint32_t> member_mask_;    // bit k: the car is a member of lane k
+  std::vector<int> own_lane_;                 // lane each car had when the lists were last checked
   std::vector<double> free_road_;             // own IDM free-road term (valid during the act phase only)
   std::vector<double> log_ratio_;             // simd: log(v / v0) of each car (for MOBIL with another delta)
   std::vector<double> sorted_x_;              // x of order_[k]
