@@ -42,25 +42,37 @@ inline __m256d WrapToPi4(__m256d x) {
   return _mm256_load_pd(v);
 }
 
-// Scratch for packing the non-trivial vehicles; sized to a multiple of 4.
+// Scratch for packing the non-trivial vehicles into whole vectors of 4 (fixed capacity, no allocation per call).
 struct Pack {
   std::vector<int> idx;
   std::vector<double> a, b, c, o1, o2, o3;
-  int Size4() const { return static_cast<int>((idx.size() + 3) / 4 * 4); }
-  void Pad() {
-    const auto m = static_cast<std::size_t>(Size4());
-    for (auto* v : {&a, &b, &c}) v->resize(m, 1.0);
-    for (auto* v : {&o1, &o2, &o3}) v->resize(m);
+  int n = 0;
+  void Reset(int capacity) {
+    const auto m = static_cast<std::size_t>(capacity) + 4;
+    if (idx.size() < m) {
+      idx.resize(m);
+      for (auto* v : {&a, &b, &c, &o1, &o2, &o3}) v->resize(m);
+    }
+    n = 0;
   }
-  void Clear() {
-    idx.clear();
-    for (auto* v : {&a, &b, &c, &o1, &o2, &o3}) v->clear();
+  void Add(int i, double x, double y = 1.0, double z = 1.0) {
+    idx[n] = i;
+    a[n] = x;
+    b[n] = y;
+    c[n] = z;
+    ++n;
+  }
+  // Pads to a multiple of 4 with harmless inputs; returns the padded count.
+  int Padded() {
+    const int m = (n + 3) / 4 * 4;
+    for (int k = n; k < m; ++k) a[k] = b[k] = c[k] = 1.0;
+    return m;
   }
 };
 
-Pack& Scratch() {
+Pack& Scratch(int capacity) {
   thread_local Pack pack;
-  pack.Clear();
+  pack.Reset(capacity);
   return pack;
 }
 
@@ -68,20 +80,17 @@ Pack& Scratch() {
 
 void Steering(const ControllerParams& c, double half_length, int n, const double* r, const double* heading,
               const double* speed, double* out, double* half_tan) {
-  Pack& p = Scratch();
+  Pack& p = Scratch(n);
   for (int i = 0; i < n; ++i) {
     if (r[i] == 0 && heading[i] == 0) {
       out[i] = 0.0;
       half_tan[i] = 0.0;
     } else {
-      p.idx.push_back(i);
-      p.a.push_back(r[i]);
-      p.b.push_back(heading[i]);
-      p.c.push_back(speed[i]);
+      p.Add(i, r[i], heading[i], speed[i]);
     }
   }
-  if (p.idx.empty()) return;
-  p.Pad();
+  if (p.n == 0) return;
+  const int padded = p.Padded();
   const __m256d one = _mm256_set1_pd(1.0), minus_one = _mm256_set1_pd(-1.0);
   const __m256d quarter_pi = _mm256_set1_pd(std::numbers::pi / 4);
   const __m256d minus_quarter_pi = _mm256_set1_pd(-std::numbers::pi / 4);
@@ -92,7 +101,7 @@ void Steering(const ControllerParams& c, double half_length, int n, const double
   const __m256d clipped_tan =
       _mm256_set1_pd(c.max_steering == ControllerParams{}.max_steering ? kClippedTan : 0.5 * std::tan(c.max_steering));
   const __m256d sign_mask = _mm256_set1_pd(-0.0);
-  for (int k = 0; k < p.Size4(); k += 4) {
+  for (int k = 0; k < padded; k += 4) {
     const __m256d rv = _mm256_loadu_pd(&p.a[k]), hv = _mm256_loadu_pd(&p.b[k]), vv = _mm256_loadu_pd(&p.c[k]);
     const __m256d nz = NotZero4(vv);
     const __m256d lat_cmd = _mm256_mul_pd(kp_lat, rv);
@@ -110,7 +119,7 @@ void Steering(const ControllerParams& c, double half_length, int n, const double
     _mm256_storeu_pd(&p.o1[k], steer);
     _mm256_storeu_pd(&p.o2[k], _mm256_blendv_pd(tan_slip, clip_tan, was_clipped));
   }
-  for (std::size_t j = 0; j < p.idx.size(); ++j) {
+  for (int j = 0; j < p.n; ++j) {
     out[p.idx[j]] = p.o1[j];
     half_tan[p.idx[j]] = p.o2[j];
   }
@@ -134,25 +143,24 @@ void BicycleRates(double half_length, int n, const BicycleInputs& in, double* __
 }
 
 void SinCos(int n, const int* idx, const double* heading, double* c, double* s) {
-  Pack& p = Scratch();
+  Pack& p = Scratch(n);
   for (int k = 0; k < n; ++k) {
     const int i = idx[k];
     if (heading[i] == 0) {
       c[i] = 1.0;
       s[i] = heading[i];
     } else {
-      p.idx.push_back(i);
-      p.a.push_back(heading[i]);
+      p.Add(i, heading[i]);
     }
   }
-  if (p.idx.empty()) return;
-  p.Pad();
-  for (int k = 0; k < p.Size4(); k += 4) {
+  if (p.n == 0) return;
+  const int padded = p.Padded();
+  for (int k = 0; k < padded; k += 4) {
     const Sleef___m256d_2 cs = Sleef_sincosd4_u35(_mm256_loadu_pd(&p.a[k]));
     _mm256_storeu_pd(&p.o1[k], cs.y);
     _mm256_storeu_pd(&p.o2[k], cs.x);
   }
-  for (std::size_t j = 0; j < p.idx.size(); ++j) {
+  for (int j = 0; j < p.n; ++j) {
     c[p.idx[j]] = p.o1[j];
     s[p.idx[j]] = p.o2[j];
   }
@@ -172,9 +180,22 @@ void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, 
     // log(0) = -inf gives exp(-inf) = 0, as pow(0, delta) for delta > 0.
     _mm256_storeu_pd(out + i, _mm256_mul_pd(a, _mm256_sub_pd(one, pw)));
   }
-  for (; i < n; ++i) {
-    log_ratio[i] = std::log(std::max(speed[i], 0.0) / std::abs(NotZero(v0[i])));
-    out[i] = comfort_acc * (1 - std::exp(delta[i] * log_ratio[i]));
+  if (i < n) {  // the last 1-3 cars through one padded vector, not scalar libm calls
+    alignas(32) double sp[4] = {1, 1, 1, 1}, tv[4] = {1, 1, 1, 1}, dl[4] = {1, 1, 1, 1}, o[4], lr[4];
+    for (int k = 0; i + k < n; ++k) {
+      sp[k] = speed[i + k];
+      tv[k] = v0[i + k];
+      dl[k] = delta[i + k];
+    }
+    const __m256d ratio =
+        _mm256_div_pd(_mm256_max_pd(_mm256_load_pd(sp), zero), Abs4(NotZero4(_mm256_load_pd(tv))));
+    const __m256d l = Sleef_logd4_u35(ratio);
+    _mm256_store_pd(lr, l);
+    _mm256_store_pd(o, _mm256_mul_pd(a, _mm256_sub_pd(one, Sleef_expd4_u10(_mm256_mul_pd(_mm256_load_pd(dl), l)))));
+    for (int k = 0; i + k < n; ++k) {
+      out[i + k] = o[k];
+      log_ratio[i + k] = lr[k];
+    }
   }
 }
 

@@ -15,7 +15,9 @@
 namespace sratrl::sim {
 
 World::World(const SimParams& params)
-    : params_(params), two_sqrt_ab_(2 * std::sqrt(-params.idm.comfort_acc_max * params.idm.comfort_acc_min)) {}
+    : params_(params),
+      two_sqrt_ab_(2 * std::sqrt(-params.idm.comfort_acc_max * params.idm.comfort_acc_min)),
+      simd_(SimdAvailable()) {}
 
 void World::Reset(std::span<const VehicleInit> vehicles, int ego_speed_index) {
   Traffic& t = traffic_;
@@ -130,9 +132,9 @@ double World::IdmAccelerationOf(int params_of, int follower, int leader) const {
   const IdmParams& p = params_.idm;
   const double v0 = IdmClippedTargetSpeed(t.target_speed[follower], params_.road.speed_limit);
   double acc = 0;
-  if (params_of == follower && !free_road_.empty()) {
+  if (params_of == follower && act_phase_) {
     acc = free_road_[follower];
-  } else if (!params_.exact_math && !free_road_.empty() && SimdAvailable()) {
+  } else if (!params_.exact_math && act_phase_ && simd_) {
     acc = p.comfort_acc_max * (1 - std::exp(t.delta[params_of] * log_ratio_[follower]));
   } else {
     acc = IdmFreeRoad(p, t.delta[params_of], t.speed[follower], v0);
@@ -197,6 +199,7 @@ void World::ComputeCommands() {
   v0_.resize(m);
   free_road_.resize(m);
   log_ratio_.resize(m);
+  act_phase_ = true;
   // Own free-road terms first: they depend only on the pre-frame state and the (already updated) ego target.
   for (int i = 0; i < n; ++i) v0_[i] = IdmClippedTargetSpeed(t.target_speed[i], params_.road.speed_limit);
   BatchFreeRoad(params_.exact_math, params_.idm.comfort_acc_max, n, t.speed.data(), v0_.data(), t.delta.data(),
@@ -205,8 +208,11 @@ void World::ComputeCommands() {
   for (int i = 0; i < n; ++i) {
     if (t.lane[i] != t.target_lane[i]) changing_.push_back(i);
   }
+  const double delay = params_.mobil.lane_change_delay;
   for (int i = 1; i < n; ++i) {
-    if (!t.crashed[i]) ChangeLanePolicy(i);
+    // Most cars are neither changing lane nor at a decision point: skip the call for them.
+    if (t.crashed[i] || (t.lane[i] == t.target_lane[i] && !(delay < t.timer[i]))) continue;
+    ChangeLanePolicy(i);
   }
   for (int i = 0; i < n; ++i) r_[i] = LaneLateral(params_.road, t.target_lane[i], t.y[i]);
   steer_.resize(m);
@@ -222,14 +228,14 @@ void World::ComputeCommands() {
     if (t.crashed[i]) continue;  // a crashed IDM car keeps its last command; clip_actions overrides it
     t.steering[i] = steering[i];
     double acc = free_road_[i];
-    const int front = FindNeighbours(i, t.lane[i]).front;
+    const int front = own_front_[i] != -2 ? own_front_[i] : FindNeighbours(i, t.lane[i]).front;
     if (front >= 0) acc -= IdmInteraction(idm, DesiredGap(i, front), t.x[front] - t.x[i], params_.exact_math);
     if (t.lane[i] != t.target_lane[i]) {
       acc = std::min(acc, IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front));
     }
     t.acceleration[i] = Clip(acc, -params_.idm.acc_max, params_.idm.acc_max);
   }
-  free_road_.clear();  // the cache is only valid for this frame's act phase
+  act_phase_ = false;  // the free-road cache is only valid for this frame's act phase
 }
 
 void World::Integrate() {
@@ -337,21 +343,29 @@ void World::SortAndIndex() {
   bool rebuild = member_mask_.size() != n || lane_x_.size() != static_cast<std::size_t>(road.lanes) * n;
   member_mask_.resize(n, 0);
   own_lane_.resize(n, -1);
+  const double width = road.lane_width, x_lo = -kLaneVehicleLength, x_hi = road.length + kLaneVehicleLength;
+  const double* __restrict xs_all = t.x.data();
+  const double* __restrict ys_all = t.y.data();
+  const int* __restrict lane = t.lane.data();
+  std::uint32_t* __restrict masks = member_mask_.data();
+  int* __restrict own_lane = own_lane_.data();
+  bool changed = false;
   for (std::size_t v = 0; v < n; ++v) {
-    const double x = t.x[v], y = t.y[v];
-    std::uint32_t mask = 0;
-    if (-kLaneVehicleLength <= x && x < road.length + kLaneVehicleLength) {
-      const double fy = y * inv_width;
-      int lo = static_cast<int>(fy);
-      lo -= fy < lo ? 1 : 0;
-      for (int k = std::max(lo, 0); k <= std::min(lo + 1, last_lane); ++k) {
-        mask |= std::abs(y - road.lane_width * k) <= half_band ? (1U << k) : 0U;
-      }
-    }
-    rebuild |= mask != member_mask_[v] || t.lane[v] != own_lane_[v];
-    member_mask_[v] = mask;
-    own_lane_[v] = t.lane[v];
+    const double x = xs_all[v], y = ys_all[v];
+    const double fy = y * inv_width;
+    int lo = static_cast<int>(fy);
+    lo -= fy < lo ? 1 : 0;
+    // The two candidate lanes lo and lo + 1 (a lane's band is narrower than two lane widths).
+    const double r0 = y - width * lo, r1 = y - width * (lo + 1);
+    const bool on_road = x_lo <= x && x < x_hi;
+    const bool m0 = on_road && lo >= 0 && lo <= last_lane && std::abs(r0) <= half_band;
+    const bool m1 = on_road && lo + 1 >= 0 && lo + 1 <= last_lane && std::abs(r1) <= half_band;
+    const std::uint32_t mask = (m0 ? 1U << (lo & 31) : 0U) | (m1 ? 1U << ((lo + 1) & 31) : 0U);
+    changed |= (mask != masks[v]) | (lane[v] != own_lane[v]);
+    masks[v] = mask;
+    own_lane[v] = lane[v];
   }
+  rebuild |= changed;
   // Same members in the same lanes: refresh their x; the lists stay valid while x increases strictly along them.
   if (!rebuild) {
     for (std::size_t k = 0; k < static_cast<std::size_t>(road.lanes) && !rebuild; ++k) {
@@ -416,21 +430,24 @@ void World::HandleCollisions() {
   // Any pair that can pass the pre-check has |dx| <= diagonal + speed * dt <= bound.
   const double bound = diagonal + max_speed * dt;
   pairs_.clear();
+  const double pre_check = (diagonal + diagonal) / 2;
   for (std::size_t a = 0; a < order_.size(); ++a) {
     for (std::size_t b = a + 1; b < order_.size(); ++b) {
       if (sorted_x_[b] - sorted_x_[a] > bound) break;
-      pairs_.emplace_back(std::min(order_[a], order_[b]), std::max(order_[a], order_[b]));
+      const int i = std::min(order_[a], order_[b]), j = std::max(order_[a], order_[b]);
+      if (!(t.check_collisions[i] || t.check_collisions[j])) continue;
+      // Two cars both heading exactly 0 are axis-aligned boxes whose y axis is one of the SAT normals, and they do
+      // not move laterally: more than one car width apart in y, the SAT reports neither overlap nor impact.
+      if (t.heading[i] == 0 && t.heading[j] == 0 && std::abs(t.y[j] - t.y[i]) > body.width + 1e-9) continue;
+      // _is_colliding's pre-check, with the lower index's speed.
+      const double dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
+      if (std::sqrt(dx * dx + dy * dy) > pre_check + t.speed[i] * dt) continue;
+      pairs_.emplace_back(i, j);
     }
   }
   // highway-env visits pairs in (i, j > i) order, and a later pair overwrites an earlier impact.
   std::sort(pairs_.begin(), pairs_.end());
   for (const auto& [i, j] : pairs_) {
-    if (!(t.check_collisions[i] || t.check_collisions[j])) continue;
-    // Two cars both heading exactly 0 are axis-aligned boxes whose y axis is one of the SAT normals, and they do
-    // not move laterally: more than one car width apart in y, the SAT reports neither overlap nor impact.
-    if (t.heading[i] == 0 && t.heading[j] == 0 && std::abs(t.y[j] - t.y[i]) > body.width + 1e-9) continue;
-    const double dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
-    if (std::sqrt(dx * dx + dy * dy) > (diagonal + diagonal) / 2 + t.speed[i] * dt) continue;
     const Polygon pa = VehiclePolygon(t.x[i], t.y[i], t.cos_h[i], t.sin_h[i], body.length, body.width);
     const Polygon pb = VehiclePolygon(t.x[j], t.y[j], t.cos_h[j], t.sin_h[j], body.length, body.width);
     const Vec2 da{t.speed[i] * t.cos_h[i] * dt, t.speed[i] * t.sin_h[i] * dt};

@@ -65,6 +65,8 @@ class World {
 
   SimParams params_;
   double two_sqrt_ab_;  // 2 sqrt(a b) of the IDM desired gap
+  bool simd_;           // the SIMD kernels are available on this CPU
+  bool act_phase_ = false;  // inside ComputeCommands: free_road_ and log_ratio_ are this frame's
   Traffic traffic_;
   // Derived per frame.
   std::vector<int> order_;                    // vehicle indices sorted by (x, index)
