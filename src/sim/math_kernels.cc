@@ -28,9 +28,10 @@ void BatchSteering(bool exact, const ControllerParams& c, double half_length, in
                    const double* heading, const double* speed, double* steering_out, double* half_tan_out) {
   if (!exact && SimdAvailable()) return avx2::Steering(c, half_length, n, r, heading, speed, steering_out, half_tan_out);
   for (int i = 0; i < n; ++i) {
-    // A car on its lane centre, heading straight, steers exactly 0 (every intermediate value is 0).
-    steering_out[i] = (r[i] == 0 && heading[i] == 0) ? 0.0
-                                                     : SteeringControl(c, half_length, r[i], heading[i], speed[i]);
+    double half_tan = 0;
+    if (!SmallAngleSteering(c, half_length, r[i], heading[i], speed[i], &steering_out[i], &half_tan)) {
+      steering_out[i] = SteeringControl(c, half_length, r[i], heading[i], speed[i]);
+    }
   }
 }
 
@@ -41,10 +42,12 @@ void BatchBicycleRates(bool exact, double half_length, int n, const BicycleInput
   const double* heading = in.heading;
   const double* speed = in.speed;
   for (int i = 0; i < n; ++i) {
-    if (steering[i] == 0 && heading[i] == 0) {
-      vx[i] = speed[i];
-      vy[i] = speed[i] * 0.0;
-      w[i] = speed[i] * 0.0 / half_length;
+    if (std::abs(steering[i]) < kSmallAngle && std::abs(heading[i]) < kSmallAngle) {
+      // tan, atan, sin are identities and cos is 1 here: beta = steering / 2 exactly as glibc computes it.
+      const double beta = 1.0 / 2 * steering[i];
+      vx[i] = speed[i] * 1.0;
+      vy[i] = speed[i] * (heading[i] + beta);
+      w[i] = speed[i] * beta / half_length;
       continue;
     }
     const double beta = std::atan(1.0 / 2 * std::tan(steering[i]));
@@ -58,7 +61,7 @@ void BatchSinCos(bool exact, int n, const int* idx, const double* heading, doubl
   if (!exact && SimdAvailable()) return avx2::SinCos(n, idx, heading, cos_out, sin_out);
   for (int k = 0; k < n; ++k) {
     const int i = idx[k];
-    if (heading[i] == 0) {
+    if (std::abs(heading[i]) < kSmallAngle) {  // sin h = h and cos h = 1 in double precision
       cos_out[i] = 1.0;
       sin_out[i] = heading[i];
     } else {

@@ -82,10 +82,7 @@ void Steering(const ControllerParams& c, double half_length, int n, const double
               const double* speed, double* out, double* half_tan) {
   Pack& p = Scratch(n);
   for (int i = 0; i < n; ++i) {
-    if (r[i] == 0 && heading[i] == 0) {
-      out[i] = 0.0;
-      half_tan[i] = 0.0;
-    } else {
+    if (!SmallAngleSteering(c, half_length, r[i], heading[i], speed[i], &out[i], &half_tan[i])) {
       p.Add(i, r[i], heading[i], speed[i]);
     }
   }
@@ -146,7 +143,7 @@ void SinCos(int n, const int* idx, const double* heading, double* c, double* s) 
   Pack& p = Scratch(n);
   for (int k = 0; k < n; ++k) {
     const int i = idx[k];
-    if (heading[i] == 0) {
+    if (std::abs(heading[i]) < kSmallAngle) {  // sin h = h and cos h = 1 in double precision
       c[i] = 1.0;
       s[i] = heading[i];
     } else {

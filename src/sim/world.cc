@@ -14,6 +14,10 @@
 
 namespace sratrl::sim {
 
+// The per-frame passes are also compiled for AVX2 and picked at load time (GCC ifunc); the arithmetic is the same
+// IEEE operations without contraction, so both clones give identical results.
+#define SRATRL_HOT [[gnu::target_clones("avx2", "default")]]
+
 World::World(const SimParams& params)
     : params_(params),
       two_sqrt_ab_(2 * std::sqrt(-params.idm.comfort_acc_max * params.idm.comfort_acc_min)),
@@ -191,7 +195,7 @@ void World::ChangeLanePolicy(int i) {
 
 // ---- one frame ---------------------------------------------------------------------------------------------------
 
-void World::ComputeCommands() {
+SRATRL_HOT void World::ComputeCommands() {
   Traffic& t = traffic_;
   const int n = t.size();
   const auto m = static_cast<std::size_t>(n);
@@ -238,7 +242,7 @@ void World::ComputeCommands() {
   act_phase_ = false;  // the free-road cache is only valid for this frame's act phase
 }
 
-void World::Integrate() {
+SRATRL_HOT void World::Integrate() {
   Traffic& t = traffic_;
   const int n = t.size();
   const auto m = static_cast<std::size_t>(n);
@@ -310,7 +314,7 @@ void World::Integrate() {
   }
 }
 
-void World::SortAndIndex() {
+SRATRL_HOT void World::SortAndIndex() {
   const Traffic& t = traffic_;
   const std::size_t n = order_.size();
   // Global x order: refresh the keys; sort only if they are no longer increasing.
@@ -381,7 +385,7 @@ void World::SortAndIndex() {
   if (rebuild) RebuildLanes();
 }
 
-void World::RebuildLanes() {
+SRATRL_HOT void World::RebuildLanes() {
   const Traffic& t = traffic_;
   const std::size_t n = order_.size();
   const auto lanes = static_cast<std::size_t>(params_.road.lanes);
@@ -419,7 +423,7 @@ void World::RebuildLanes() {
   }
 }
 
-void World::HandleCollisions() {
+SRATRL_HOT void World::HandleCollisions() {
   Traffic& t = traffic_;
   const int n = t.size();
   const BodyParams& body = params_.body;

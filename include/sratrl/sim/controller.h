@@ -24,6 +24,31 @@ namespace sratrl::sim {
   return Clip(steering, -c.max_steering, c.max_steering);
 }
 
+/// Below this magnitude glibc's (and SLEEF's) sin, tan, asin and atan return their argument and cos returns 1.
+inline constexpr double kSmallAngle = 0x1p-30;
+
+/// SteeringControl for a car (almost) on its lane centre and heading: when every angle involved is below kSmallAngle
+/// the transcendental functions are identities, so the result is computed exactly without them. Returns false
+/// (and leaves the outputs alone) otherwise. half_tan = tan(steering) / 2 = the slip tangent.
+[[nodiscard]] inline bool SmallAngleSteering(const ControllerParams& c, double half_length, double r, double heading,
+                                             double speed, double* steering, double* half_tan) {
+  if (r == 0 && heading == 0) {  // on the lane centre, heading straight: every intermediate value is 0
+    *steering = 0.0;
+    *half_tan = 0.0;
+    return true;
+  }
+  if (!(std::abs(heading) < kSmallAngle)) return false;
+  const double nz = NotZero(speed);
+  const double heading_cmd = -(1 / c.tau_lateral) * r / nz;  // asin(u) = u
+  if (!(std::abs(heading_cmd) < kSmallAngle)) return false;
+  const double heading_rate_cmd = (1 / c.tau_heading) * WrapToPi((0.0 + heading_cmd) - heading);
+  const double z = half_length / nz * heading_rate_cmd;  // slip = asin(z) = z
+  if (!(std::abs(z) < kSmallAngle / 2)) return false;
+  *steering = 2 * z;  // atan(2 tan(z)) = 2 z
+  *half_tan = z;
+  return true;
+}
+
 /// Proportional speed tracking; not clipped (the ego's acceleration is unbounded in highway-env).
 [[nodiscard]] inline double SpeedControl(const ControllerParams& c, double target_speed, double speed) {
   return (1 / c.tau_acc) * (target_speed - speed);

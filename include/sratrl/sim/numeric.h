@@ -24,7 +24,10 @@ namespace sratrl::sim {
 
 /// ((x + pi) % 2pi) - pi with floor modulo.
 [[nodiscard]] inline double WrapToPi(double x) {
-  return FloorMod(x + std::numbers::pi, 2 * std::numbers::pi) - std::numbers::pi;
+  const double t = x + std::numbers::pi;
+  // fmod is the identity on [0, 2pi), where nearly every argument falls.
+  const double m = (t >= 0 && t < 2 * std::numbers::pi) ? t : FloorMod(t, 2 * std::numbers::pi);
+  return m - std::numbers::pi;
 }
 
 /// Linear map of v from [x0, x1] to [y0, y1], evaluated in highway-env's order.

@@ -83,7 +83,7 @@ class World {
   std::vector<double> log_ratio_;             // simd: log(v / v0) of each car (for MOBIL with another delta)
   std::vector<double> sorted_x_;              // x of order_[k]
   // Scratch.
-  std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_, old_heading_;
+  std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_;
   std::vector<int> all_idx_, changed_idx_, changing_;
   std::vector<std::pair<int, int>> pairs_;
 };
