@@ -150,18 +150,21 @@ double World::IdmAccelerationOf(int params_of, int follower, int leader) const {
 bool World::Mobil(int i, int candidate) const {
   const Traffic& t = traffic_;
   const Neighbours nb_new = FindNeighbours(i, candidate);
-  MobilInputs in;
-  in.new_follower_pred = IdmAccelerationOf(i, nb_new.rear, i);
-  if (in.new_follower_pred < -params_.mobil.max_braking_imposed) return false;
   const Neighbours nb_old = FindNeighbours(i, t.lane[i]);
+  MobilInputs in;
   in.self_pred = IdmAccelerationOf(i, i, nb_new.front);
   in.self_now = IdmAccelerationOf(i, i, nb_old.front);
-  // With zero politeness the other terms are multiplied by 0 and cannot change the decision (all finite).
-  if (params_.mobil.politeness != 0) {
-    in.new_follower = IdmAccelerationOf(i, nb_new.rear, nb_new.front);
-    in.old_follower = IdmAccelerationOf(i, nb_old.rear, i);
-    in.old_follower_pred = IdmAccelerationOf(i, nb_old.rear, nb_old.front);
+  if (params_.mobil.politeness == 0) {
+    // Both tests must pass and have no side effects, so the cheap incentive test (cached free-road terms) goes
+    // first; the other drivers' terms are multiplied by 0 and cannot change the decision (all finite).
+    if (in.self_pred - in.self_now < params_.mobil.min_acc_gain) return false;
+    in.new_follower_pred = IdmAccelerationOf(i, nb_new.rear, i);
+    return MobilAccepts(params_.mobil, in);
   }
+  in.new_follower_pred = IdmAccelerationOf(i, nb_new.rear, i);
+  in.new_follower = IdmAccelerationOf(i, nb_new.rear, nb_new.front);
+  in.old_follower = IdmAccelerationOf(i, nb_old.rear, i);
+  in.old_follower_pred = IdmAccelerationOf(i, nb_old.rear, nb_old.front);
   return MobilAccepts(params_.mobil, in);
 }
 
