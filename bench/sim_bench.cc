@@ -33,8 +33,8 @@ void BM_EnvStep(benchmark::State& state) {
     if (r.terminated || r.truncated) env.Reset(++seed, obs.data());
   }
   state.SetLabel(kNames[state.range(0)]);
-  state.counters["env_steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                         benchmark::Counter::kIsRate);
+  state.counters["env_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_EnvStep)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
@@ -49,8 +49,8 @@ void BM_BatchedStep(benchmark::State& state) {
     for (int& a : actions) a = static_cast<int>(rng.Integers(5));
     batch.Step(actions);
   }
-  state.counters["env_steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * envs,
-                                                         benchmark::Counter::kIsRate);
+  state.counters["env_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * envs, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_BatchedStep)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
@@ -70,8 +70,8 @@ void BM_Frame(benchmark::State& state) {
     }
   }
   state.SetLabel(c.math);
-  state.counters["vehicle_frames_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * world.traffic().size(), benchmark::Counter::kIsRate);
+  state.counters["vehicle_frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * world.traffic().size(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Frame)->Arg(0)->Arg(1)->Unit(benchmark::kNanosecond);
 

@@ -84,7 +84,7 @@ int Run(const BenchSimOptions& o) {
   std::vector<double> rates, vehicles;
   for (int r = 0; r < o.repeats; ++r) {
     const Measure m = (o.threads == 1 && envs == 1) ? RunSingle(c, o.seconds, o.seed)
-                                                     : RunBatched(c, envs, o.threads, o.seconds, o.seed);
+                                                    : RunBatched(c, envs, o.threads, o.seconds, o.seed);
     rates.push_back(m.steps / m.elapsed);
     vehicles.push_back(m.vehicle_steps / m.steps);
     fmt::print("# repeat {}: {:.0f} env steps/s ({:.1f} vehicles on average, {:.2f} s)\n", r + 1, rates.back(),
@@ -126,8 +126,11 @@ Command AddBench(CLI::App& app) {
   sim->add_option("--policy-hz", o->policy_hz, "policy frequency [Hz]");
   sim->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 256))->capture_default_str();
   sim->add_option("--envs", o->envs, "environments (default 1 on one thread, 8 per thread otherwise)");
-  sim->add_option("--seconds", o->seconds, "seconds per repeat")->check(CLI::Range(0.01, 3600.0))->capture_default_str();
-  sim->add_option("--repeats", o->repeats, "repeats (the median is reported)")->check(CLI::Range(1, 100))
+  sim->add_option("--seconds", o->seconds, "seconds per repeat")
+      ->check(CLI::Range(0.01, 3600.0))
+      ->capture_default_str();
+  sim->add_option("--repeats", o->repeats, "repeats (the median is reported)")
+      ->check(CLI::Range(1, 100))
       ->capture_default_str();
   sim->add_option("--seed", o->seed, "seed")->capture_default_str();
   return {cmd, [o, sim] {

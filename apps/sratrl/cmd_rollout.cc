@@ -73,8 +73,8 @@ int Run(const RolloutOptions& o) {
     }
   }
   const double n = o.episodes;
-  fmt::print("# mean return={:.4f} cost={:.4f} crash_ratio={:.3f} mean_speed={:.3f}\n", sum_return / n,
-             sum_cost / n, crashes / n, sum_speed / n);
+  fmt::print("# mean return={:.4f} cost={:.4f} crash_ratio={:.3f} mean_speed={:.3f}\n", sum_return / n, sum_cost / n,
+             crashes / n, sum_speed / n);
   return 0;
 }
 

@@ -4,8 +4,8 @@
 #include <algorithm>
 
 #include "commands.h"
-#include "sratrl/env/highway_env.h"
 #include "sratrl/core/atomic_file.h"
+#include "sratrl/env/highway_env.h"
 #include "sratrl/env/registry.h"
 
 namespace sratrl::cli {

@@ -4,24 +4,23 @@
 #include <iostream>
 
 #include "commands.h"
-#include "sratrl/core/check.h"
 #include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
 #include "sratrl/env/registry.h"
 
 namespace sratrl::cli {
 
 void EnvOptions::Register(CLI::App* cmd, const std::string& default_scenario) {
   scenario = default_scenario;
-  cmd->add_option("--scenario", scenario, "registered scenario (see `sratrl scenario list`)")
-      ->capture_default_str();
+  cmd->add_option("--scenario", scenario, "registered scenario (see `sratrl scenario list`)")->capture_default_str();
   cmd->add_option("--config", config_file, "TOML env config file (overrides the scenario preset)");
   cmd->add_option("--density", density, "traffic density preset: low, medium or high");
   cmd->add_option("--set", overrides, "override one config key: --set key=value (repeatable)");
 }
 
 env::EnvConfig EnvOptions::Resolve() const {
-  env::EnvConfig c = config_file.empty() ? env::ScenarioDefaults(scenario)
-                                         : env::ParseEnvConfig(ReadFile(config_file), config_file);
+  env::EnvConfig c =
+      config_file.empty() ? env::ScenarioDefaults(scenario) : env::ParseEnvConfig(ReadFile(config_file), config_file);
   if (!density.empty()) env::ApplyOverride(&c, "density=" + density);
   for (const auto& kv : overrides) env::ApplyOverride(&c, kv);
   env::Validate(c);

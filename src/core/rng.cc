@@ -27,8 +27,7 @@ std::uint32_t Mix(std::uint32_t x, std::uint32_t y) {
   return result;
 }
 
-constexpr Uint128 kPcgMultiplier =
-    (static_cast<Uint128>(0x2360ED051FC65DA4ULL) << 64) | 0x4385DF649FCCF645ULL;
+constexpr Uint128 kPcgMultiplier = (static_cast<Uint128>(0x2360ED051FC65DA4ULL) << 64) | 0x4385DF649FCCF645ULL;
 
 }  // namespace
 

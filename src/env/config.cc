@@ -2,11 +2,11 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <toml++/toml.h>
 #include <variant>
 
 #include "sratrl/core/check.h"
@@ -133,8 +133,8 @@ void SetField(EnvConfig* c, const Field& f, const toml::node& node, const std::s
           std::string v = node.as_string()->get();
           if (!f.info.choices.empty() &&
               std::find(f.info.choices.begin(), f.info.choices.end(), v) == f.info.choices.end()) {
-            throw InputError(fmt::format("{}: '{}' = \"{}\" is not one of: {}", where, name, v,
-                                         fmt::join(f.info.choices, ", ")));
+            throw InputError(
+                fmt::format("{}: '{}' = \"{}\" is not one of: {}", where, name, v, fmt::join(f.info.choices, ", ")));
           }
           c->*member = std::move(v);
         }
@@ -153,9 +153,7 @@ toml::table ParseToml(std::string_view text, const std::string& source) {
 
 }  // namespace
 
-int EnvConfig::frames_per_step() const {
-  return static_cast<int>(std::floor(simulation_frequency / policy_frequency));
-}
+int EnvConfig::frames_per_step() const { return static_cast<int>(std::floor(simulation_frequency / policy_frequency)); }
 
 const std::vector<FieldInfo>& EnvConfigFields() {
   static const std::vector<FieldInfo> infos = [] {
@@ -264,8 +262,8 @@ void ApplyOverride(EnvConfig* c, std::string_view kv) {
 
 void Validate(const EnvConfig& c) {
   if (c.policy_frequency > c.simulation_frequency) {
-    throw InputError(fmt::format("policy_frequency ({}) must not exceed simulation_frequency ({})",
-                                 c.policy_frequency, c.simulation_frequency));
+    throw InputError(fmt::format("policy_frequency ({}) must not exceed simulation_frequency ({})", c.policy_frequency,
+                                 c.simulation_frequency));
   }
   if (c.initial_lane >= c.lanes) {
     throw InputError(fmt::format("initial_lane {} does not exist on a {}-lane road", c.initial_lane, c.lanes));
@@ -276,7 +274,8 @@ void Validate(const EnvConfig& c) {
   if (c.traffic_speed_min > c.traffic_speed_max) throw InputError("traffic_speed_min exceeds traffic_speed_max");
   if (c.reward_speed_min >= c.reward_speed_max) throw InputError("reward_speed_min must be below reward_speed_max");
   if (c.v_min >= c.v_max) throw InputError("v_min must be below v_max");
-  if (c.traffic == "density" && c.initial_lane >= 0 && c.reward == "lanechange" && c.initial_lane == c.goal_lane_index()) {
+  if (c.traffic == "density" && c.initial_lane >= 0 && c.reward == "lanechange" &&
+      c.initial_lane == c.goal_lane_index()) {
     throw InputError("initial_lane must differ from the goal lane in the lane-change task");
   }
 }

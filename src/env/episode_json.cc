@@ -36,9 +36,10 @@ void EpisodeRecorder::Record(const HighwayEnv& env, int action, const StepResult
 }
 
 std::string EpisodeRecorder::Dump() const {
-  std::string out = "{\n\"schema_version\": 1,\n\"vehicle_fields\": [\"x\",\"y\",\"heading\",\"speed\",\"lane\","
-                    "\"target_lane\",\"crashed\"],\n\"config_toml\": " +
-                    json(config_toml_).dump() + ",\n\"steps\": [\n";
+  std::string out =
+      "{\n\"schema_version\": 1,\n\"vehicle_fields\": [\"x\",\"y\",\"heading\",\"speed\",\"lane\","
+      "\"target_lane\",\"crashed\"],\n\"config_toml\": " +
+      json(config_toml_).dump() + ",\n\"steps\": [\n";
   for (std::size_t i = 0; i < steps_.size(); ++i) out += steps_[i] + (i + 1 < steps_.size() ? ",\n" : "\n");
   return out + "]\n}\n";
 }
@@ -53,8 +54,8 @@ class DiffTable {
     FieldDiff& d = diffs_[field];
     d.field = field;
     const double diff = (std::isnan(expected) != std::isnan(actual)) ? INFINITY
-                        : std::isnan(expected)                      ? 0.0
-                                                                    : std::abs(expected - actual);
+                        : std::isnan(expected)                       ? 0.0
+                                                                     : std::abs(expected - actual);
     if (diff > d.max_abs_diff) {
       d.max_abs_diff = diff;
       d.where = fmt::format("{} [{}]: expected {:.17g}, got {:.17g}", context_, index, expected, actual);
@@ -209,7 +210,8 @@ CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_see
       env.Reset(Get<std::uint64_t>(doc, "seed", "case"), obs.data());
       const auto& t = env.world().traffic();
       if (t.size() != static_cast<int>(recorded.size())) {
-        throw InputError(fmt::format("case: {} vehicles recorded, {} spawned from the seed", recorded.size(), t.size()));
+        throw InputError(
+            fmt::format("case: {} vehicles recorded, {} spawned from the seed", recorded.size(), t.size()));
       }
       for (std::size_t i = 0; i < recorded.size(); ++i) {
         d.Add("initial.x", recorded[i].x, t.x[i]);
@@ -232,7 +234,8 @@ CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_see
     env.SetFrameObserver([&](int frame) {
       for (const json& f : frames) {
         d.SetContext(fmt::format("frame {}", frame));
-        if (f.at("frame").get<int>() == frame) CompareVehicles(d, "frame", f.at("vehicles"), env.world().traffic(), false);
+        if (f.at("frame").get<int>() == frame)
+          CompareVehicles(d, "frame", f.at("vehicles"), env.world().traffic(), false);
       }
     });
     const json& steps = doc.at("steps");

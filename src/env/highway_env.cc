@@ -154,7 +154,7 @@ StepInfo HighwayEnv::MakeInfo(double* reward) const {
   info.cost = CurrentCost();
   if (config_.reward == "highway") {
     const HighwayRewardWeights w{config_.collision_reward, config_.right_lane_reward, config_.high_speed_reward,
-                                 config_.reward_speed_min,  config_.reward_speed_max,  config_.normalize_reward};
+                                 config_.reward_speed_min, config_.reward_speed_max,  config_.normalize_reward};
     const HighwayRewardTerms terms = HighwayTerms(w, info.crashed, t.target_lane[0], config_.lanes,
                                                   t.speed[0] * std::cos(t.heading[0]), !info.offroad);
     info.term[0] = terms.collision;
@@ -191,8 +191,7 @@ std::pair<double, double> HighwayEnv::reward_range() const {
   if (config_.reward == "lanechange") {
     // The ego's speed never goes below 0 (speed tracking toward targets >= 20 m/s, crashed cars decay to 0).
     const double e_lo = (0.0 - config_.v_min) / (config_.v_max - config_.v_min);
-    return {-config_.w_s + config_.w_e * std::min(e_lo, 0.0) + config_.w_g / config_.lanes,
-            config_.w_e + config_.w_g};
+    return {-config_.w_s + config_.w_e * std::min(e_lo, 0.0) + config_.w_g / config_.lanes, config_.w_e + config_.w_g};
   }
   // Intrinsic: bounded by the top speed (MAX_SPEED plus one frame of overshoot) plus a collision push.
   const double max_disp = (params_.body.max_speed + 10.0) / config_.policy_frequency + params_.body.length;

@@ -54,8 +54,7 @@ EnvConfig Source() {
 const std::vector<ScenarioInfo>& Scenarios() {
   static const std::vector<ScenarioInfo> scenarios = {
       {"highway-v0", "highway-env's highway-v0, exactly (4 lanes, 50 cars, 15 Hz sim, 1 Hz policy, 40 s)", HighwayV0},
-      {"highway-fast-v0", "highway-env's highway-fast-v0 (3 lanes, 20 cars, 5 Hz, ego-only collisions)",
-       HighwayFastV0},
+      {"highway-fast-v0", "highway-env's highway-fast-v0 (3 lanes, 20 cars, 5 Hz, ego-only collisions)", HighwayFastV0},
       {"lanechange", "paper target task: reach the rightmost lane; reward w_s r_s + w_e r_e + w_g r_g, THW cost",
        LaneChange},
       {"source", "paper source task for the teacher: sparse traffic, intrinsic reward |p_t - p_t-1|", Source},

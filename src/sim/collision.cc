@@ -29,9 +29,8 @@ Vec2 Centre(const Polygon& p) {
 }  // namespace
 
 Polygon VehiclePolygon(double x, double y, double c, double s, double length, double width) {
-  const std::array<Vec2, 4> corners = {
-      Vec2{-length / 2, -width / 2}, Vec2{-length / 2, width / 2}, Vec2{length / 2, width / 2},
-      Vec2{length / 2, -width / 2}};
+  const std::array<Vec2, 4> corners = {Vec2{-length / 2, -width / 2}, Vec2{-length / 2, width / 2},
+                                       Vec2{length / 2, width / 2}, Vec2{length / 2, -width / 2}};
   Polygon p;
   for (std::size_t i = 0; i < 4; ++i) {
     p[i] = {(c * corners[i].x + (-s) * corners[i].y) + x, (s * corners[i].x + c * corners[i].y) + y};

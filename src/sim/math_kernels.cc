@@ -26,7 +26,8 @@ bool SimdAvailable() {
 // The exact forms below evaluate highway-env's expressions with glibc, element by element; half_tan is not used.
 void BatchSteering(bool exact, const ControllerParams& c, double half_length, int n, const double* r,
                    const double* heading, const double* speed, double* steering_out, double* half_tan_out) {
-  if (!exact && SimdAvailable()) return avx2::Steering(c, half_length, n, r, heading, speed, steering_out, half_tan_out);
+  if (!exact && SimdAvailable())
+    return avx2::Steering(c, half_length, n, r, heading, speed, steering_out, half_tan_out);
   for (int i = 0; i < n; ++i) {
     double half_tan = 0;
     if (!SmallAngleSteering(c, half_length, r[i], heading[i], speed[i], &steering_out[i], &half_tan)) {

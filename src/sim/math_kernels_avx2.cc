@@ -169,8 +169,8 @@ void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, 
   const __m256d a = _mm256_set1_pd(comfort_acc), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
   int i = 0;
   for (; i + 4 <= n; i += 4) {
-    const __m256d ratio = _mm256_div_pd(_mm256_max_pd(_mm256_loadu_pd(speed + i), zero),
-                                        Abs4(NotZero4(_mm256_loadu_pd(v0 + i))));
+    const __m256d ratio =
+        _mm256_div_pd(_mm256_max_pd(_mm256_loadu_pd(speed + i), zero), Abs4(NotZero4(_mm256_loadu_pd(v0 + i))));
     const __m256d lr = Sleef_logd4_u35(ratio);
     _mm256_storeu_pd(log_ratio + i, lr);
     const __m256d pw = Sleef_expd4_u10(_mm256_mul_pd(_mm256_loadu_pd(delta + i), lr));
@@ -184,8 +184,7 @@ void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, 
       tv[k] = v0[i + k];
       dl[k] = delta[i + k];
     }
-    const __m256d ratio =
-        _mm256_div_pd(_mm256_max_pd(_mm256_load_pd(sp), zero), Abs4(NotZero4(_mm256_load_pd(tv))));
+    const __m256d ratio = _mm256_div_pd(_mm256_max_pd(_mm256_load_pd(sp), zero), Abs4(NotZero4(_mm256_load_pd(tv))));
     const __m256d l = Sleef_logd4_u35(ratio);
     _mm256_store_pd(lr, l);
     _mm256_store_pd(o, _mm256_mul_pd(a, _mm256_sub_pd(one, Sleef_expd4_u10(_mm256_mul_pd(_mm256_load_pd(dl), l)))));

@@ -143,7 +143,8 @@ double World::IdmAccelerationOf(int params_of, int follower, int leader) const {
   } else {
     acc = IdmFreeRoad(p, t.delta[params_of], t.speed[follower], v0);
   }
-  if (leader >= 0) acc -= IdmInteraction(p, DesiredGap(follower, leader), t.x[leader] - t.x[follower], params_.exact_math);
+  if (leader >= 0)
+    acc -= IdmInteraction(p, DesiredGap(follower, leader), t.x[leader] - t.x[follower], params_.exact_math);
   return acc;
 }
 
@@ -270,7 +271,7 @@ SRATRL_HOT void World::Integrate() {
   vy_.resize(m);
   w_.resize(m);
   const BicycleInputs in{t.steering.data(), half_tan_.data(), t.heading.data(),
-                        t.cos_h.data(),    t.sin_h.data(),    t.speed.data()};
+                         t.cos_h.data(),    t.sin_h.data(),   t.speed.data()};
   BatchBicycleRates(params_.exact_math, body.length / 2, n, in, vx_.data(), vy_.data(), w_.data());
   changed_idx_.resize(m);
   int changed = 0;
@@ -311,8 +312,8 @@ SRATRL_HOT void World::Integrate() {
   int* __restrict lane = t.lane.data();
   for (int i = 0; i < n; ++i) {
     const int k = static_cast<int>(y[i] * inv_width + 0.5);
-    const bool clear = k >= 0 && k < road.lanes && std::abs(y[i] - width * k) < 0.45 * width && x[i] >= 0 &&
-                       x[i] <= length;
+    const bool clear =
+        k >= 0 && k < road.lanes && std::abs(y[i] - width * k) < 0.45 * width && x[i] >= 0 && x[i] <= length;
     lane[i] = clear ? k : ClosestLane(road, x[i], y[i], t.heading[i]);
   }
 }

@@ -72,7 +72,8 @@ TEST_P(ScenarioConformance, RandomEpisodesRespectTheDeclaredSpaces) {
 
 INSTANTIATE_TEST_SUITE_P(AllScenarios, ScenarioConformance, ::testing::ValuesIn(Variants()),
                          [](const ::testing::TestParamInfo<Variant>& param_info) {
-                           std::string n = param_info.param.scenario + "_" + param_info.param.density + "_" + param_info.param.math;
+                           std::string n =
+                               param_info.param.scenario + "_" + param_info.param.density + "_" + param_info.param.math;
                            for (char& ch : n) {
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            }

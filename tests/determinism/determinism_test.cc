@@ -57,14 +57,13 @@ TEST_P(Determinism, DifferentSeedsGiveDifferentTraffic) {
   EXPECT_FALSE(BitEqual(RunTrace(c, 1, 30), RunTrace(c, 2, 30)));
 }
 
-INSTANTIATE_TEST_SUITE_P(AllScenarios, Determinism, ::testing::ValuesIn(ScenarioNames()),
-                         [](const auto& param_info) {
-                           std::string n = param_info.param;
-                           for (char& ch : n) {
-                             if (ch == '-') ch = '_';
-                           }
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(AllScenarios, Determinism, ::testing::ValuesIn(ScenarioNames()), [](const auto& param_info) {
+  std::string n = param_info.param;
+  for (char& ch : n) {
+    if (ch == '-') ch = '_';
+  }
+  return n;
+});
 
 TEST(BatchedEnvTest, ResultsDoNotDependOnThreadCount) {
   const EnvConfig c = ScenarioDefaults("lanechange");
@@ -107,8 +106,7 @@ TEST(BatchedEnvTest, AutoResetReturnsFinalObservationAndStartsANewEpisode) {
     EXPECT_TRUE(s.truncated[i]);
     EXPECT_EQ(b.env(i).policy_steps(), 0) << "already reset";
     EXPECT_NE(std::vector<float>(s.obs.begin() + i * b.obs_size(), s.obs.begin() + (i + 1) * b.obs_size()),
-              std::vector<float>(s.final_obs.begin() + i * b.obs_size(),
-                                 s.final_obs.begin() + (i + 1) * b.obs_size()));
+              std::vector<float>(s.final_obs.begin() + i * b.obs_size(), s.final_obs.begin() + (i + 1) * b.obs_size()));
   }
 }
 

@@ -15,7 +15,7 @@ class InputError : public std::runtime_error {
 }  // namespace sratrl
 
 /// Invariant check that stays on in release builds.
-#define SRATRL_CHECK(cond, msg)                                                                       \
-  do {                                                                                                \
-    if (!(cond)) throw std::logic_error(std::string("check failed: ") + #cond + ": " + (msg));        \
+#define SRATRL_CHECK(cond, msg)                                                                \
+  do {                                                                                         \
+    if (!(cond)) throw std::logic_error(std::string("check failed: ") + #cond + ": " + (msg)); \
   } while (0)

@@ -26,7 +26,7 @@ class EpisodeRecorder {
 struct FieldDiff {
   std::string field;
   double max_abs_diff = 0;
-  int count = 0;  // values compared
+  int count = 0;      // values compared
   std::string where;  // location of the largest difference (step/frame and vehicle or index)
 };
 

@@ -20,13 +20,13 @@ inline constexpr int kNumActions = 5;  // LANE_LEFT, IDLE, LANE_RIGHT, FASTER, S
 
 /// What a step or reset reports besides the observation.
 struct StepInfo {
-  double speed = 0;           // ego speed [m/s]
+  double speed = 0;  // ego speed [m/s]
   bool crashed = false;
   bool offroad = false;
   bool on_goal_lane = false;  // lanechange: current lane == goal lane
   int lane = 0;               // ego's current (closest) lane
   int target_lane = 0;
-  double cost = 0;            // THW cost of this step, in [0, 1]
+  double cost = 0;  // THW cost of this step, in [0, 1]
   // Reward terms: highway (collision, right_lane, high_speed, on_road) or lanechange (r_s, r_e, r_g, -).
   double term[4] = {0, 0, 0, 0};
 };

@@ -21,7 +21,7 @@ struct HighwayRewardWeights {
 };
 
 [[nodiscard]] inline HighwayRewardTerms HighwayTerms(const HighwayRewardWeights& w, bool crashed, int target_lane,
-                                                    int lanes, double forward_speed, bool on_road) {
+                                                     int lanes, double forward_speed, bool on_road) {
   HighwayRewardTerms t;
   t.collision = crashed ? 1.0 : 0.0;
   t.right_lane = target_lane / static_cast<double>(std::max(lanes - 1, 1));

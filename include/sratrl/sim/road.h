@@ -26,8 +26,7 @@ inline constexpr double kLaneVehicleLength = 5.0;
 
 /// StraightLane.is_reachable_from: |r| <= 2 * width and 0 <= s < length + 5.
 [[nodiscard]] inline bool IsReachableFrom(const RoadParams& road, int lane, double x, double y) {
-  return std::abs(LaneLateral(road, lane, y)) <= 2 * road.lane_width && 0 <= x &&
-         x < road.length + kLaneVehicleLength;
+  return std::abs(LaneLateral(road, lane, y)) <= 2 * road.lane_width && 0 <= x && x < road.length + kLaneVehicleLength;
 }
 
 /// RoadNetwork.get_closest_lane_index: argmin of distance_with_heading (ties to the lower id).

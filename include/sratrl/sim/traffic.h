@@ -10,24 +10,24 @@ namespace sratrl::sim {
 /// One vehicle's initial state (as recorded by highway-env right after reset).
 struct VehicleInit {
   double x = 0, y = 0, heading = 0, speed = 0;
-  int lane = 0;                  // closest lane
+  int lane = 0;  // closest lane
   int target_lane = 0;
-  double target_speed = 0;       // IDM: its initial speed; ego: one of the three meta-action targets
+  double target_speed = 0;  // IDM: its initial speed; ego: one of the three meta-action targets
   bool crashed = false;
-  double timer = 0;              // IDM lane-change timer phase
-  double delta = 4.0;            // IDM exponent (randomized per vehicle)
+  double timer = 0;    // IDM lane-change timer phase
+  double delta = 4.0;  // IDM exponent (randomized per vehicle)
   bool check_collisions = true;
 };
 
 /// Mutable state of all vehicles.
 struct Traffic {
   std::vector<double> x, y, heading, speed;
-  std::vector<double> cos_h, sin_h;            // of the current heading (direction vector)
+  std::vector<double> cos_h, sin_h;  // of the current heading (direction vector)
   std::vector<int> lane, target_lane;
   std::vector<double> target_speed, timer, delta;
   std::vector<double> steering, acceleration;  // last applied low-level command (after clip_actions)
   std::vector<std::uint8_t> crashed, check_collisions, has_impact;
-  std::vector<double> impact_x, impact_y;      // pending collision push, applied at the next step
+  std::vector<double> impact_x, impact_y;  // pending collision push, applied at the next step
   int ego_speed_index = 1;
 
   [[nodiscard]] int size() const { return static_cast<int>(x.size()); }

@@ -64,24 +64,24 @@ class World {
   [[nodiscard]] Neighbours SearchLane(int vehicle, int lane) const;
 
   SimParams params_;
-  double two_sqrt_ab_;  // 2 sqrt(a b) of the IDM desired gap
-  bool simd_;           // the SIMD kernels are available on this CPU
+  double two_sqrt_ab_;      // 2 sqrt(a b) of the IDM desired gap
+  bool simd_;               // the SIMD kernels are available on this CPU
   bool act_phase_ = false;  // inside ComputeCommands: free_road_ and log_ratio_ are this frame's
   Traffic traffic_;
   // Derived per frame.
-  std::vector<int> order_;                    // vehicle indices sorted by (x, index)
+  std::vector<int> order_;  // vehicle indices sorted by (x, index)
   // Per lane k, the members (|r| <= w/2 + 1) sorted by (x, index): lane_x_[k * n + s] and lane_idx_[k * n + s]
   // for s < lane_count_[k] (flat, preallocated: no allocation per frame).
   std::vector<double> lane_x_;
   std::vector<int> lane_idx_;
   std::vector<int> lane_count_;
-  std::vector<int> own_front_, own_rear_;     // neighbours in the own lane; own_front_ = -2: not known (tie)
-  std::vector<int> own_slot_;                 // each car's slot in its own lane's list (-1: not a member)
-  std::vector<std::uint32_t> member_mask_;    // bit k: the car is a member of lane k
-  std::vector<int> own_lane_;                 // lane each car had when the lists were last checked
-  std::vector<double> free_road_;             // own IDM free-road term (valid during the act phase only)
-  std::vector<double> log_ratio_;             // simd: log(v / v0) of each car (for MOBIL with another delta)
-  std::vector<double> sorted_x_;              // x of order_[k]
+  std::vector<int> own_front_, own_rear_;   // neighbours in the own lane; own_front_ = -2: not known (tie)
+  std::vector<int> own_slot_;               // each car's slot in its own lane's list (-1: not a member)
+  std::vector<std::uint32_t> member_mask_;  // bit k: the car is a member of lane k
+  std::vector<int> own_lane_;               // lane each car had when the lists were last checked
+  std::vector<double> free_road_;           // own IDM free-road term (valid during the act phase only)
+  std::vector<double> log_ratio_;           // simd: log(v / v0) of each car (for MOBIL with another delta)
+  std::vector<double> sorted_x_;            // x of order_[k]
   // Scratch.
   std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_;
   std::vector<int> all_idx_, changed_idx_, changing_;

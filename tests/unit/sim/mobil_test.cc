@@ -72,9 +72,9 @@ TEST(MobilTest, PolitenessWeighsOtherDrivers) {
   p.politeness = 1.0;
   MobilInputs in;
   in.self_now = 0;
-  in.self_pred = 1.0;            // own gain 1
+  in.self_pred = 1.0;  // own gain 1
   in.new_follower = 0;
-  in.new_follower_pred = -1.5;   // new follower loses 1.5, within the braking limit
+  in.new_follower_pred = -1.5;  // new follower loses 1.5, within the braking limit
   EXPECT_FALSE(MobilAccepts(p, in));
   p.politeness = 0.0;
   EXPECT_TRUE(MobilAccepts(p, in));
