@@ -52,7 +52,8 @@ void World::Refresh() {
   BatchSinCos(params_.exact_math, n, all_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
   order_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) order_[i] = i;
-  member_mask_.clear();  // forces a full rebuild of the lane lists
+  member_mask_.clear();     // forces a full rebuild of the lane lists
+  pending_impacts_ = true;  // the state may carry impacts set from outside
   SortAndIndex();
 }
 
@@ -209,13 +210,13 @@ SRATRL_HOT void World::ComputeCommands() {
   log_ratio_.resize(m);
   act_phase_ = true;
   // Own free-road terms first: they depend only on the pre-frame state and the (already updated) ego target.
-  for (int i = 0; i < n; ++i) v0_[i] = IdmClippedTargetSpeed(t.target_speed[i], params_.road.speed_limit);
-  BatchFreeRoad(params_.exact_math, params_.idm.comfort_acc_max, n, t.speed.data(), v0_.data(), t.delta.data(),
-                free_road_.data(), log_ratio_.data());
   changing_.clear();
   for (int i = 0; i < n; ++i) {
+    v0_[i] = IdmClippedTargetSpeed(t.target_speed[i], params_.road.speed_limit);
     if (t.lane[i] != t.target_lane[i]) changing_.push_back(i);
   }
+  BatchFreeRoad(params_.exact_math, params_.idm.comfort_acc_max, n, t.speed.data(), v0_.data(), t.delta.data(),
+                free_road_.data(), log_ratio_.data());
   const double delay = params_.mobil.lane_change_delay;
   for (int i = 1; i < n; ++i) {
     // Most cars are neither changing lane nor at a decision point: skip the call for them.
@@ -229,19 +230,30 @@ SRATRL_HOT void World::ComputeCommands() {
   BatchSteering(params_.exact_math, params_.control, params_.body.length / 2, n, r_.data(), t.heading.data(),
                 t.speed.data(), steering.data(), half_tan_.data());
   const IdmParams& idm = params_.idm;
+  const BodyParams& body = params_.body;
+  const double dt = params_.dt;
   // Ego: steering + unbounded speed tracking.
   t.steering[0] = steering[0];
   t.acceleration[0] = SpeedControl(params_.control, t.target_speed[0], t.speed[0]);
-  for (int i = 1; i < n; ++i) {
-    if (t.crashed[i]) continue;  // a crashed IDM car keeps its last command; clip_actions overrides it
-    t.steering[i] = steering[i];
-    double acc = free_road_[i];
-    const int front = own_front_[i] != -2 ? own_front_[i] : FindNeighbours(i, t.lane[i]).front;
-    if (front >= 0) acc -= IdmInteraction(idm, DesiredGap(i, front), t.x[front] - t.x[i], params_.exact_math);
-    if (t.lane[i] != t.target_lane[i]) {
-      acc = std::min(acc, IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front));
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) t.timer[i] += dt;  // IDMVehicle.step; the act phase has read every timer by now
+    if (t.crashed[i]) {
+      // A crashed IDM car keeps its last command, and clip_actions overrides any car's command when crashed:
+      // steer straight, brake with a = -v.
+      t.steering[i] = 0;
+      half_tan_[i] = 0;
+      t.acceleration[i] = -1.0 * t.speed[i];
+    } else if (i > 0) {
+      t.steering[i] = steering[i];
+      double acc = free_road_[i];
+      const int front = own_front_[i] != -2 ? own_front_[i] : FindNeighbours(i, t.lane[i]).front;
+      if (front >= 0) acc -= IdmInteraction(idm, DesiredGap(i, front), t.x[front] - t.x[i], params_.exact_math);
+      if (t.lane[i] != t.target_lane[i]) {
+        acc = std::min(acc, IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front));
+      }
+      t.acceleration[i] = Clip(acc, -idm.acc_max, idm.acc_max);
     }
-    t.acceleration[i] = Clip(acc, -params_.idm.acc_max, params_.idm.acc_max);
+    t.acceleration[i] = LimitAcceleration(body, t.speed[i], t.acceleration[i]);  // clip_actions' speed guard
   }
   act_phase_ = false;  // the free-road cache is only valid for this frame's act phase
 }
@@ -252,21 +264,7 @@ SRATRL_HOT void World::Integrate() {
   const auto m = static_cast<std::size_t>(n);
   const double dt = params_.dt;
   const BodyParams body = params_.body;
-  double* __restrict acc = t.acceleration.data();
-  double* __restrict steering = t.steering.data();
-  double* __restrict half_tan = half_tan_.data();
-  const double* __restrict speed = t.speed.data();
-  const std::uint8_t* __restrict crashed = t.crashed.data();
-  double* __restrict timer = t.timer.data();
-  for (int i = 1; i < n; ++i) timer[i] += dt;
-  for (int i = 0; i < n; ++i) {
-    if (crashed[i]) {  // clip_actions: a crashed car steers straight and brakes with a = -v
-      steering[i] = 0;
-      half_tan[i] = 0;
-      acc[i] = -1.0 * speed[i];
-    }
-    acc[i] = LimitAcceleration(body, speed[i], acc[i]);
-  }
+  const double* __restrict acc = t.acceleration.data();  // already through clip_actions (ComputeCommands)
   vx_.resize(m);
   vy_.resize(m);
   w_.resize(m);
@@ -296,12 +294,15 @@ SRATRL_HOT void World::Integrate() {
     }
   }
   // A predicted collision of the previous frame: pushed apart (after the move, as Vehicle.step) and crashed.
-  for (int i = 0; i < n; ++i) {
-    if (!t.has_impact[i]) continue;
-    t.x[i] += t.impact_x[i];
-    t.y[i] += t.impact_y[i];
-    t.crashed[i] = 1;
-    t.has_impact[i] = 0;
+  if (pending_impacts_) {
+    for (int i = 0; i < n; ++i) {
+      if (!t.has_impact[i]) continue;
+      t.x[i] += t.impact_x[i];
+      t.y[i] += t.impact_y[i];
+      t.crashed[i] = 1;
+      t.has_impact[i] = 0;
+    }
+    pending_impacts_ = false;
   }
   BatchSinCos(params_.exact_math, changed, changed_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
   // Closest lane; the common case (well inside a lane) without the full distance expression of ClosestLane.
@@ -462,6 +463,7 @@ SRATRL_HOT void World::HandleCollisions() {
     const Vec2 db{t.speed[j] * t.cos_h[j] * dt, t.speed[j] * t.sin_h[j] * dt};
     const CollisionResult res = ArePolygonsIntersecting(pa, pb, da, db);
     if (res.will_intersect) {
+      pending_impacts_ = true;
       t.has_impact[i] = t.has_impact[j] = 1;
       t.impact_x[i] = res.translation.x / 2;
       t.impact_y[i] = res.translation.y / 2;

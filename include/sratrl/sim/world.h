@@ -67,6 +67,7 @@ class World {
   double two_sqrt_ab_;      // 2 sqrt(a b) of the IDM desired gap
   bool simd_;               // the SIMD kernels are available on this CPU
   bool act_phase_ = false;  // inside ComputeCommands: free_road_ and log_ratio_ are this frame's
+  bool pending_impacts_ = true;  // some car has a predicted-collision push to apply at the next step
   Traffic traffic_;
   // Derived per frame.
   std::vector<int> order_;  // vehicle indices sorted by (x, index)
