@@ -14,7 +14,7 @@ class EpisodeRecorder {
   explicit EpisodeRecorder(const HighwayEnv& env);
   /// Call after Reset (action -1) and after every Step.
   void Record(const HighwayEnv& env, int action, const StepResult* result);
-  /// The JSON document (schema described in docs/cli.md).
+  /// The JSON document (schema in docs/cli.md).
   [[nodiscard]] std::string Dump() const;
 
  private:

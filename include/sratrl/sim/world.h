@@ -31,7 +31,8 @@ class World {
   /// MDPVehicle.act(meta_action): updates the ego's target lane / speed (applied on a policy step's first frame).
   void ApplyEgoAction(MetaAction action);
 
-  /// One simulation frame of length params().dt.
+  /// One simulation frame of length params().dt: act (ego, then IDM/MOBIL cars in order, all on the pre-frame
+  /// state, and clip_actions), move every car, refresh lane lists, then the pairwise collision pass.
   void Frame();
 
   /// Road.neighbour_vehicles(vehicle, lane): nearest member ahead (equal x counts as ahead) and behind.
