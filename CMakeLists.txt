@@ -11,6 +11,7 @@ endif()
 
 option(SRATRL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SRATRL_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+option(SRATRL_WITH_TORCH "Build the learning layer (rl) on LibTorch" ON)
 
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)

@@ -2,3 +2,8 @@ add_executable(sratrl sratrl/main.cc sratrl/cmd_rollout.cc sratrl/cmd_compare.cc
                sratrl/cmd_scenario.cc)
 target_link_libraries(sratrl PRIVATE sratrl::env fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl)
+if(SRATRL_WITH_TORCH)
+  target_sources(sratrl PRIVATE sratrl/cmd_bench_sac.cc)
+  target_link_libraries(sratrl PRIVATE sratrl::rl)
+  target_compile_definitions(sratrl PRIVATE SRATRL_WITH_TORCH)
+endif()

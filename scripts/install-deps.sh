@@ -5,6 +5,8 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libfmt-dev libtbb-dev libsleef-dev
+  # LibTorch for the learning layer; OpenBLAS (OpenMP build) so it does not fall back to the reference BLAS.
+  libtorch-dev libopenblas0-openmp
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,5 +1,5 @@
-# core <- sim <- env: none of these link LibTorch.
-add_library(sratrl_core core/rng.cc core/atomic_file.cc)
+# core <- sim <- env <- rl: only rl links LibTorch.
+add_library(sratrl_core core/rng.cc core/atomic_file.cc core/runtime.cc)
 add_library(sratrl::core ALIAS sratrl_core)
 target_include_directories(sratrl_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_definitions(sratrl_core PUBLIC SRATRL_VERSION="${PROJECT_VERSION}")
@@ -18,3 +18,11 @@ add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batc
 add_library(sratrl::env ALIAS sratrl_env)
 target_link_libraries(sratrl_env PUBLIC sratrl_sim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl_env)
+
+# rl: the only layer that links LibTorch.
+if(SRATRL_WITH_TORCH)
+  add_library(sratrl_rl rl/networks.cc rl/replay_buffer.cc rl/sac_lag.cc)
+  add_library(sratrl::rl ALIAS sratrl_rl)
+  target_link_libraries(sratrl_rl PUBLIC sratrl_env torch)
+  sratrl_target_options(sratrl_rl)
+endif()

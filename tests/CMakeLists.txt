@@ -13,3 +13,7 @@ sratrl_add_test(conformance_test SOURCES conformance/scenario_conformance_test.c
 sratrl_add_test(determinism_test SOURCES determinism/determinism_test.cc LIBS sratrl::env)
 
 add_subdirectory(cli)
+
+if(SRATRL_WITH_TORCH)
+  sratrl_add_test(rl_sac_lag_test SOURCES rl/sac_lag_test.cc LIBS sratrl::rl LABELS learning)
+endif()

@@ -133,8 +133,14 @@ Command AddBench(CLI::App& app) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   sim->add_option("--seed", o->seed, "seed")->capture_default_str();
-  return {cmd, [o, sim] {
+#ifdef SRATRL_WITH_TORCH
+  const SubCommand sac = AddBenchSac(cmd);
+#else
+  const SubCommand sac{nullptr, [] { return 1; }};
+#endif
+  return {cmd, [o, sim, sac] {
             if (sim->parsed()) return Run(*o);
+            if (sac.app != nullptr && sac.app->parsed()) return sac.run();
             return 1;
           }};
 }

@@ -28,9 +28,15 @@ struct EnvOptions {
   [[nodiscard]] env::EnvConfig Resolve() const;
 };
 
+/// A nested subcommand (e.g. `bench sac`).
+using SubCommand = Command;
+
 Command AddRollout(CLI::App& app);
 Command AddCompare(CLI::App& app);
 Command AddBench(CLI::App& app);
 Command AddScenario(CLI::App& app);
+#ifdef SRATRL_WITH_TORCH
+SubCommand AddBenchSac(CLI::App* bench);
+#endif
 
 }  // namespace sratrl::cli

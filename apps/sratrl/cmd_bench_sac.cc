@@ -1,0 +1,115 @@
+// `sratrl bench sac`: one SAC-Lag gradient step against its FLOP floor, and the batch-1 policy forward latency.
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "sratrl/core/runtime.h"
+#include "sratrl/rl/sac_lag.h"
+#include "sratrl/rl/step_flops.h"
+
+namespace sratrl::cli {
+namespace {
+
+struct BenchSacOptions {
+  std::int64_t hidden = 256;
+  std::int64_t batch = 256;
+  int threads = 1;
+  double seconds = 3;
+  int repeats = 3;
+};
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Single-precision GEMM rate [FLOP/s] on square matrices of the step's hidden size.
+double MeasureGemmRate(std::int64_t n, double seconds) {
+  const torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+  torch::Tensor c = torch::mm(a, b);
+  long iters = 0;
+  const auto start = Clock::now();
+  while (Seconds(start) < seconds) {
+    for (int k = 0; k < 16; ++k) c = torch::mm(a, b);
+    iters += 16;
+  }
+  return 2.0 * static_cast<double>(n * n * n) * static_cast<double>(iters) / Seconds(start);
+}
+
+int Run(const BenchSacOptions& o) {
+  TuneAllocator();
+  torch::set_num_threads(o.threads);
+  rl::SacLagConfig c;
+  c.hidden = {o.hidden, o.hidden};
+  rl::SacLag sac(c, 0);
+  rl::ReplayBuffer buffer(4096, c.obs_dim);
+  Pcg64 rng(1);
+  std::vector<float> obs(static_cast<std::size_t>(c.obs_dim)), next(obs.size());
+  for (int k = 0; k < 4096; ++k) {
+    for (auto& v : obs) v = static_cast<float>(rng.Uniform(-1, 1));
+    for (auto& v : next) v = static_cast<float>(rng.Uniform(-1, 1));
+    buffer.Add(obs.data(), rng.Integers(5), rng.NextDouble(), rng.NextDouble() * 0.2, next.data(),
+               rng.NextDouble() < 0.05);
+  }
+  for (int k = 0; k < 20; ++k) sac.Update(buffer.Sample(o.batch, rng));  // warm-up
+  std::vector<double> step_ms, forward_us;
+  for (int r = 0; r < o.repeats; ++r) {
+    long steps = 0;
+    const auto start = Clock::now();
+    while (Seconds(start) < o.seconds) {
+      sac.Update(buffer.Sample(o.batch, rng));
+      ++steps;
+    }
+    step_ms.push_back(1e3 * Seconds(start) / static_cast<double>(steps));
+    long acts = 0;
+    const auto start_act = Clock::now();
+    while (Seconds(start_act) < std::min(1.0, o.seconds)) {
+      for (int k = 0; k < 64; ++k) (void)sac.Act(obs.data(), false);
+      acts += 64;
+    }
+    forward_us.push_back(1e6 * Seconds(start_act) / static_cast<double>(acts));
+    fmt::print("# repeat {}: gradient step {:.3f} ms, policy forward (batch 1, sampled) {:.1f} us\n", r + 1,
+               step_ms.back(), forward_us.back());
+  }
+  // The floor uses the peak single-precision GEMM rate of this process (large square matrices).
+  const double gemm = MeasureGemmRate(std::max<std::int64_t>(512, o.hidden), std::min(2.0, o.seconds));
+  const double flops = rl::SacLagStepFlops(o.batch, c.obs_dim, c.num_actions, c.hidden);
+  const double floor_ms = 1e3 * flops / gemm;
+  const double median_ms = Median(step_ms);
+  const nlohmann::json j = {
+      {"grad_step_ms", median_ms},  {"flop_floor_ms", floor_ms},  {"floor_multiple", median_ms / floor_ms},
+      {"step_gflop", flops * 1e-9}, {"gemm_gflops", gemm * 1e-9}, {"forward_us", Median(forward_us)},
+      {"hidden", o.hidden},         {"batch", o.batch},           {"threads", o.threads},
+      {"blas", LoadedBlas()},       {"all_grad_step_ms", step_ms}};
+  fmt::print("{}\n", j.dump());
+  return 0;
+}
+
+}  // namespace
+
+SubCommand AddBenchSac(CLI::App* bench) {
+  auto o = std::make_shared<BenchSacOptions>();
+  CLI::App* cmd = bench->add_subcommand("sac", "SAC-Lag gradient step time vs its FLOP floor, policy latency");
+  cmd->add_option("--hidden", o->hidden, "hidden width (two layers)")
+      ->check(CLI::Range(1, 8192))
+      ->capture_default_str();
+  cmd->add_option("--batch", o->batch, "minibatch size")->check(CLI::Range(1, 65536))->capture_default_str();
+  cmd->add_option("--threads", o->threads, "torch threads")->check(CLI::Range(1, 256))->capture_default_str();
+  cmd->add_option("--seconds", o->seconds, "seconds per repeat")
+      ->check(CLI::Range(0.01, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--repeats", o->repeats, "repeats (the median is reported)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  return {cmd, [o] { return Run(*o); }};
+}
+
+}  // namespace sratrl::cli

@@ -1,0 +1,46 @@
+// Networks of the discrete SAC family (algorithms-spec §0.3): MLPs with ReLU, one output per action.
+//
+//   s [B, D] -> Linear(D, h1) -> ReLU -> ... -> Linear(h_k, 5) -> [B, 5]
+//
+// The actor's outputs are logits (log_softmax gives log pi); each critic outputs Q(s, a) for all 5 actions.
+// Only rl/ and the training apps include this header (it pulls in LibTorch).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace sratrl::rl {
+
+/// Multi-layer perceptron with ReLU between layers and a linear output.
+class MlpImpl : public torch::nn::Module {
+ public:
+  MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden);
+  torch::Tensor forward(const torch::Tensor& x);
+
+ private:
+  torch::nn::Sequential net_;
+};
+TORCH_MODULE(Mlp);
+
+/// A categorical policy evaluated on a batch.
+struct PolicyOutput {
+  torch::Tensor logits;     // [B, A]
+  torch::Tensor log_probs;  // [B, A], log_softmax(logits)
+  torch::Tensor probs;      // [B, A], exp(log_probs)
+};
+
+/// log_softmax then exp (never the log of a softmax; spec §0.5 rule 2).
+[[nodiscard]] PolicyOutput EvaluatePolicy(Mlp& actor, const torch::Tensor& obs);
+
+/// Copies `from`'s parameters into `to` (same architecture).
+void HardCopy(torch::nn::Module& to, const torch::nn::Module& from);
+
+/// to <- (1 - tau) to + tau from, without gradient.
+void PolyakUpdate(torch::nn::Module& to, const torch::nn::Module& from, double tau);
+
+/// Sets requires_grad(false) on every parameter (target networks, frozen teachers).
+void Freeze(torch::nn::Module& m);
+
+}  // namespace sratrl::rl

@@ -1,0 +1,56 @@
+// Replay buffer in preallocated tensors (no per-sample allocation), uniform sampling with replacement from the
+// buffer's own seeded generator, and mixed sampling from two buffers (SRATRL's dual-source replay).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+
+#include "sratrl/core/rng.h"
+
+namespace sratrl::rl {
+
+/// A minibatch; per-sample scalars are [B] tensors (spec §0.5 rule 1).
+struct Batch {
+  torch::Tensor obs;       // [B, D] float
+  torch::Tensor action;    // [B] long
+  torch::Tensor reward;    // [B] float
+  torch::Tensor cost;      // [B] float
+  torch::Tensor next_obs;  // [B, D] float
+  torch::Tensor terminal;  // [B] float, 1 where the episode terminated (not truncated)
+  torch::Tensor extra;     // [B] float, a method-specific per-sample value (e.g. log pi_T(a|s)); zeros if unused
+  torch::Tensor source;    // [B] float, 1 for samples from the second buffer of a mixed batch
+};
+
+class ReplayBuffer {
+ public:
+  ReplayBuffer(std::int64_t capacity, std::int64_t obs_dim);
+
+  /// Stores one transition (overwrites the oldest once full).
+  void Add(const float* obs, std::int64_t action, double reward, double cost, const float* next_obs, bool terminal,
+           double extra = 0.0);
+  [[nodiscard]] std::int64_t size() const { return size_; }
+  [[nodiscard]] std::int64_t capacity() const { return capacity_; }
+
+  /// `batch` transitions uniformly with replacement.
+  [[nodiscard]] Batch Sample(std::int64_t batch, Pcg64& rng) const;
+  /// round(share * batch) from `second`, the rest from `first` (an empty buffer contributes nothing); rows of the
+  /// second have source = 1.
+  [[nodiscard]] static Batch SampleMixed(const ReplayBuffer& first, const ReplayBuffer& second, double share,
+                                         std::int64_t batch, Pcg64& rng);
+
+  /// All stored tensors (for checkpoints).
+  [[nodiscard]] std::vector<torch::Tensor> State() const;
+  void LoadState(const std::vector<torch::Tensor>& state, std::int64_t size, std::int64_t next);
+  [[nodiscard]] std::int64_t next() const { return next_; }
+
+ private:
+  [[nodiscard]] torch::Tensor Indices(std::int64_t count, Pcg64& rng) const;
+  [[nodiscard]] Batch Gather(const torch::Tensor& idx) const;
+
+  std::int64_t capacity_, obs_dim_;
+  std::int64_t size_ = 0, next_ = 0;
+  torch::Tensor obs_, action_, reward_, cost_, next_obs_, terminal_, extra_;
+};
+
+}  // namespace sratrl::rl

@@ -1,0 +1,87 @@
+// Discrete SAC with a Lagrangian cost constraint (algorithms-spec §1, §2): twin reward critics, one cost critic,
+// polyak targets, automatic temperature toward kappa_H log|A|, and the multiplier beta = softplus(zeta) updated every
+// gradient step from the Q-scale budget b (mode A), or lambda >= 0 from recent episode costs (mode B).
+// With `use_cost = false` it is plain discrete SAC.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sratrl/rl/networks.h"
+#include "sratrl/rl/replay_buffer.h"
+
+namespace sratrl::rl {
+
+struct SacLagConfig {
+  std::int64_t obs_dim = 25;
+  std::int64_t num_actions = 5;
+  std::vector<std::int64_t> hidden = {256, 256};
+  double gamma = 0.99;           // [PAPER]
+  double lr_actor = 1e-4;        // [PAPER]
+  double lr_critic = 1e-4;       // [PAPER]
+  double lr_cost_critic = 1e-4;  // [PAPER]
+  double lr_alpha = 1e-4;
+  double lr_beta = 5e-3;  // mode A dual step (Adam on zeta)
+  double adam_eps = 1e-4;
+  double polyak = 0.005;              // tau_p per gradient step
+  double target_entropy_scale = 0.5;  // kappa_H: target entropy = kappa_H ln |A|
+  double init_log_alpha = 0.0;
+  double init_zeta = 0.0;                  // beta_0 = softplus(0) = ln 2
+  double grad_clip = 40.0;                 // global norm per network
+  bool normalize_actor = false;            // divide the actor loss by (1 + beta)
+  bool use_cost = true;                    // false: plain discrete SAC
+  std::string lagrange_mode = "q_budget";  // "q_budget" (mode A) or "episode" (mode B)
+  double cost_limit = 5.0;                 // d: allowed expected undiscounted episode cost
+  std::int64_t episode_steps = 30;         // T, for the budget conversion
+  double lambda_init = 0.001;              // mode B
+  double lambda_lr = 1e-5;                 // mode B
+
+  /// Mode A budget b = (d / T) (1 - gamma^T) / (1 - gamma) (WCSAC's conversion, spec §2.1).
+  [[nodiscard]] double QBudget() const;
+};
+
+/// Named metrics of one gradient step.
+struct UpdateMetrics {
+  double loss_q = 0, loss_qc = 0, loss_pi = 0, loss_alpha = 0, loss_zeta = 0;
+  double alpha = 0, beta = 0, entropy = 0, cost_estimate = 0, q_mean = 0;
+};
+
+class SacLag {
+ public:
+  explicit SacLag(const SacLagConfig& config, std::uint64_t seed);
+
+  /// One gradient step on a minibatch (order of spec §2.6).
+  UpdateMetrics Update(const Batch& batch);
+
+  /// Action for one observation: sampled from pi (greedy = argmax of the logits).
+  std::int64_t Act(const float* obs, bool greedy);
+  /// Action probabilities for a batch of observations [B, D] (no gradient).
+  [[nodiscard]] torch::Tensor Probabilities(const torch::Tensor& obs);
+
+  /// Mode B: lambda <- max(0, lambda + lr-step toward mean episode cost - d) (Adam on -lambda (J - d)).
+  void UpdateEpisodeMultiplier(double mean_episode_cost);
+
+  [[nodiscard]] double alpha() const { return alpha_; }
+  [[nodiscard]] double beta() const { return beta_; }
+  [[nodiscard]] const SacLagConfig& config() const { return config_; }
+  Mlp& actor() { return actor_; }
+  Mlp& q1() { return q1_; }
+  Mlp& q1_target() { return q1_target_; }
+
+  /// Every tensor of the learner (networks, targets, scalars, optimiser states) for checkpoints.
+  void Save(torch::serialize::OutputArchive& archive) const;
+  void Load(torch::serialize::InputArchive& archive);
+
+ private:
+  SacLagConfig config_;
+  Mlp actor_, q1_, q2_, qc_, q1_target_, q2_target_, qc_target_;
+  torch::Tensor log_alpha_, zeta_, lambda_;
+  std::unique_ptr<torch::optim::Adam> opt_actor_, opt_q_, opt_qc_, opt_alpha_, opt_zeta_, opt_lambda_;
+  double alpha_ = 1.0, beta_ = 0.0, target_entropy_ = 0.0;
+  torch::Generator generator_;
+};
+
+}  // namespace sratrl::rl

@@ -1,0 +1,45 @@
+#include "sratrl/rl/networks.h"
+
+namespace sratrl::rl {
+
+MlpImpl::MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden) {
+  std::int64_t width = in;
+  for (const std::int64_t h : hidden) {
+    net_->push_back(torch::nn::Linear(width, h));
+    net_->push_back(torch::nn::ReLU());
+    width = h;
+  }
+  net_->push_back(torch::nn::Linear(width, out));
+  register_module("net", net_);
+}
+
+torch::Tensor MlpImpl::forward(const torch::Tensor& x) { return net_->forward(x); }
+
+PolicyOutput EvaluatePolicy(Mlp& actor, const torch::Tensor& obs) {
+  PolicyOutput out;
+  out.logits = actor->forward(obs);
+  out.log_probs = torch::log_softmax(out.logits, -1);
+  out.probs = out.log_probs.exp();
+  return out;
+}
+
+void HardCopy(torch::nn::Module& to, const torch::nn::Module& from) {
+  torch::NoGradGuard no_grad;
+  const auto src = from.parameters();
+  auto dst = to.parameters();
+  TORCH_CHECK(src.size() == dst.size(), "HardCopy: different architectures");
+  for (std::size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+}
+
+void PolyakUpdate(torch::nn::Module& to, const torch::nn::Module& from, double tau) {
+  torch::NoGradGuard no_grad;
+  const auto src = from.parameters();
+  auto dst = to.parameters();
+  for (std::size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - tau).add_(src[i], tau);
+}
+
+void Freeze(torch::nn::Module& m) {
+  for (auto& p : m.parameters()) p.set_requires_grad(false);
+}
+
+}  // namespace sratrl::rl

@@ -1,0 +1,237 @@
+#include "sratrl/rl/sac_lag.h"
+
+#include <cmath>
+
+namespace sratrl::rl {
+namespace {
+
+torch::optim::AdamOptions AdamOpts(double lr, double eps) { return torch::optim::AdamOptions(lr).eps(eps); }
+
+void Step(torch::optim::Optimizer& opt, const torch::Tensor& loss, torch::nn::Module* clip_module, double clip) {
+  opt.zero_grad();
+  loss.backward();
+  if (clip_module != nullptr && clip > 0) torch::nn::utils::clip_grad_norm_(clip_module->parameters(), clip);
+  opt.step();
+}
+
+torch::Tensor PickAction(const torch::Tensor& q, const torch::Tensor& action) {
+  return q.gather(1, action.view({-1, 1})).squeeze(1);
+}
+
+}  // namespace
+
+double SacLagConfig::QBudget() const {
+  const double t = static_cast<double>(episode_steps);
+  return (cost_limit / t) * (1 - std::pow(gamma, t)) / (1 - gamma);
+}
+
+SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
+    // Seed LibTorch first: the default Linear initialisation of the members below draws from its generator.
+    : config_((torch::manual_seed(seed), config)),
+      actor_(config.obs_dim, config.num_actions, config.hidden),
+      q1_(config.obs_dim, config.num_actions, config.hidden),
+      q2_(config.obs_dim, config.num_actions, config.hidden),
+      qc_(config.obs_dim, config.num_actions, config.hidden),
+      q1_target_(config.obs_dim, config.num_actions, config.hidden),
+      q2_target_(config.obs_dim, config.num_actions, config.hidden),
+      qc_target_(config.obs_dim, config.num_actions, config.hidden),
+      generator_(torch::make_generator<torch::CPUGeneratorImpl>(seed)) {
+  HardCopy(*q1_target_, *q1_);
+  HardCopy(*q2_target_, *q2_);
+  HardCopy(*qc_target_, *qc_);
+  Freeze(*q1_target_);
+  Freeze(*q2_target_);
+  Freeze(*qc_target_);
+  log_alpha_ = torch::full({1}, config.init_log_alpha, torch::requires_grad());
+  zeta_ = torch::full({1}, config.init_zeta, torch::requires_grad());
+  lambda_ = torch::full({1}, config.lambda_init, torch::requires_grad());
+  opt_actor_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), AdamOpts(config.lr_actor, config.adam_eps));
+  std::vector<torch::Tensor> q_params = q1_->parameters();
+  for (auto& p : q2_->parameters()) q_params.push_back(p);
+  opt_q_ = std::make_unique<torch::optim::Adam>(q_params, AdamOpts(config.lr_critic, config.adam_eps));
+  opt_qc_ = std::make_unique<torch::optim::Adam>(qc_->parameters(), AdamOpts(config.lr_cost_critic, config.adam_eps));
+  opt_alpha_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
+                                                    AdamOpts(config.lr_alpha, config.adam_eps));
+  opt_zeta_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{zeta_},
+                                                   AdamOpts(config.lr_beta, config.adam_eps));
+  opt_lambda_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{lambda_},
+                                                     AdamOpts(config.lambda_lr, config.adam_eps));
+  alpha_ = std::exp(config.init_log_alpha);
+  beta_ = !config.use_cost                    ? 0.0
+          : config.lagrange_mode == "episode" ? config.lambda_init
+                                              : std::log1p(std::exp(config.init_zeta));
+  target_entropy_ = config.target_entropy_scale * std::log(static_cast<double>(config.num_actions));
+}
+
+UpdateMetrics SacLag::Update(const Batch& b) {
+  UpdateMetrics m;
+  const double gamma = config_.gamma;
+  const double alpha = alpha_, beta = beta_;  // the values before this step's updates (spec §1.5, §6.6)
+  torch::Tensor y, yc;
+  {
+    torch::NoGradGuard no_grad;
+    const PolicyOutput next = EvaluatePolicy(actor_, b.next_obs);
+    const torch::Tensor qmin_next = torch::min(q1_target_->forward(b.next_obs), q2_target_->forward(b.next_obs));
+    const torch::Tensor v_next = (next.probs * (qmin_next - alpha * next.log_probs)).sum(-1);
+    y = b.reward + gamma * (1 - b.terminal) * v_next;
+    if (config_.use_cost) {
+      yc = b.cost + gamma * (1 - b.terminal) * (next.probs * qc_target_->forward(b.next_obs)).sum(-1);
+    }
+  }
+  // 1. Reward critics.
+  const torch::Tensor q1 = PickAction(q1_->forward(b.obs), b.action);
+  const torch::Tensor q2 = PickAction(q2_->forward(b.obs), b.action);
+  const torch::Tensor loss_q = torch::mse_loss(q1, y) + torch::mse_loss(q2, y);
+  opt_q_->zero_grad();
+  loss_q.backward();
+  torch::nn::utils::clip_grad_norm_(q1_->parameters(), config_.grad_clip);
+  torch::nn::utils::clip_grad_norm_(q2_->parameters(), config_.grad_clip);
+  opt_q_->step();
+  m.loss_q = loss_q.item<double>();
+  m.q_mean = q1.mean().item<double>();
+  // 2. Cost critic.
+  if (config_.use_cost) {
+    const torch::Tensor loss_qc = torch::mse_loss(PickAction(qc_->forward(b.obs), b.action), yc);
+    Step(*opt_qc_, loss_qc, qc_.ptr().get(), config_.grad_clip);
+    m.loss_qc = loss_qc.item<double>();
+  }
+  // 3. Actor, against the updated critics.
+  const PolicyOutput pi = EvaluatePolicy(actor_, b.obs);
+  torch::Tensor qmin, qcs;
+  {
+    torch::NoGradGuard no_grad;
+    qmin = torch::min(q1_->forward(b.obs), q2_->forward(b.obs));
+    if (config_.use_cost) qcs = qc_->forward(b.obs);
+  }
+  torch::Tensor per_action = alpha * pi.log_probs - qmin;
+  if (config_.use_cost) per_action = per_action + beta * qcs;
+  torch::Tensor loss_pi = (pi.probs * per_action).sum(-1).mean();
+  if (config_.normalize_actor) loss_pi = loss_pi / (1 + beta);
+  Step(*opt_actor_, loss_pi, actor_.ptr().get(), config_.grad_clip);
+  m.loss_pi = loss_pi.item<double>();
+  // 4. Temperature: log alpha falls when the entropy is above the target.
+  const torch::Tensor entropy = -(pi.probs * pi.log_probs).sum(-1).detach();
+  const torch::Tensor loss_alpha = (log_alpha_ * (entropy - target_entropy_)).mean();
+  Step(*opt_alpha_, loss_alpha, nullptr, 0);
+  alpha_ = log_alpha_.exp().item<double>();
+  m.loss_alpha = loss_alpha.item<double>();
+  m.entropy = entropy.mean().item<double>();
+  // 5. Multiplier (mode A): zeta rises when the policy's cost-to-go estimate exceeds the budget.
+  if (config_.use_cost) {
+    const torch::Tensor jc = (pi.probs.detach() * qcs).sum(-1).mean();
+    m.cost_estimate = jc.item<double>();
+    if (config_.lagrange_mode == "q_budget") {
+      const torch::Tensor loss_zeta = torch::softplus(zeta_) * (config_.QBudget() - jc);
+      Step(*opt_zeta_, loss_zeta.sum(), nullptr, 0);
+      beta_ = torch::softplus(zeta_).item<double>();
+      m.loss_zeta = loss_zeta.item<double>();
+    }
+  }
+  // 6. Targets.
+  PolyakUpdate(*q1_target_, *q1_, config_.polyak);
+  PolyakUpdate(*q2_target_, *q2_, config_.polyak);
+  if (config_.use_cost) PolyakUpdate(*qc_target_, *qc_, config_.polyak);
+  m.alpha = alpha_;
+  m.beta = beta_;
+  return m;
+}
+
+void SacLag::UpdateEpisodeMultiplier(double mean_episode_cost) {
+  if (!config_.use_cost || config_.lagrange_mode != "episode" || std::isnan(mean_episode_cost)) return;
+  const torch::Tensor loss = -lambda_ * (mean_episode_cost - config_.cost_limit);
+  Step(*opt_lambda_, loss.sum(), nullptr, 0);
+  {
+    torch::NoGradGuard no_grad;
+    lambda_.clamp_(0.0);
+  }
+  beta_ = lambda_.item<double>();
+}
+
+std::int64_t SacLag::Act(const float* obs, bool greedy) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::from_blob(const_cast<float*>(obs), {1, config_.obs_dim}, torch::kFloat32);
+  const torch::Tensor logits = actor_->forward(x);
+  if (greedy) return logits.argmax(-1).item<std::int64_t>();
+  const torch::Tensor probs = torch::softmax(logits, -1);
+  return torch::multinomial(probs, 1, false, generator_).item<std::int64_t>();
+}
+
+torch::Tensor SacLag::Probabilities(const torch::Tensor& obs) {
+  torch::NoGradGuard no_grad;
+  return EvaluatePolicy(actor_, obs).probs;
+}
+
+void SacLag::Save(torch::serialize::OutputArchive& archive) const {
+  auto save_module = [&](const char* name, const Mlp& m) {
+    torch::serialize::OutputArchive sub;
+    m->save(sub);
+    archive.write(name, sub);
+  };
+  save_module("actor", actor_);
+  save_module("q1", q1_);
+  save_module("q2", q2_);
+  save_module("qc", qc_);
+  save_module("q1_target", q1_target_);
+  save_module("q2_target", q2_target_);
+  save_module("qc_target", qc_target_);
+  archive.write("log_alpha", log_alpha_);
+  archive.write("zeta", zeta_);
+  archive.write("lambda", lambda_);
+  auto save_opt = [&](const char* name, const torch::optim::Optimizer& o) {
+    torch::serialize::OutputArchive sub;
+    o.save(sub);
+    archive.write(name, sub);
+  };
+  save_opt("opt_actor", *opt_actor_);
+  save_opt("opt_q", *opt_q_);
+  save_opt("opt_qc", *opt_qc_);
+  save_opt("opt_alpha", *opt_alpha_);
+  save_opt("opt_zeta", *opt_zeta_);
+  save_opt("opt_lambda", *opt_lambda_);
+  archive.write("generator_state", generator_.get_state());
+}
+
+void SacLag::Load(torch::serialize::InputArchive& archive) {
+  auto load_module = [&](const char* name, Mlp& m) {
+    torch::serialize::InputArchive sub;
+    archive.read(name, sub);
+    m->load(sub);
+  };
+  load_module("actor", actor_);
+  load_module("q1", q1_);
+  load_module("q2", q2_);
+  load_module("qc", qc_);
+  load_module("q1_target", q1_target_);
+  load_module("q2_target", q2_target_);
+  load_module("qc_target", qc_target_);
+  {
+    torch::NoGradGuard no_grad;
+    torch::Tensor t;
+    archive.read("log_alpha", t);
+    log_alpha_.copy_(t);
+    archive.read("zeta", t);
+    zeta_.copy_(t);
+    archive.read("lambda", t);
+    lambda_.copy_(t);
+  }
+  auto load_opt = [&](const char* name, torch::optim::Optimizer& o) {
+    torch::serialize::InputArchive sub;
+    archive.read(name, sub);
+    o.load(sub);
+  };
+  load_opt("opt_actor", *opt_actor_);
+  load_opt("opt_q", *opt_q_);
+  load_opt("opt_qc", *opt_qc_);
+  load_opt("opt_alpha", *opt_alpha_);
+  load_opt("opt_zeta", *opt_zeta_);
+  load_opt("opt_lambda", *opt_lambda_);
+  torch::Tensor g;
+  archive.read("generator_state", g);
+  generator_.set_state(g);
+  alpha_ = log_alpha_.exp().item<double>();
+  beta_ = !config_.use_cost                    ? 0.0
+          : config_.lagrange_mode == "episode" ? lambda_.item<double>()
+                                               : torch::softplus(zeta_).item<double>();
+}
+
+}  // namespace sratrl::rl

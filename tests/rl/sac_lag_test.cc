@@ -1,0 +1,184 @@
+// Discrete SAC / SAC-Lag properties (algorithms-spec §7.1-7.2) on tiny problems.
+#include "sratrl/rl/sac_lag.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace sratrl::rl {
+namespace {
+
+constexpr std::int64_t kObsDim = 4;
+
+SacLagConfig TinyConfig() {
+  SacLagConfig c;
+  c.obs_dim = kObsDim;
+  c.hidden = {32, 32};
+  c.lr_actor = c.lr_critic = c.lr_cost_critic = 3e-3;
+  return c;
+}
+
+// One-step bandit: a constant observation, reward 1 for action 2 only, every step terminal.
+ReplayBuffer BanditBuffer(double cost_value, bool terminal = true) {
+  ReplayBuffer buffer(1000, kObsDim);
+  const float obs[kObsDim] = {0.5f, -0.25f, 1.0f, 0.0f};
+  Pcg64 rng(5);
+  for (int k = 0; k < 1000; ++k) {
+    const auto a = rng.Integers(5);
+    buffer.Add(obs, a, a == 2 ? 1.0 : 0.0, cost_value, obs, terminal);
+  }
+  return buffer;
+}
+
+torch::Tensor BanditObs() { return torch::tensor({0.5f, -0.25f, 1.0f, 0.0f}).view({1, kObsDim}); }
+
+TEST(DiscreteSacTest, BanditRaisesTheProbabilityOfTheRewardedAction) {
+  SacLagConfig c = TinyConfig();
+  c.use_cost = false;
+  c.target_entropy_scale = 0.3;  // the temperature settles where the entropy is 0.3 ln 5 = 0.48 nats
+  c.lr_alpha = 1e-2;             // ... quickly: at alpha = 1 the soft optimum is p(2) = e / (e + 4) = 0.40 only
+  SacLag sac(c, 1);
+  const ReplayBuffer buffer = BanditBuffer(0.0);
+  Pcg64 rng(2);
+  for (int k = 0; k < 600; ++k) sac.Update(buffer.Sample(64, rng));
+  const torch::Tensor p = sac.Probabilities(BanditObs())[0];
+  EXPECT_LT(sac.alpha(), 0.5);
+  // 0.48 nats with the rest spread evenly means p(2) of about 0.87; a uniform policy has 0.2.
+  EXPECT_GT(p[2].item<double>(), 0.6) << p;
+  EXPECT_EQ(p.argmax().item<std::int64_t>(), 2);
+  const float obs[kObsDim] = {0.5f, -0.25f, 1.0f, 0.0f};
+  EXPECT_EQ(sac.Act(obs, /*greedy=*/true), 2);
+}
+
+TEST(DiscreteSacTest, TemperatureFallsAboveTargetEntropyAndRisesBelow) {
+  const ReplayBuffer buffer = BanditBuffer(0.0);
+  Pcg64 rng(3);
+  const Batch batch = buffer.Sample(64, rng);
+  {
+    SacLagConfig c = TinyConfig();
+    c.target_entropy_scale = 0.5;  // a fresh, near-uniform policy is far above 0.5 ln 5
+    SacLag sac(c, 1);
+    const UpdateMetrics m = sac.Update(batch);
+    EXPECT_GT(m.entropy, c.target_entropy_scale * std::log(5.0));
+    EXPECT_LT(sac.alpha(), 1.0);
+  }
+  {
+    SacLagConfig c = TinyConfig();
+    c.target_entropy_scale = 1.0;  // ln 5: the maximum, any policy is at or below it
+    SacLag sac(c, 1);
+    sac.Update(batch);
+    EXPECT_GT(sac.alpha(), 1.0);
+  }
+}
+
+TEST(SacLagTest, MultiplierRisesAboveTheBudgetFallsBelowAndStaysPositive) {
+  SacLagConfig c = TinyConfig();
+  c.cost_limit = 0.1;  // b ~ 0.087
+  SacLag sac(c, 4);
+  Pcg64 rng(6);
+  // Every step costs 1 and ends the episode: Q_c -> 1 > b, so beta must grow.
+  const ReplayBuffer costly = BanditBuffer(1.0);
+  for (int k = 0; k < 150; ++k) sac.Update(costly.Sample(64, rng));
+  const double high = sac.beta();
+  EXPECT_GT(high, std::log(2.0)) << "beta_0 = softplus(0) = ln 2";
+  const UpdateMetrics m = sac.Update(costly.Sample(64, rng));
+  EXPECT_GT(m.cost_estimate, c.QBudget());
+  // No cost any more: Q_c -> 0 < b, beta must fall, and it never reaches 0.
+  const ReplayBuffer free_road = BanditBuffer(0.0);
+  for (int k = 0; k < 300; ++k) sac.Update(free_road.Sample(64, rng));
+  EXPECT_LT(sac.beta(), high);
+  EXPECT_GT(sac.beta(), 0.0);
+}
+
+TEST(SacLagTest, EpisodeModeMultiplierIsProjectedOntoNonNegative) {
+  SacLagConfig c = TinyConfig();
+  c.lagrange_mode = "episode";
+  c.lambda_lr = 0.05;
+  c.cost_limit = 1.0;
+  SacLag sac(c, 1);
+  sac.UpdateEpisodeMultiplier(5.0);  // above the limit: up
+  EXPECT_GT(sac.beta(), c.lambda_init);
+  for (int k = 0; k < 50; ++k) sac.UpdateEpisodeMultiplier(0.0);  // below: down to the bound
+  EXPECT_EQ(sac.beta(), 0.0);
+}
+
+TEST(SacLagTest, TargetNetworksMoveByExactlyThePolyakRate) {
+  SacLagConfig c = TinyConfig();
+  SacLag sac(c, 7);
+  std::vector<torch::Tensor> target_before;
+  for (const auto& p : sac.q1_target()->parameters()) target_before.push_back(p.detach().clone());
+  Pcg64 rng(1);
+  sac.Update(BanditBuffer(0.5).Sample(32, rng));
+  const auto online = sac.q1()->parameters();
+  const auto target = sac.q1_target()->parameters();
+  for (std::size_t i = 0; i < target.size(); ++i) {
+    const torch::Tensor expected = target_before[i] * (1 - c.polyak) + online[i].detach() * c.polyak;
+    EXPECT_TRUE(torch::allclose(target[i], expected, 1e-6, 1e-7)) << "parameter " << i;
+  }
+}
+
+TEST(SacLagTest, SameSeedSameBatchesGiveIdenticalLearners) {
+  const SacLagConfig c = TinyConfig();
+  SacLag a(c, 11), b(c, 11), other(c, 12);
+  const ReplayBuffer buffer = BanditBuffer(0.3, false);
+  Pcg64 ra(9), rb(9);
+  for (int k = 0; k < 20; ++k) {
+    a.Update(buffer.Sample(32, ra));
+    b.Update(buffer.Sample(32, rb));
+  }
+  const auto pa = a.actor()->parameters(), pb = b.actor()->parameters(), po = other.actor()->parameters();
+  for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
+  EXPECT_FALSE(torch::equal(pa[0], po[0])) << "a different seed initialises differently";
+}
+
+TEST(SacLagTest, CheckpointRoundTripContinuesIdentically) {
+  const SacLagConfig c = TinyConfig();
+  SacLag a(c, 21);
+  const ReplayBuffer buffer = BanditBuffer(0.3, false);
+  Pcg64 rng(4);
+  for (int k = 0; k < 5; ++k) a.Update(buffer.Sample(32, rng));
+  std::stringstream stream;
+  {
+    torch::serialize::OutputArchive out;
+    a.Save(out);
+    out.save_to(stream);
+  }
+  SacLag b(c, 999);
+  {
+    torch::serialize::InputArchive in;
+    in.load_from(stream);
+    b.Load(in);
+  }
+  Pcg64 ra(8), rb(8);
+  const UpdateMetrics ma = a.Update(buffer.Sample(32, ra));
+  const UpdateMetrics mb = b.Update(buffer.Sample(32, rb));
+  EXPECT_EQ(ma.loss_q, mb.loss_q);
+  EXPECT_EQ(ma.beta, mb.beta);
+  const auto pa = a.actor()->parameters(), pb = b.actor()->parameters();
+  for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
+  const float obs[kObsDim] = {0, 0, 0, 0};
+  EXPECT_EQ(a.Act(obs, false), b.Act(obs, false)) << "the sampling generator is restored too";
+}
+
+TEST(ReplayBufferTest, WrapsAroundAndMixesTwoSources) {
+  ReplayBuffer first(4, 1), second(8, 1);
+  for (int k = 0; k < 6; ++k) {
+    const float o = static_cast<float>(k);
+    first.Add(&o, 0, k, 0, &o, false);
+  }
+  EXPECT_EQ(first.size(), 4);
+  EXPECT_EQ(first.next(), 2);
+  Pcg64 rng(1);
+  const Batch only_first = ReplayBuffer::SampleMixed(first, second, 0.5, 16, rng);
+  EXPECT_EQ(only_first.source.sum().item<double>(), 0.0) << "an empty second buffer contributes nothing";
+  EXPECT_GE(only_first.reward.min().item<double>(), 2.0) << "the two oldest were overwritten";
+  const float o = 9.0f;
+  second.Add(&o, 1, 9, 0, &o, true);
+  const Batch mixed = ReplayBuffer::SampleMixed(first, second, 0.25, 16, rng);
+  EXPECT_EQ(mixed.source.sum().item<double>(), 4.0);
+  EXPECT_EQ(mixed.obs.size(0), 16);
+  EXPECT_EQ(mixed.action.dtype(), torch::kInt64);
+}
+
+}  // namespace
+}  // namespace sratrl::rl
