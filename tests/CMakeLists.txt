@@ -16,4 +16,5 @@ add_subdirectory(cli)
 
 if(SRATRL_WITH_TORCH)
   sratrl_add_test(rl_sac_lag_test SOURCES rl/sac_lag_test.cc LIBS sratrl::rl LABELS learning)
+  sratrl_add_test(rl_trainer_test SOURCES rl/trainer_test.cc LIBS sratrl::rl LABELS learning)
 endif()

@@ -33,8 +33,11 @@ int main(int argc, char** argv) {
   CLI::App app{"sratrl: highway-env-compatible simulator and safety-regulated transfer RL (SRATRL)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("sratrl ") + SRATRL_VERSION);
-  const std::vector<sratrl::cli::Command> commands = {sratrl::cli::AddRollout(app), sratrl::cli::AddCompare(app),
-                                                      sratrl::cli::AddBench(app), sratrl::cli::AddScenario(app)};
+  std::vector<sratrl::cli::Command> commands = {sratrl::cli::AddRollout(app), sratrl::cli::AddCompare(app),
+                                                sratrl::cli::AddBench(app), sratrl::cli::AddScenario(app)};
+#ifdef SRATRL_WITH_TORCH
+  commands.push_back(sratrl::cli::AddTrain(app));
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

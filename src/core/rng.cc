@@ -115,6 +115,22 @@ std::int64_t Pcg64::Integers(std::int64_t n) {
   return static_cast<std::int64_t>(m >> 32);
 }
 
+std::array<std::uint64_t, 6> Pcg64::GetState() const {
+  return {static_cast<std::uint64_t>(state_ >> 64),
+          static_cast<std::uint64_t>(state_),
+          static_cast<std::uint64_t>(inc_ >> 64),
+          static_cast<std::uint64_t>(inc_),
+          has_uint32_ ? 1ULL : 0ULL,
+          uinteger_};
+}
+
+void Pcg64::SetState(const std::array<std::uint64_t, 6>& s) {
+  state_ = (static_cast<Uint128>(s[0]) << 64) | s[1];
+  inc_ = (static_cast<Uint128>(s[2]) << 64) | s[3];
+  has_uint32_ = s[4] != 0;
+  uinteger_ = static_cast<std::uint32_t>(s[5]);
+}
+
 std::uint64_t DeriveSeed(std::uint64_t base, std::uint64_t stream) {
   auto splitmix = [](std::uint64_t z) {
     z += 0x9e3779b97f4a7c15ULL;

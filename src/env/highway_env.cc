@@ -1,8 +1,10 @@
 #include "sratrl/env/highway_env.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
+#include "sratrl/core/check.h"
 #include "sratrl/env/reward.h"
 #include "sratrl/sim/road.h"
 #include "sratrl/sim/spawn.h"
@@ -231,6 +233,59 @@ void HighwayEnv::Observe(float* obs) const {
     write_row(static_cast<int>(k) + 1, t.x[v] - ex, t.y[v] - ey, t.speed[v] * t.cos_h[v] - evx,
               t.speed[v] * t.sin_h[v] - evy);
   }
+}
+
+namespace {
+
+// Every per-vehicle array of Traffic, in a fixed order.
+template <typename Fn>
+void ForEachArray(sim::Traffic& t, Fn fn) {
+  for (auto* v : {&t.x, &t.y, &t.heading, &t.speed, &t.cos_h, &t.sin_h, &t.target_speed, &t.timer, &t.delta,
+                  &t.steering, &t.acceleration, &t.impact_x, &t.impact_y}) {
+    fn(*v);
+  }
+  for (auto* v : {&t.lane, &t.target_lane}) fn(*v);
+  for (auto* v : {&t.crashed, &t.check_collisions, &t.has_impact}) fn(*v);
+}
+
+}  // namespace
+
+std::vector<double> HighwayEnv::GetState() const {
+  // uint64 words (generator) are stored bit-cast into doubles: exact.
+  std::vector<double> out;
+  for (const std::uint64_t w : rng_.GetState()) out.push_back(std::bit_cast<double>(w));
+  out.insert(out.end(),
+             {time_, static_cast<double>(policy_steps_), static_cast<double>(total_frames_), prev_x_, prev_y_,
+              static_cast<double>(world_.traffic().ego_speed_index), static_cast<double>(world_.traffic().size())});
+  sim::Traffic t = world_.traffic();
+  ForEachArray(t, [&](auto& v) {
+    for (const auto e : v) out.push_back(static_cast<double>(e));
+  });
+  return out;
+}
+
+void HighwayEnv::SetState(const std::vector<double>& s) {
+  if (s.size() < 13) throw InputError("corrupt environment state");
+  std::array<std::uint64_t, 6> words{};
+  for (std::size_t k = 0; k < 6; ++k) words[k] = std::bit_cast<std::uint64_t>(s[k]);
+  rng_.SetState(words);
+  time_ = s[6];
+  policy_steps_ = static_cast<int>(s[7]);
+  total_frames_ = static_cast<int>(s[8]);
+  prev_x_ = s[9];
+  prev_y_ = s[10];
+  const int ego_speed_index = static_cast<int>(s[11]);
+  const int n = static_cast<int>(s[12]);
+  if (n < 1 || s.size() != 13 + static_cast<std::size_t>(n) * 18) throw InputError("corrupt environment state");
+  sim::Traffic& t = world_.mutable_traffic();
+  t.Resize(n);
+  std::size_t k = 13;
+  ForEachArray(t, [&](auto& v) {
+    using T = typename std::remove_reference_t<decltype(v)>::value_type;
+    for (auto& e : v) e = static_cast<T>(s[k++]);
+  });
+  t.ego_speed_index = ego_speed_index;
+  world_.Refresh();
 }
 
 bool HighwayEnv::StateFinite() const {

@@ -81,18 +81,21 @@ Batch ReplayBuffer::SampleMixed(const ReplayBuffer& first, const ReplayBuffer& s
 }
 
 std::vector<torch::Tensor> ReplayBuffer::State() const {
-  return {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_};
+  std::vector<torch::Tensor> out;
+  for (const torch::Tensor& t : {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_}) {
+    out.push_back(t.slice(0, 0, size_));  // only the filled rows
+  }
+  return out;
 }
 
 void ReplayBuffer::LoadState(const std::vector<torch::Tensor>& state, std::int64_t size, std::int64_t next) {
-  TORCH_CHECK(state.size() == 7, "ReplayBuffer: corrupt state");
-  obs_.copy_(state[0]);
-  action_.copy_(state[1]);
-  reward_.copy_(state[2]);
-  cost_.copy_(state[3]);
-  next_obs_.copy_(state[4]);
-  terminal_.copy_(state[5]);
-  extra_.copy_(state[6]);
+  TORCH_CHECK(state.size() == 7 && size >= 0 && size <= capacity_ && next >= 0 && next < capacity_,
+              "ReplayBuffer: corrupt state");
+  std::vector<torch::Tensor> dst = {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_};
+  for (std::size_t k = 0; k < dst.size(); ++k) {
+    TORCH_CHECK(state[k].size(0) == size && state[k].dtype() == dst[k].dtype(), "ReplayBuffer: corrupt state");
+    dst[k].slice(0, 0, size).copy_(state[k]);
+  }
   size_ = size;
   next_ = next;
 }

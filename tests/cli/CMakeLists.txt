@@ -23,3 +23,14 @@ sratrl_cli_test(cli_bench_sim 0 "\"env_steps_per_s\"" $<TARGET_FILE:sratrl> benc
 sratrl_cli_test(cli_bench_sim_batched 0 "\"threads\":2" $<TARGET_FILE:sratrl> bench sim --vehicles 50 --sim-hz 10
   --policy-hz 1 --threads 2 --seconds 0.2 --repeats 1)
 sratrl_cli_test(cli_scenario_list 0 "lanechange" $<TARGET_FILE:sratrl> scenario list)
+if(SRATRL_WITH_TORCH)
+  set(TINY_TRAIN --epoch-steps 100 --update-after 50 --update-every 25 --updates-per-phase 5 --batch 16
+      --hidden 16 --buffer 1000 --eval-episodes 1 --set duration=8 --out ${CMAKE_CURRENT_BINARY_DIR}/tiny_run)
+  sratrl_cli_test(cli_train 0 "epoch 2/2" $<TARGET_FILE:sratrl> train ${TINY_TRAIN} --steps 200)
+  sratrl_cli_test(cli_train_resume 0 "epoch 3/3" $<TARGET_FILE:sratrl> train ${TINY_TRAIN} --steps 300 --resume)
+  set_tests_properties(cli_train_resume PROPERTIES DEPENDS cli_train)
+  sratrl_cli_test(cli_train_resume_without_run 2 "no checkpoint" $<TARGET_FILE:sratrl> train --steps 10
+    --out ${CMAKE_CURRENT_BINARY_DIR}/no_such_run --resume)
+  sratrl_cli_test(cli_bench_sac 0 "\"grad_step_ms\"" $<TARGET_FILE:sratrl> bench sac --hidden 32 --batch 32
+    --seconds 0.2 --repeats 1)
+endif()

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "sratrl/core/check.h"
 #include "sratrl/core/rng.h"
 #include "sratrl/env/batched_env.h"
 #include "sratrl/env/registry.h"
@@ -108,6 +109,41 @@ TEST(BatchedEnvTest, AutoResetReturnsFinalObservationAndStartsANewEpisode) {
     EXPECT_NE(std::vector<float>(s.obs.begin() + i * b.obs_size(), s.obs.begin() + (i + 1) * b.obs_size()),
               std::vector<float>(s.final_obs.begin() + i * b.obs_size(), s.final_obs.begin() + (i + 1) * b.obs_size()));
   }
+}
+
+}  // namespace
+}  // namespace sratrl::env
+
+namespace sratrl::env {
+namespace {
+
+TEST(EnvStateTest, RestoredStateContinuesBitIdentically) {
+  for (const std::string name : {"highway-v0", "lanechange"}) {
+    const EnvConfig c = ScenarioDefaults(name);
+    HighwayEnv a(c), b(c);
+    a.Reset(3);
+    StepResult r;
+    Pcg64 actions(4);
+    for (int k = 0; k < 7; ++k) a.Step(static_cast<int>(actions.Integers(kNumActions)), &r);
+    b.SetState(a.GetState());
+    for (int k = 0; k < 60; ++k) {
+      const int action = static_cast<int>(actions.Integers(kNumActions));
+      StepResult ra, rb;
+      const auto oa = a.Step(action, &ra);
+      const auto ob = b.Step(action, &rb);
+      ASSERT_EQ(oa, ob) << name << " step " << k;
+      ASSERT_EQ(ra.reward, rb.reward);
+      ASSERT_EQ(ra.cost, rb.cost);
+      if (ra.terminated || ra.truncated) {
+        EXPECT_EQ(a.Reset(), b.Reset()) << "the generator was restored too";
+      }
+    }
+  }
+}
+
+TEST(EnvStateTest, CorruptStateIsRejected) {
+  HighwayEnv e(ScenarioDefaults("lanechange"));
+  EXPECT_THROW(e.SetState({1.0, 2.0}), InputError);
 }
 
 }  // namespace

@@ -39,6 +39,10 @@ class Pcg64 {
   /// `Generator.integers(0, n)` for n >= 1 (Lemire's method on 32-bit draws; n == 1 draws nothing).
   std::int64_t Integers(std::int64_t n);
 
+  /// The complete generator state as 6 words (for checkpoints); SetState(GetState()) continues the same stream.
+  [[nodiscard]] std::array<std::uint64_t, 6> GetState() const;
+  void SetState(const std::array<std::uint64_t, 6>& s);
+
  private:
   Uint128 state_ = 0;
   Uint128 inc_ = 0;

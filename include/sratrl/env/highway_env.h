@@ -50,6 +50,11 @@ class HighwayEnv {
   /// One policy step (frames_per_step simulation frames); writes the next observation.
   StepResult Step(int action, float* obs);
 
+  /// The complete episode state (traffic, generator, clock) as plain numbers, for checkpoints; SetState restores
+  /// it so that the episode continues bit-identically.
+  [[nodiscard]] std::vector<double> GetState() const;
+  void SetState(const std::vector<double>& state);
+
   /// Convenience forms returning the observation.
   std::vector<float> Reset(std::optional<std::uint64_t> seed = std::nullopt);
   std::vector<float> Step(int action, StepResult* result);

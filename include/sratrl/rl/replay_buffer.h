@@ -39,7 +39,7 @@ class ReplayBuffer {
   [[nodiscard]] static Batch SampleMixed(const ReplayBuffer& first, const ReplayBuffer& second, double share,
                                          std::int64_t batch, Pcg64& rng);
 
-  /// All stored tensors (for checkpoints).
+  /// The filled rows of every stored tensor (for checkpoints).
   [[nodiscard]] std::vector<torch::Tensor> State() const;
   void LoadState(const std::vector<torch::Tensor>& state, std::int64_t size, std::int64_t next);
   [[nodiscard]] std::int64_t next() const { return next_; }

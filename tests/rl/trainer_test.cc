@@ -1,0 +1,95 @@
+// The training loop: a run resumed from a checkpoint ends like the uninterrupted run; the same seed repeats a run.
+#include "sratrl/rl/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/env/registry.h"
+
+namespace sratrl::rl {
+namespace {
+
+TrainConfig TinyTraining(std::int64_t total) {
+  TrainConfig c;
+  c.total_steps = total;
+  c.epoch_steps = 100;
+  c.update_every = 25;
+  c.updates_per_phase = 5;
+  c.update_after = 50;
+  c.batch = 16;
+  c.eval_episodes = 1;
+  c.buffer_capacity = 1000;
+  c.seed = 3;
+  c.sac.hidden = {16, 16};
+  return c;
+}
+
+env::EnvConfig TinyEnv() {
+  env::EnvConfig e = env::ScenarioDefaults("lanechange");
+  e.duration = 8;  // 8 decisions per episode
+  return e;
+}
+
+std::string TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("sratrl_trainer_test_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+std::vector<torch::Tensor> Weights(Trainer& t) {
+  std::vector<torch::Tensor> w;
+  for (const auto& p : t.learner().actor()->parameters()) w.push_back(p.detach().clone());
+  for (const auto& p : t.learner().q1()->parameters()) w.push_back(p.detach().clone());
+  return w;
+}
+
+TEST(TrainerTest, ResumedRunEndsWithTheSameWeightsAndMetrics) {
+  const std::string full_dir = TempDir("full"), part_dir = TempDir("part");
+  Trainer full(TinyEnv(), TinyTraining(300), full_dir);
+  full.Run(false);
+  ASSERT_EQ(full.rows().size(), 3u);
+  {
+    Trainer first(TinyEnv(), TinyTraining(200), part_dir);  // "killed" after epoch 2
+    first.Run(false);
+  }
+  Trainer resumed(TinyEnv(), TinyTraining(300), part_dir);
+  resumed.Run(true);
+  const auto a = Weights(full), b = Weights(resumed);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "tensor " << i;
+  EXPECT_EQ(ReadFile(full_dir + "/metrics.csv"), ReadFile(part_dir + "/metrics.csv"));
+  EXPECT_TRUE(std::filesystem::exists(part_dir + "/config.toml"));
+  EXPECT_TRUE(std::filesystem::exists(part_dir + "/train.json"));
+}
+
+TEST(TrainerTest, SameSeedRepeatsTheRunAndTrainingSafetyAccumulates) {
+  const std::string dir_a = TempDir("a"), dir_b = TempDir("b");
+  Trainer a(TinyEnv(), TinyTraining(200), dir_a), b(TinyEnv(), TinyTraining(200), dir_b);
+  a.Run(false);
+  b.Run(false);
+  EXPECT_EQ(ReadFile(dir_a + "/metrics.csv"), ReadFile(dir_b + "/metrics.csv"));
+  ASSERT_EQ(a.rows().size(), 2u);
+  EXPECT_GE(a.rows()[1].train_crashes_total, a.rows()[0].train_crashes_total);
+  EXPECT_GE(a.rows()[1].train_cost_total, a.rows()[0].train_cost_total);
+  EXPECT_GT(a.rows()[1].episodes, a.rows()[0].episodes);
+}
+
+TEST(TrainerTest, ResumeWithoutCheckpointIsAnInputError) {
+  Trainer t(TinyEnv(), TinyTraining(100), TempDir("empty"));
+  EXPECT_THROW(t.Run(true), InputError);
+}
+
+TEST(TrainerTest, CorruptCheckpointIsAnInputErrorAndLeavesItInPlace) {
+  const std::string dir = TempDir("corrupt");
+  std::filesystem::create_directories(dir);
+  WriteFileAtomic(dir + "/checkpoint.pt", "not a checkpoint");
+  Trainer t(TinyEnv(), TinyTraining(100), dir);
+  EXPECT_THROW(t.Run(true), InputError);
+  EXPECT_EQ(ReadFile(dir + "/checkpoint.pt"), "not a checkpoint");
+}
+
+}  // namespace
+}  // namespace sratrl::rl
