@@ -38,6 +38,8 @@ Command AddScenario(CLI::App& app);
 #ifdef SRATRL_WITH_TORCH
 SubCommand AddBenchSac(CLI::App* bench);
 Command AddTrain(CLI::App& app);
+Command AddEval(CLI::App& app);
+Command AddExport(CLI::App& app);
 #endif
 
 }  // namespace sratrl::cli

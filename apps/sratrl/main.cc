@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
                                                 sratrl::cli::AddBench(app), sratrl::cli::AddScenario(app)};
 #ifdef SRATRL_WITH_TORCH
   commands.push_back(sratrl::cli::AddTrain(app));
+  commands.push_back(sratrl::cli::AddEval(app));
+  commands.push_back(sratrl::cli::AddExport(app));
 #endif
   try {
     app.parse(argc, argv);

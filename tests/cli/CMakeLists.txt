@@ -34,3 +34,10 @@ if(SRATRL_WITH_TORCH)
   sratrl_cli_test(cli_bench_sac 0 "\"grad_step_ms\"" $<TARGET_FILE:sratrl> bench sac --hidden 32 --batch 32
     --seconds 0.2 --repeats 1)
 endif()
+if(SRATRL_WITH_TORCH)
+  sratrl_cli_test(cli_eval 0 "crash" $<TARGET_FILE:sratrl> eval --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run
+    --episodes 2 --seeds 0,1 --density high)
+  sratrl_cli_test(cli_export 0 "wrote" $<TARGET_FILE:sratrl> export --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run
+    --out ${CMAKE_CURRENT_BINARY_DIR}/tiny_policy.pt)
+  set_tests_properties(cli_eval cli_export PROPERTIES DEPENDS cli_train_resume)
+endif()

@@ -93,3 +93,47 @@ TEST(TrainerTest, CorruptCheckpointIsAnInputErrorAndLeavesItInPlace) {
 
 }  // namespace
 }  // namespace sratrl::rl
+
+#include <torch/script.h>
+
+#include "sratrl/rl/policy_io.h"
+
+namespace sratrl::rl {
+namespace {
+
+TEST(PolicyIoTest, FrozenPolicyAndTorchScriptReproduceTheTrainedActor) {
+  const std::string dir = TempDir("policy");
+  Trainer t(TinyEnv(), TinyTraining(100), dir);
+  t.Run(false);
+  FrozenPolicy teacher(dir);
+  const torch::Tensor obs = torch::rand({7, 25}) * 2 - 1;
+  const torch::Tensor expected = t.learner().Probabilities(obs);
+  EXPECT_TRUE(torch::equal(teacher.Probabilities(obs), expected));
+  for (const auto& p : teacher.actor()->parameters()) EXPECT_FALSE(p.requires_grad()) << "the teacher is frozen";
+  ExportTorchScript(teacher.actor(), dir + "/policy.pt");
+  torch::jit::Module m = torch::jit::load(dir + "/policy.pt");
+  const torch::Tensor probs = m.get_method("probabilities")({obs}).toTensor();
+  EXPECT_TRUE(torch::allclose(probs, expected, 1e-5, 1e-6));
+  const torch::Tensor act = m.get_method("act")({obs}).toTensor();
+  EXPECT_TRUE(torch::equal(act, expected.argmax(-1)));
+}
+
+TEST(PolicyIoTest, EvaluationEpisodesAreTheSameForEveryCall) {
+  const std::string dir = TempDir("policy_eval");
+  Trainer t(TinyEnv(), TinyTraining(100), dir);
+  t.Run(false);
+  FrozenPolicy p(dir);
+  const auto a = EvaluateEpisodes(p, TinyEnv(), {0, 1}, 3, true);
+  const auto b = EvaluateEpisodes(p, TinyEnv(), {0, 1}, 3, true);
+  ASSERT_EQ(a.size(), 6u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].seed, b[i].seed);
+    EXPECT_EQ(a[i].ret, b[i].ret);
+    EXPECT_EQ(a[i].cost, b[i].cost);
+  }
+  EXPECT_EQ(a[3].seed, 1000000u) << "episode k of seed s uses s * 1e6 + k";
+  EXPECT_THROW(FrozenPolicy("/nonexistent/run"), InputError);
+}
+
+}  // namespace
+}  // namespace sratrl::rl

@@ -1,0 +1,58 @@
+// Trained policies out of run directories: loading the actor (for evaluation, or as a frozen teacher pi_T),
+// greedy/sampled evaluation with the paper's four metrics, and TorchScript export for Python's torch.jit.load.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sratrl/env/config.h"
+#include "sratrl/rl/networks.h"
+
+namespace sratrl::rl {
+
+/// What a run directory says about its policy.
+struct RunInfo {
+  env::EnvConfig env;                // config.toml
+  std::string algo;                  // train.json
+  std::vector<std::int64_t> hidden;  // train.json
+};
+
+/// Reads config.toml and train.json of a run; InputError if missing or malformed.
+[[nodiscard]] RunInfo ReadRunInfo(const std::string& run_dir);
+
+/// A frozen categorical policy (the teacher pi_T, or a policy under evaluation).
+class FrozenPolicy {
+ public:
+  /// Loads the actor of run_dir/checkpoint.pt; InputError for a missing or corrupt checkpoint.
+  explicit FrozenPolicy(const std::string& run_dir);
+  /// Action probabilities [B, 5] for observations [B, D] (no gradient).
+  [[nodiscard]] torch::Tensor Probabilities(const torch::Tensor& obs);
+  [[nodiscard]] torch::Tensor LogProbabilities(const torch::Tensor& obs);
+  /// One action: argmax, or sampled from `generator`.
+  std::int64_t Act(const float* obs, bool greedy, torch::Generator& generator);
+  [[nodiscard]] const RunInfo& info() const { return info_; }
+  Mlp& actor() { return actor_; }
+
+ private:
+  RunInfo info_;
+  Mlp actor_;
+};
+
+/// One evaluation episode.
+struct EpisodeResult {
+  std::uint64_t seed = 0;
+  double ret = 0, cost = 0, velocity = 0;  // return, summed cost, mean speed
+  bool crashed = false;
+  int steps = 0;
+};
+
+/// `episodes` episodes with seeds seed * 1'000'000 + k for every seed (identical episodes for every method).
+[[nodiscard]] std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::EnvConfig& env,
+                                                          const std::vector<std::uint64_t>& seeds, int episodes,
+                                                          bool greedy);
+
+/// Writes a TorchScript module: forward(obs[B, D]) -> logits[B, 5], probabilities(obs), act(obs) -> argmax.
+void ExportTorchScript(Mlp& actor, const std::string& path);
+
+}  // namespace sratrl::rl
