@@ -31,20 +31,24 @@ BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, std::uint64_t base
 
 BatchedEnv::~BatchedEnv() = default;
 
-const std::vector<float>& BatchedEnv::Reset() {
-  const auto d = static_cast<std::size_t>(obs_size());
+void BatchedEnv::ForEachEnv(const std::function<void(std::size_t)>& fn) {
+  // Static partitioning: each worker always gets the same envs; the results do not depend on it anyway.
   pool_->arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, envs_.size()),
         [&](const tbb::blocked_range<std::size_t>& r) {
-          for (std::size_t i = r.begin(); i < r.end(); ++i) {
-            const std::optional<std::uint64_t> seed =
-                seeded_[i] ? std::nullopt : std::optional<std::uint64_t>(base_seed_ + i);
-            seeded_[i] = 1;
-            out_.info[i] = envs_[i]->Reset(seed, out_.obs.data() + i * d);
-          }
+          for (std::size_t i = r.begin(); i < r.end(); ++i) fn(i);
         },
         tbb::static_partitioner());
+  });
+}
+
+const std::vector<float>& BatchedEnv::Reset() {
+  const auto d = static_cast<std::size_t>(obs_size());
+  ForEachEnv([&](std::size_t i) {
+    const std::optional<std::uint64_t> seed = seeded_[i] ? std::nullopt : std::optional<std::uint64_t>(base_seed_ + i);
+    seeded_[i] = 1;
+    out_.info[i] = envs_[i]->Reset(seed, out_.obs.data() + i * d);
   });
   return out_.obs;
 }
@@ -53,23 +57,16 @@ const BatchStep& BatchedEnv::Step(std::span<const int> actions) {
   SRATRL_CHECK(seeded_.front() != 0, "BatchedEnv::Step called before Reset");
   SRATRL_CHECK(actions.size() == envs_.size(), "one action per env");
   const auto d = static_cast<std::size_t>(obs_size());
-  pool_->arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, envs_.size()),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-          for (std::size_t i = r.begin(); i < r.end(); ++i) {
-            float* obs = out_.obs.data() + i * d;
-            const StepResult s = envs_[i]->Step(actions[i], obs);
-            out_.reward[i] = s.reward;
-            out_.cost[i] = s.cost;
-            out_.terminated[i] = s.terminated;
-            out_.truncated[i] = s.truncated;
-            out_.info[i] = s.info;
-            std::copy(obs, obs + d, out_.final_obs.data() + i * d);
-            if (s.terminated || s.truncated) envs_[i]->Reset(std::nullopt, obs);
-          }
-        },
-        tbb::static_partitioner());
+  ForEachEnv([&](std::size_t i) {
+    float* obs = out_.obs.data() + i * d;
+    const StepResult s = envs_[i]->Step(actions[i], obs);
+    out_.reward[i] = s.reward;
+    out_.cost[i] = s.cost;
+    out_.terminated[i] = s.terminated;
+    out_.truncated[i] = s.truncated;
+    out_.info[i] = s.info;
+    std::copy(obs, obs + d, out_.final_obs.data() + i * d);
+    if (s.terminated || s.truncated) envs_[i]->Reset(std::nullopt, obs);
   });
   return out_;
 }

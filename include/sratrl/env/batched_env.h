@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -38,6 +39,8 @@ class BatchedEnv {
   [[nodiscard]] const HighwayEnv& env(int i) const { return *envs_[static_cast<std::size_t>(i)]; }
 
  private:
+  void ForEachEnv(const std::function<void(std::size_t)>& fn);
+
   std::vector<std::unique_ptr<HighwayEnv>> envs_;
   std::vector<std::uint8_t> seeded_;
   std::uint64_t base_seed_;
