@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
 #include "sratrl/env/registry.h"
 #include "sratrl/rl/policy_io.h"
 
@@ -14,6 +15,7 @@ namespace {
 
 struct EvalOptions {
   std::string run;
+  std::string policy;
   std::string density;
   std::string scenario;
   int episodes = 100;
@@ -36,12 +38,17 @@ MeanStd Stats(const std::vector<double>& v) {
 }
 
 int RunEval(const EvalOptions& o) {
-  rl::FrozenPolicy policy(o.run);
-  env::EnvConfig env = policy.info().env;
-  if (!o.scenario.empty()) env = env::ScenarioDefaults(o.scenario);
-  if (!o.density.empty()) env::ApplyOverride(&env, "density=" + o.density);
+  if (o.run.empty() == o.policy.empty()) throw InputError("give exactly one of --run and --policy");
   const bool greedy = !o.sample;
-  const auto results = rl::EvaluateEpisodes(policy, env, o.seeds, o.episodes, greedy);
+  std::unique_ptr<rl::FrozenPolicy> trained;
+  env::EnvConfig env = env::ScenarioDefaults(o.scenario.empty() ? "lanechange" : o.scenario);
+  if (!o.run.empty()) {
+    trained = std::make_unique<rl::FrozenPolicy>(o.run);
+    if (o.scenario.empty()) env = trained->info().env;
+  }
+  if (!o.density.empty()) env::ApplyOverride(&env, "density=" + o.density);
+  const auto results = trained ? rl::EvaluateEpisodes(*trained, env, o.seeds, o.episodes, greedy)
+                               : rl::EvaluateEpisodes(rl::ScriptedPolicy(o.policy), env, o.seeds, o.episodes);
   std::string csv = "seed,episode_seed,return,cost,crashed,velocity,steps\n";
   std::vector<double> ret, cost, crash, vel;
   for (std::size_t s = 0; s < o.seeds.size(); ++s) {
@@ -67,11 +74,13 @@ int RunEval(const EvalOptions& o) {
                             {"density", env.density},
                             {"episodes_per_seed", o.episodes},
                             {"seeds", o.seeds},
+                            {"policy", o.policy.empty() ? "trained" : o.policy},
                             {"actions", greedy ? "greedy" : "sampled"},
                             {"average_reward", {{"mean", mr.mean}, {"std", mr.std}, {"per_seed", ret}}},
                             {"average_cost", {{"mean", mc.mean}, {"std", mc.std}, {"per_seed", cost}}},
                             {"crash_ratio", {{"mean", mk.mean}, {"std", mk.std}, {"per_seed", crash}}},
                             {"average_velocity", {{"mean", mv.mean}, {"std", mv.std}, {"per_seed", vel}}}};
+  if (o.out.empty() && o.run.empty()) throw InputError("--out is required with --policy");
   const std::string base = o.out.empty() ? o.run + "/eval_" + env.scenario + "_" + env.density : o.out;
   WriteFileAtomic(base + ".csv", csv);
   WriteFileAtomic(base + ".json", j.dump(2) + "\n");
@@ -88,8 +97,10 @@ int RunEval(const EvalOptions& o) {
 
 Command AddEval(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
-  CLI::App* cmd = app.add_subcommand("eval", "evaluate a trained policy: average reward, cost, crash ratio, velocity");
-  cmd->add_option("--run", o->run, "run directory (from sratrl train)")->required();
+  CLI::App* cmd = app.add_subcommand("eval", "evaluate a policy: average reward, cost, crash ratio, velocity");
+  cmd->add_option("--run", o->run, "run directory (from sratrl train)");
+  cmd->add_option("--policy", o->policy, "a scripted policy instead of a run: idle | random | keep-right")
+      ->check(CLI::IsMember({"idle", "random", "keep-right"}));
   cmd->add_option("--scenario", o->scenario, "evaluate on this scenario (default: the run's own)");
   cmd->add_option("--density", o->density, "low | medium | high (default: the run's)");
   cmd->add_option("--episodes", o->episodes, "episodes per seed")->check(CLI::Range(1, 1000000))->capture_default_str();

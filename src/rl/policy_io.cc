@@ -69,13 +69,13 @@ std::int64_t FrozenPolicy::Act(const float* obs, bool greedy, torch::Generator& 
   return torch::multinomial(torch::softmax(logits, -1), 1, false, generator).item<std::int64_t>();
 }
 
-std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::EnvConfig& env_config,
-                                            const std::vector<std::uint64_t>& seeds, int episodes, bool greedy) {
+std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env::EnvConfig& env_config,
+                                            const std::vector<std::uint64_t>& seeds, int episodes) {
   env::HighwayEnv e(env_config);
   std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
   std::vector<EpisodeResult> out;
   for (const std::uint64_t seed : seeds) {
-    torch::Generator generator = torch::make_generator<torch::CPUGeneratorImpl>(DeriveSeed(seed, 0xe7a1));
+    if (policy.begin_seed) policy.begin_seed(seed);
     for (int k = 0; k < episodes; ++k) {
       EpisodeResult r;
       r.seed = seed * 1000000ULL + static_cast<std::uint64_t>(k);
@@ -83,7 +83,7 @@ std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::Env
       env::StepResult s;
       double speed = 0;
       do {
-        s = e.Step(static_cast<int>(policy.Act(obs.data(), greedy, generator)), obs.data());
+        s = e.Step(policy.act(obs.data(), e), obs.data());
         r.ret += s.reward;
         r.cost += s.cost;
         speed += s.info.speed;
@@ -95,6 +95,38 @@ std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::Env
     }
   }
   return out;
+}
+
+std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::EnvConfig& env_config,
+                                            const std::vector<std::uint64_t>& seeds, int episodes, bool greedy) {
+  auto generator = std::make_shared<torch::Generator>(torch::make_generator<torch::CPUGeneratorImpl>(0));
+  EvalPolicy p;
+  p.begin_seed = [generator](std::uint64_t seed) {
+    *generator = torch::make_generator<torch::CPUGeneratorImpl>(DeriveSeed(seed, 0xe7a1));
+  };
+  p.act = [&policy, generator, greedy](const float* obs, const env::HighwayEnv&) {
+    return static_cast<int>(policy.Act(obs, greedy, *generator));
+  };
+  return EvaluateEpisodes(p, env_config, seeds, episodes);
+}
+
+EvalPolicy ScriptedPolicy(const std::string& name) {
+  EvalPolicy p;
+  if (name == "idle") {
+    p.act = [](const float*, const env::HighwayEnv&) { return 1; };
+  } else if (name == "random") {
+    auto rng = std::make_shared<Pcg64>(0);
+    p.begin_seed = [rng](std::uint64_t seed) { *rng = Pcg64(DeriveSeed(seed, 0x9011c7)); };
+    p.act = [rng](const float*, const env::HighwayEnv&) { return static_cast<int>(rng->Integers(env::kNumActions)); };
+  } else if (name == "keep-right") {
+    // Head for the goal (rightmost) lane, then hold the lowest target speed (20 m/s, below all traffic).
+    p.act = [](const float*, const env::HighwayEnv& e) {
+      return e.world().traffic().target_lane[0] < e.config().goal_lane_index() ? 2 : 4;
+    };
+  } else {
+    throw InputError("unknown policy '" + name + "' (idle, random or keep-right)");
+  }
+  return p;
 }
 
 void ExportTorchScript(Mlp& actor, const std::string& path) {

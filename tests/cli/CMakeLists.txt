@@ -41,3 +41,9 @@ if(SRATRL_WITH_TORCH)
     --out ${CMAKE_CURRENT_BINARY_DIR}/tiny_policy.pt)
   set_tests_properties(cli_eval cli_export PROPERTIES DEPENDS cli_train_resume)
 endif()
+if(SRATRL_WITH_TORCH)
+  sratrl_cli_test(cli_eval_scripted 0 "keep-right" $<TARGET_FILE:sratrl> eval --policy keep-right --episodes 2
+    --seeds 0 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_keep_right)
+  sratrl_cli_test(cli_eval_needs_one_source 2 "exactly one of --run and --policy" $<TARGET_FILE:sratrl> eval
+    --episodes 2)
+endif()

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "sratrl/env/config.h"
+#include "sratrl/env/highway_env.h"
 #include "sratrl/rl/networks.h"
 
 namespace sratrl::rl {
@@ -47,10 +49,22 @@ struct EpisodeResult {
   int steps = 0;
 };
 
-/// `episodes` episodes with seeds seed * 1'000'000 + k for every seed (identical episodes for every method).
+/// Chooses an action in the current state (obs and the env, for scripted policies); `seed` starts each seed's
+/// evaluation so that sampled policies are reproducible.
+struct EvalPolicy {
+  std::function<void(std::uint64_t seed)> begin_seed;
+  std::function<int(const float* obs, const env::HighwayEnv& env)> act;
+};
+
+/// `episodes` episodes with env seeds seed * 1'000'000 + k for every seed (identical episodes for every method).
+[[nodiscard]] std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env::EnvConfig& env,
+                                                          const std::vector<std::uint64_t>& seeds, int episodes);
+/// The same for a trained policy, greedy or sampled.
 [[nodiscard]] std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::EnvConfig& env,
                                                           const std::vector<std::uint64_t>& seeds, int episodes,
                                                           bool greedy);
+/// The scripted baselines of `sratrl rollout`: "idle", "random" or "keep-right".
+[[nodiscard]] EvalPolicy ScriptedPolicy(const std::string& name);
 
 /// Writes a TorchScript module: forward(obs[B, D]) -> logits[B, 5], probabilities(obs), act(obs) -> argmax.
 void ExportTorchScript(Mlp& actor, const std::string& path);
