@@ -87,8 +87,8 @@ int RunEval(const EvalOptions& o) {
   fmt::print(
       "{} {} ({}, {} x {} episodes): reward {:.3f} +- {:.3f}, cost {:.3f} +- {:.3f}, crash {:.3f} +- {:.3f}, "
       "velocity {:.2f} +- {:.2f}\n",
-      env.scenario, env.density, greedy ? "greedy" : "sampled", o.seeds.size(), o.episodes, mr.mean, mr.std, mc.mean,
-      mc.std, mk.mean, mk.std, mv.mean, mv.std);
+      env.scenario, env.density, o.policy.empty() ? (greedy ? "greedy" : "sampled") : o.policy, o.seeds.size(),
+      o.episodes, mr.mean, mr.std, mc.mean, mc.std, mk.mean, mk.std, mv.mean, mv.std);
   fmt::print("# wrote {}.csv and {}.json\n", base, base);
   return 0;
 }
