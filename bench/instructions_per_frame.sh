@@ -2,8 +2,16 @@
 # Instructions per simulation frame of a fixed workload (highway-v0, 50 cars, 10 Hz, idle ego, seeds 100..110),
 # counted by valgrind's callgrind: repeatable whatever else the machine does, unlike wall-clock timings.
 #   bench/instructions_per_frame.sh [path/to/sratrl]
+# The default binary is a simulator-only build (build-sim/, SRATRL_WITH_TORCH=OFF): valgrind cannot run LibTorch's
+# start-up code (illegal instruction).
 set -euo pipefail
-bin=${1:-./build/apps/sratrl}
+cd "$(dirname "$0")/.."
+if [[ $# -eq 0 ]]; then
+  cmake -S . -B build-sim -G Ninja -DCMAKE_BUILD_TYPE=Release -DSRATRL_WITH_TORCH=OFF -DSRATRL_BUILD_TESTS=OFF \
+    -DSRATRL_BUILD_BENCH=OFF >/dev/null
+  cmake --build build-sim >/dev/null
+fi
+bin=${1:-./build-sim/apps/sratrl}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 count() {  # episodes -> "instructions frames"

@@ -17,7 +17,7 @@ double DistanceWithHeading(const RoadParams& road, int lane, double x, double y,
 
 }  // namespace
 
-int ClosestLane(const RoadParams& road, double x, double y, double heading) {
+int ClosestLaneSearch(const RoadParams& road, double x, double y, double heading) {
   // Only the two lanes around y can be the closest.
   const int lo = static_cast<int>(std::floor(y / road.lane_width));
   if (lo < 0) return 0;

@@ -126,7 +126,7 @@ double World::DesiredGap(int follower, int leader) const {
   const double c = t.cos_h[follower], s = t.sin_h[follower], v = t.speed[follower];
   const double dvx = v * c - t.speed[leader] * t.cos_h[leader];
   const double dvy = v * s - t.speed[leader] * t.sin_h[leader];
-  // IdmDesiredGap with 2 sqrt(a b) precomputed.
+  // IdmDesiredGap with 2 sqrt(a b) precomputed (the sqrt per call costs ~5 % of a frame).
   const IdmParams& p = params_.idm;
   return (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab_;
 }
@@ -226,14 +226,13 @@ SRATRL_HOT void World::ComputeCommands() {
   for (int i = 0; i < n; ++i) r_[i] = LaneLateral(params_.road, t.target_lane[i], t.y[i]);
   steer_.resize(m);
   half_tan_.resize(m);
-  std::vector<double>& steering = steer_;
   BatchSteering(params_.exact_math, params_.control, params_.body.length / 2, n, r_.data(), t.heading.data(),
-                t.speed.data(), steering.data(), half_tan_.data());
+                t.speed.data(), steer_.data(), half_tan_.data());
   const IdmParams& idm = params_.idm;
   const BodyParams& body = params_.body;
   const double dt = params_.dt;
   // Ego: steering + unbounded speed tracking.
-  t.steering[0] = steering[0];
+  t.steering[0] = steer_[0];
   t.acceleration[0] = SpeedControl(params_.control, t.target_speed[0], t.speed[0]);
   for (int i = 0; i < n; ++i) {
     if (i > 0) t.timer[i] += dt;  // IDMVehicle.step; the act phase has read every timer by now
@@ -244,9 +243,10 @@ SRATRL_HOT void World::ComputeCommands() {
       half_tan_[i] = 0;
       t.acceleration[i] = -1.0 * t.speed[i];
     } else if (i > 0) {
-      t.steering[i] = steering[i];
+      t.steering[i] = steer_[i];
       double acc = free_road_[i];
-      const int front = own_front_[i] != -2 ? own_front_[i] : FindNeighbours(i, t.lane[i]).front;
+      // IdmAccelerationOf(i, i, front) inlined for the hot path (its generality costs ~6 % of a frame).
+      const int front = FindNeighbours(i, t.lane[i]).front;
       if (front >= 0) acc -= IdmInteraction(idm, DesiredGap(i, front), t.x[front] - t.x[i], params_.exact_math);
       if (t.lane[i] != t.target_lane[i]) {
         acc = std::min(acc, IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front));
@@ -305,18 +305,7 @@ SRATRL_HOT void World::Integrate() {
     pending_impacts_ = false;
   }
   BatchSinCos(params_.exact_math, changed, changed_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
-  // Closest lane; the common case (well inside a lane) without the full distance expression of ClosestLane.
-  const RoadParams& road = params_.road;
-  const double inv_width = 1.0 / road.lane_width, width = road.lane_width, length = road.length;
-  const double* __restrict x = t.x.data();
-  const double* __restrict y = t.y.data();
-  int* __restrict lane = t.lane.data();
-  for (int i = 0; i < n; ++i) {
-    const int k = static_cast<int>(y[i] * inv_width + 0.5);
-    const bool clear =
-        k >= 0 && k < road.lanes && std::abs(y[i] - width * k) < 0.45 * width && x[i] >= 0 && x[i] <= length;
-    lane[i] = clear ? k : ClosestLane(road, x[i], y[i], t.heading[i]);
-  }
+  for (int i = 0; i < n; ++i) t.lane[i] = ClosestLane(params_.road, t.x[i], t.y[i], t.heading[i]);  // on_state_update
 }
 
 SRATRL_HOT void World::SortAndIndex() {

@@ -29,7 +29,18 @@ inline constexpr double kLaneVehicleLength = 5.0;
   return std::abs(LaneLateral(road, lane, y)) <= 2 * road.lane_width && 0 <= x && x < road.length + kLaneVehicleLength;
 }
 
-/// RoadNetwork.get_closest_lane_index: argmin of distance_with_heading (ties to the lower id).
-[[nodiscard]] int ClosestLane(const RoadParams& road, double x, double y, double heading);
+/// ClosestLane away from the easy case: compares the two candidate lanes, with the full expression near a tie.
+[[nodiscard]] int ClosestLaneSearch(const RoadParams& road, double x, double y, double heading);
+
+/// RoadNetwork.get_closest_lane_index: argmin of distance_with_heading (ties to the lower id). A car on the road
+/// within 0.45 lane widths of a lane centre is in that lane whatever the heading term (the common case, inline).
+[[nodiscard]] inline int ClosestLane(const RoadParams& road, double x, double y, double heading) {
+  const int k = static_cast<int>(y / road.lane_width + 0.5);
+  if (k >= 0 && k < road.lanes && std::abs(LaneLateral(road, k, y)) < 0.45 * road.lane_width && x >= 0 &&
+      x <= road.length) {
+    return k;
+  }
+  return ClosestLaneSearch(road, x, y, heading);
+}
 
 }  // namespace sratrl::sim
