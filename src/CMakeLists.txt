@@ -21,8 +21,10 @@ sratrl_target_options(sratrl_env)
 
 # rl: the only layer that links LibTorch.
 if(SRATRL_WITH_TORCH)
-  add_library(sratrl_rl rl/networks.cc rl/replay_buffer.cc rl/sac_lag.cc rl/trainer.cc rl/policy_io.cc)
+  add_library(sratrl_rl rl/networks.cc rl/replay_buffer.cc rl/sac_lag.cc rl/guidance.cc rl/trainer.cc rl/policy_io.cc)
   add_library(sratrl::rl ALIAS sratrl_rl)
   target_link_libraries(sratrl_rl PUBLIC sratrl_env torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
   sratrl_target_options(sratrl_rl)
+  # Each LibTorch translation unit costs ~18 s and 1.1 GB to compile; a precompiled header halves that.
+  target_precompile_headers(sratrl_rl PRIVATE <torch/torch.h>)
 endif()

@@ -1,4 +1,5 @@
-// `sratrl train`: SAC-Lag (or plain discrete SAC) on a scenario, with per-epoch CSV, checkpoints and --resume.
+// `sratrl train`: the SAC family (SAC-Lag, SAC, SRATRL, EGPO-D, Fine-tuning) on a scenario, with per-epoch CSV,
+// checkpoints and --resume.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -31,11 +32,12 @@ int Run(TrainOptions o) {
   trainer.Run(o.resume, [&](const rl::EpochRow& r, double wall) {
     const std::string line = fmt::format(
         "epoch {}/{} steps {} return {:.3f} cost {:.3f} crash {:.2f} v {:.2f} | eval return {:.3f} cost {:.3f} "
-        "crash {:.2f} | beta {:.3f} alpha {:.4f} | train crashes {} ({:.1f} s)",
+        "crash {:.2f} | beta {:.3f} alpha {:.4f} | teacher {:.3f} tau {:.3f} | train crashes {} ({:.1f} s)",
         r.epoch, epochs, r.env_steps, r.avg_return, r.avg_cost, r.crash_ratio, r.avg_velocity, r.eval_return,
-        r.eval_cost, r.eval_crash_ratio, r.multiplier, r.temperature, r.train_crashes_total, wall);
+        r.eval_cost, r.eval_crash_ratio, r.multiplier, r.temperature, r.intervention_rate, r.threshold,
+        r.train_crashes_total, wall);
     if (tty) {
-      const int width = 30, done = static_cast<int>(width * r.epoch / std::max<std::int64_t>(epochs, 1));
+      const int width = 30, done = static_cast<int>(width * r.epoch / static_cast<double>(std::max<std::int64_t>(epochs, 1)));
       fmt::print("\r[{}{}] {}\n", std::string(static_cast<std::size_t>(done), '#'),
                  std::string(static_cast<std::size_t>(width - done), '.'), line);
     } else {
@@ -51,10 +53,37 @@ int Run(TrainOptions o) {
 
 Command AddTrain(CLI::App& app) {
   auto o = std::make_shared<TrainOptions>();
-  CLI::App* cmd = app.add_subcommand("train", "train SAC-Lag (or SAC) and write a run directory");
+  CLI::App* cmd = app.add_subcommand("train", "train SAC-Lag, SAC, SRATRL, EGPO-D or Fine-tuning and write a run directory");
   o->env.Register(cmd, "lanechange");
   rl::TrainConfig& t = o->train;
-  cmd->add_option("--algo", t.algo, "sac-lag | sac")->check(CLI::IsMember({"sac-lag", "sac"}))->capture_default_str();
+  cmd->add_option("--algo", t.algo, "sac-lag | sac | sratrl | egpo | ft")
+      ->check(CLI::IsMember({"sac-lag", "sac", "sratrl", "egpo", "ft"}))
+      ->capture_default_str();
+  cmd->add_option("--teacher", t.teacher, "run directory of the teacher (sratrl, egpo, ft)");
+  // SRATRL's components (the paper's ablations are these switches).
+  cmd->add_flag("!--no-ci", t.sratrl.ci, "sratrl: fixed intervention threshold --tau-fixed instead of the adaptive one");
+  cmd->add_flag("!--no-rs", t.sratrl.rs, "sratrl: no teacher-guided value shaping");
+  cmd->add_flag("!--no-cw", t.sratrl.cw, "sratrl: no compatibility weights");
+  cmd->add_option("--r-star", t.sratrl.r_star, "sratrl: reference intervention rate r*")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--kappa", t.sratrl.kappa, "sratrl: threshold step size")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--tau-fixed", t.sratrl.tau_fixed, "sratrl --no-ci: the fixed threshold")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_flag("--teacher-greedy", t.sratrl.teacher_greedy, "sratrl: the teacher acts greedily (default: sampled)");
+  cmd->add_option("--egpo-epsilon", t.egpo.epsilon, "egpo: takeover when pi_T(a_S|s) < epsilon")
+      ->check(CLI::Range(0.0, 0.2))
+      ->capture_default_str();
+  cmd->add_option("--alpha-cql", t.egpo.alpha_cql, "egpo: conservative critic weight")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  cmd->add_option("--takeover-limit", t.egpo.takeover_limit, "egpo: allowed takeover starts per episode")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  cmd->add_flag("--egpo-delay", t.egpo.one_step_delay, "egpo: the authors' one-step takeover delay");
   cmd->add_option("--out", o->out, "run directory")->required();
   cmd->add_flag("--resume", o->resume, "continue the run in --out from its last checkpoint");
   cmd->add_option("--seed", t.seed, "seed")->capture_default_str();

@@ -69,6 +69,37 @@ std::int64_t FrozenPolicy::Act(const float* obs, bool greedy, torch::Generator& 
   return torch::multinomial(torch::softmax(logits, -1), 1, false, generator).item<std::int64_t>();
 }
 
+ActionProbs FrozenPolicy::LogProbs(const float* obs) {
+  torch::NoGradGuard no_grad;
+  const auto dim = static_cast<std::int64_t>(actor_->parameters().front().size(1));
+  const torch::Tensor x = torch::from_blob(const_cast<float*>(obs), {1, dim}, torch::kFloat32);
+  const torch::Tensor lp = torch::log_softmax(actor_->forward(x), -1).contiguous();
+  ActionProbs out{};
+  const float* p = lp.data_ptr<float>();
+  for (std::size_t a = 0; a < out.size(); ++a) out[a] = p[a];
+  return out;
+}
+
+std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
+  const RunInfo info = ReadRunInfo(run_dir);
+  if (info.algo == "ppo-lag") throw InputError("'" + run_dir + "' is a PPO run: Fine-tuning needs a SAC-family teacher");
+  const std::string path = run_dir + "/checkpoint.pt";
+  if (!std::filesystem::exists(path)) throw InputError("no checkpoint in '" + run_dir + "'");
+  SacLagConfig c;
+  c.obs_dim = env::HighwayEnv(info.env).obs_size();
+  c.hidden = info.hidden;
+  auto learner = std::make_unique<SacLag>(c, 0);
+  try {
+    torch::serialize::InputArchive archive, sub;
+    archive.load_from(path);
+    archive.read("learner", sub);
+    learner->Load(sub);
+  } catch (const std::exception& e) {
+    throw InputError("corrupt checkpoint '" + path + "': " + e.what());
+  }
+  return learner;
+}
+
 std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env::EnvConfig& env_config,
                                             const std::vector<std::uint64_t>& seeds, int episodes) {
   env::HighwayEnv e(env_config);

@@ -58,30 +58,72 @@ SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
                                                      AdamOpts(config.lambda_lr, config.adam_eps));
   alpha_ = std::exp(config.init_log_alpha);
   beta_ = !config.use_cost                    ? 0.0
-          : config.lagrange_mode == "episode" ? config.lambda_init
+          : config.lagrange_mode != "q_budget" ? config.lambda_init
                                               : std::log1p(std::exp(config.init_zeta));
   target_entropy_ = config.target_entropy_scale * std::log(static_cast<double>(config.num_actions));
 }
 
+torch::Tensor CompatibilityWeights(const torch::Tensor& logp_student, const torch::Tensor& logp_teacher,
+                                   const torch::Tensor& from_teacher, double rho_min, double rho_max) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor ratio = (logp_student - logp_teacher).exp().clamp(rho_min, rho_max);
+  return torch::where(from_teacher > 0.5, ratio, torch::ones_like(ratio));
+}
+
+torch::Tensor SacLag::RewardTarget(const Batch& b, const PolicyOutput& next) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor qmin_next = torch::min(q1_target_->forward(b.next_obs), q2_target_->forward(b.next_obs));
+  const torch::Tensor v_next = (next.probs * (qmin_next - alpha_ * next.log_probs)).sum(-1);
+  torch::Tensor y = b.reward + config_.gamma * (1 - b.terminal) * v_next;
+  if (config_.value_shaping) y = y + beta_ * b.extra.clamp_min(config_.logp_floor);
+  return y;
+}
+
+torch::Tensor SacLag::CostTarget(const Batch& b, const PolicyOutput& next) {
+  torch::NoGradGuard no_grad;
+  return b.cost + config_.gamma * (1 - b.terminal) * (next.probs * qc_target_->forward(b.next_obs)).sum(-1);
+}
+
+torch::Tensor SacLag::RewardTarget(const Batch& b) { return RewardTarget(b, EvaluatePolicy(actor_, b.next_obs)); }
+torch::Tensor SacLag::CostTarget(const Batch& b) { return CostTarget(b, EvaluatePolicy(actor_, b.next_obs)); }
+
 UpdateMetrics SacLag::Update(const Batch& b) {
   UpdateMetrics m;
-  const double gamma = config_.gamma;
   const double alpha = alpha_, beta = beta_;  // the values before this step's updates (spec §1.5, §6.6)
-  torch::Tensor y, yc;
+  const bool cql = config_.alpha_cql > 0;
+  torch::Tensor y, yc, rho;  // rho: per-row weights of CW (undefined = all 1)
   {
     torch::NoGradGuard no_grad;
     const PolicyOutput next = EvaluatePolicy(actor_, b.next_obs);
-    const torch::Tensor qmin_next = torch::min(q1_target_->forward(b.next_obs), q2_target_->forward(b.next_obs));
-    const torch::Tensor v_next = (next.probs * (qmin_next - alpha * next.log_probs)).sum(-1);
-    y = b.reward + gamma * (1 - b.terminal) * v_next;
-    if (config_.use_cost) {
-      yc = b.cost + gamma * (1 - b.terminal) * (next.probs * qc_target_->forward(b.next_obs)).sum(-1);
+    y = RewardTarget(b, next);
+    if (config_.value_shaping) m.shaping = (beta * b.extra.clamp_min(config_.logp_floor)).mean().item<double>();
+    if (config_.use_cost) yc = CostTarget(b, next);
+    if (config_.compat_weighting || config_.value_shaping || cql) {
+      const double n_teacher = b.source.sum().item<double>();
+      m.teacher_share = n_teacher / static_cast<double>(b.source.size(0));
+      if (config_.compat_weighting && n_teacher > 0) {
+        // The current student before this step's actor update (spec §6.7 step 2).
+        const torch::Tensor logp_s = PickAction(torch::log_softmax(actor_->forward(b.obs), -1), b.action);
+        rho = CompatibilityWeights(logp_s, b.extra, b.source, config_.rho_min, config_.rho_max);
+        m.rho_teacher = ((rho * b.source).sum() / n_teacher).item<double>();
+      }
     }
   }
-  // 1. Reward critics.
-  const torch::Tensor q1 = PickAction(q1_->forward(b.obs), b.action);
-  const torch::Tensor q2 = PickAction(q2_->forward(b.obs), b.action);
-  const torch::Tensor loss_q = torch::mse_loss(q1, y) + torch::mse_loss(q2, y);
+  // 1. Reward critics (rho-weighted squared TD errors; EGPO-D's conservative term on takeover rows).
+  const torch::Tensor q1_all = q1_->forward(b.obs), q2_all = q2_->forward(b.obs);
+  const torch::Tensor q1 = PickAction(q1_all, b.action);
+  const torch::Tensor q2 = PickAction(q2_all, b.action);
+  torch::Tensor loss_q;
+  if (rho.defined()) {
+    loss_q = (rho * (q1 - y).square()).mean() + (rho * (q2 - y).square()).mean();
+  } else {
+    loss_q = torch::mse_loss(q1, y) + torch::mse_loss(q2, y);
+  }
+  if (cql) {
+    const torch::Tensor proposed = b.extra.to(torch::kInt64);
+    const torch::Tensor gap1 = q1 - PickAction(q1_all, proposed), gap2 = q2 - PickAction(q2_all, proposed);
+    loss_q = 0.5 * loss_q - config_.alpha_cql * ((b.source * gap1).mean() + (b.source * gap2).mean());
+  }
   opt_q_->zero_grad();
   loss_q.backward();
   torch::nn::utils::clip_grad_norm_(q1_->parameters(), config_.grad_clip);
@@ -105,7 +147,9 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   }
   torch::Tensor per_action = alpha * pi.log_probs - qmin;
   if (config_.use_cost) per_action = per_action + beta * qcs;
-  torch::Tensor loss_pi = (pi.probs * per_action).sum(-1).mean();
+  torch::Tensor per_state = (pi.probs * per_action).sum(-1);
+  if (rho.defined()) per_state = rho * per_state;
+  torch::Tensor loss_pi = per_state.mean();
   if (config_.normalize_actor) loss_pi = loss_pi / (1 + beta);
   Step(*opt_actor_, loss_pi, actor_.ptr().get(), config_.grad_clip);
   m.loss_pi = loss_pi.item<double>();
@@ -145,6 +189,28 @@ void SacLag::UpdateEpisodeMultiplier(double mean_episode_cost) {
     lambda_.clamp_(0.0);
   }
   beta_ = lambda_.item<double>();
+}
+
+void SacLag::SetMultiplier(double value) {
+  TORCH_CHECK(config_.lagrange_mode == "external", "SetMultiplier needs lagrange_mode = external");
+  beta_ = value;
+  torch::NoGradGuard no_grad;
+  lambda_.fill_(value);  // kept in lambda_ so that checkpoints restore it
+}
+
+void SacLag::InitFromTeacher(SacLag& teacher) {
+  HardCopy(*actor_, *teacher.actor_);
+  HardCopy(*q1_, *teacher.q1_);
+  HardCopy(*q2_, *teacher.q2_);
+  HardCopy(*qc_, *teacher.qc_);
+  HardCopy(*q1_target_, *teacher.q1_);
+  HardCopy(*q2_target_, *teacher.q2_);
+  HardCopy(*qc_target_, *teacher.qc_);
+  {
+    torch::NoGradGuard no_grad;
+    log_alpha_.copy_(teacher.log_alpha_);
+  }
+  alpha_ = log_alpha_.exp().item<double>();
 }
 
 std::int64_t SacLag::Act(const float* obs, bool greedy) {
@@ -230,7 +296,7 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
   generator_.set_state(g);
   alpha_ = log_alpha_.exp().item<double>();
   beta_ = !config_.use_cost                    ? 0.0
-          : config_.lagrange_mode == "episode" ? lambda_.item<double>()
+          : config_.lagrange_mode != "q_budget" ? lambda_.item<double>()
                                                : torch::softplus(zeta_).item<double>();
 }
 

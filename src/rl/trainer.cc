@@ -5,11 +5,13 @@
 #include <bit>
 #include <deque>
 #include <filesystem>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/highway_env.h"
+#include "sratrl/rl/policy_io.h"
 
 namespace sratrl::rl {
 namespace {
@@ -62,65 +64,197 @@ std::vector<double> TensorDoubles(const torch::Tensor& t) {
 }  // namespace
 
 std::string EpochCsvHeader() {
-  return "epoch,env_steps,episodes,avg_return,avg_cost,crash_ratio,avg_velocity,eval_return,eval_cost,"
-         "eval_crash_ratio,eval_velocity,multiplier,temperature,entropy,cost_estimate,loss_q,loss_qc,loss_pi,"
-         "loss_alpha,train_crashes_total,train_cost_total\n";
+  std::string h;
+#define SRATRL_EPOCH_NAME(name) h += (h.empty() ? "" : ",") + std::string(#name);
+  SRATRL_EPOCH_COLUMNS(SRATRL_EPOCH_NAME)
+#undef SRATRL_EPOCH_NAME
+  return h + "\n";
 }
 
 std::string EpochCsvLine(const EpochRow& r) {
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.epoch, r.env_steps,
-                     r.episodes, r.avg_return, r.avg_cost, r.crash_ratio, r.avg_velocity, r.eval_return, r.eval_cost,
-                     r.eval_crash_ratio, r.eval_velocity, r.multiplier, r.temperature, r.entropy, r.cost_estimate,
-                     r.loss_q, r.loss_qc, r.loss_pi, r.loss_alpha, r.train_crashes_total, r.train_cost_total);
+  std::string line;
+#define SRATRL_EPOCH_VALUE(name) line += (line.empty() ? "" : ",") + fmt::format("{}", r.name);
+  SRATRL_EPOCH_COLUMNS(SRATRL_EPOCH_VALUE)
+#undef SRATRL_EPOCH_VALUE
+  return line + "\n";
 }
+
+std::vector<EpochRow> ParseEpochCsv(const std::string& csv) {
+  std::vector<EpochRow> out;
+  std::istringstream lines(csv);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.empty()) continue;
+    std::istringstream cells(line);
+    std::string cell;
+    EpochRow r;
+    bool ok = true;
+    auto next = [&](double& field) {
+      if (!ok || !std::getline(cells, cell, ',')) {
+        ok = false;
+        return;
+      }
+      char* end = nullptr;
+      field = std::strtod(cell.c_str(), &end);
+      ok = end != cell.c_str() && *end == '\0';
+    };
+#define SRATRL_EPOCH_PARSE(name) next(r.name);
+    SRATRL_EPOCH_COLUMNS(SRATRL_EPOCH_PARSE)
+#undef SRATRL_EPOCH_PARSE
+    if (!ok || std::getline(cells, cell, ',')) throw InputError("malformed metrics row '" + line + "'");
+    out.push_back(r);
+  }
+  return out;
+}
+
+bool UsesTeacher(const std::string& algo) { return algo == "sratrl" || algo == "egpo" || algo == "ft"; }
 
 struct Trainer::State {
   State(const env::EnvConfig& ec, const TrainConfig& c, std::string dir)
       : env_config(ec),
-        cfg(c),
+        cfg(Resolve(c, ec)),
         out(std::move(dir)),
         env(ec),
         eval_env(ec),
         buffer(c.buffer_capacity, env.obs_size()),
-        replay_rng(DeriveSeed(c.seed, 0x5e9a)) {
-    cfg.sac.obs_dim = env.obs_size();
-    cfg.sac.num_actions = env::kNumActions;
-    cfg.sac.episode_steps = env.max_episode_steps();
-    cfg.sac.use_cost = cfg.algo == "sac-lag";
+        teacher_buffer(cfg.algo == "sratrl" ? c.buffer_capacity : 1, env.obs_size()),
+        replay_rng(DeriveSeed(c.seed, 0x5e9a)),
+        teacher_rng(DeriveSeed(c.seed, 0x7eac)),
+        window(cfg.sratrl.window),
+        pid(cfg.egpo),
+        tau(cfg.sratrl.ci ? cfg.sratrl.tau0 : cfg.sratrl.tau_fixed) {
     learner = std::make_unique<SacLag>(cfg.sac, DeriveSeed(c.seed, 0x1ea7));
+    if (cfg.algo == "sratrl" || cfg.algo == "egpo") {
+      teacher = std::make_unique<FrozenPolicy>(cfg.teacher);
+    } else if (cfg.algo == "ft") {
+      const std::unique_ptr<SacLag> source = LoadLearner(cfg.teacher);
+      learner->InitFromTeacher(*source);
+    }
+    if (cfg.algo == "egpo") learner->SetMultiplier(cfg.egpo.lambda0);
     obs.resize(static_cast<std::size_t>(env.obs_size()));
     next_obs.resize(obs.size());
+  }
+
+  static TrainConfig Resolve(TrainConfig c, const env::EnvConfig& ec) {
+    const env::HighwayEnv probe(ec);
+    c.sac.obs_dim = probe.obs_size();
+    c.sac.num_actions = env::kNumActions;
+    c.sac.episode_steps = probe.max_episode_steps();
+    c.sac.use_cost = c.algo != "sac";
+    if (c.algo == "sratrl") {
+      c.sac.value_shaping = c.sratrl.rs;
+      c.sac.compat_weighting = c.sratrl.cw;
+    }
+    if (c.algo == "egpo") {  // spec §4.3-4.4: the multiplier is EGPO's PID on takeovers, the actor loss normalised
+      c.sac.lagrange_mode = "external";
+      c.sac.alpha_cql = c.egpo.alpha_cql;
+      c.sac.normalize_actor = true;
+      c.sac.lambda_init = c.egpo.lambda0;
+    }
+    return c;
   }
 
   void WriteRunFiles() const {
     std::filesystem::create_directories(out);
     WriteFileAtomic(out + "/config.toml", env::ToToml(env_config));
-    const nlohmann::json j = {{"version", SRATRL_VERSION},
-                              {"algo", cfg.algo},
-                              {"seed", cfg.seed},
-                              {"total_steps", cfg.total_steps},
-                              {"epoch_steps", cfg.epoch_steps},
-                              {"update_every", cfg.update_every},
-                              {"updates_per_phase", cfg.updates_per_phase},
-                              {"update_after", cfg.update_after},
-                              {"batch", cfg.batch},
-                              {"buffer_capacity", cfg.buffer_capacity},
-                              {"eval_episodes", cfg.eval_episodes},
-                              {"torch_threads", cfg.torch_threads},
-                              {"hidden", cfg.sac.hidden},
-                              {"gamma", cfg.sac.gamma},
-                              {"lr_actor", cfg.sac.lr_actor},
-                              {"lr_critic", cfg.sac.lr_critic},
-                              {"lr_cost_critic", cfg.sac.lr_cost_critic},
-                              {"lr_alpha", cfg.sac.lr_alpha},
-                              {"lr_beta", cfg.sac.lr_beta},
-                              {"polyak", cfg.sac.polyak},
-                              {"target_entropy_scale", cfg.sac.target_entropy_scale},
-                              {"lagrange_mode", cfg.sac.lagrange_mode},
-                              {"cost_limit", cfg.sac.cost_limit},
-                              {"q_budget", cfg.sac.QBudget()},
-                              {"episode_steps", cfg.sac.episode_steps}};
+    const SacLagConfig& q = cfg.sac;
+    nlohmann::json j = {{"version", SRATRL_VERSION},
+                        {"algo", cfg.algo},
+                        {"teacher", cfg.teacher},
+                        {"seed", cfg.seed},
+                        {"total_steps", cfg.total_steps},
+                        {"epoch_steps", cfg.epoch_steps},
+                        {"update_every", cfg.update_every},
+                        {"updates_per_phase", cfg.updates_per_phase},
+                        {"update_after", cfg.update_after},
+                        {"batch", cfg.batch},
+                        {"buffer_capacity", cfg.buffer_capacity},
+                        {"eval_episodes", cfg.eval_episodes},
+                        {"torch_threads", cfg.torch_threads},
+                        {"hidden", q.hidden},
+                        {"gamma", q.gamma},
+                        {"lr_actor", q.lr_actor},
+                        {"lr_critic", q.lr_critic},
+                        {"lr_cost_critic", q.lr_cost_critic},
+                        {"lr_alpha", q.lr_alpha},
+                        {"lr_beta", q.lr_beta},
+                        {"polyak", q.polyak},
+                        {"target_entropy_scale", q.target_entropy_scale},
+                        {"lagrange_mode", q.lagrange_mode},
+                        {"cost_limit", q.cost_limit},
+                        {"q_budget", q.QBudget()},
+                        {"episode_steps", q.episode_steps},
+                        {"normalize_actor", q.normalize_actor}};
+    if (cfg.algo == "sratrl") {
+      const SratrlConfig& r = cfg.sratrl;
+      j["sratrl"] = {{"ci", r.ci},           {"rs", r.rs},
+                     {"cw", r.cw},           {"tau0", r.tau0},
+                     {"tau_max", r.tau_max}, {"tau_fixed", r.tau_fixed},
+                     {"kappa", r.kappa},     {"r_star", r.r_star},
+                     {"window", r.window},   {"eta_min", r.eta_min},
+                     {"eta_max", r.eta_max}, {"teacher_greedy", r.teacher_greedy},
+                     {"rho_min", q.rho_min}, {"rho_max", q.rho_max},
+                     {"logp_floor", q.logp_floor}};
+    }
+    if (cfg.algo == "egpo") {
+      const EgpoConfig& e = cfg.egpo;
+      j["egpo"] = {{"epsilon", e.epsilon},
+                   {"alpha_cql", e.alpha_cql},
+                   {"takeover_limit", e.takeover_limit},
+                   {"kp", e.kp},
+                   {"ki", e.ki},
+                   {"kd", e.kd},
+                   {"window_episodes", e.window_episodes},
+                   {"lambda0", e.lambda0},
+                   {"native_cost_weight", e.native_cost_weight},
+                   {"one_step_delay", e.one_step_delay}};
+    }
     WriteFileAtomic(out + "/train.json", j.dump(2) + "\n");
+  }
+
+  // Behaviour-policy state that must survive a resume, flattened.
+  std::vector<double> GuidanceState() const {
+    std::vector<double> g = {latch.teacher ? 1.0 : 0.0, latch.c_prev, tau, egpo_flagged ? 1.0 : 0.0,
+                             episode_teacher_steps, episode_teacher_cost, episode_takeovers, episode_first_teacher,
+                             crashes_teacher, cost_teacher};
+    return g;
+  }
+  void SetGuidanceState(const std::vector<double>& g) {
+    if (g.size() != 10) throw InputError("corrupt checkpoint: guidance state");
+    latch.teacher = g[0] != 0;
+    latch.c_prev = g[1];
+    tau = g[2];
+    egpo_flagged = g[3] != 0;
+    episode_teacher_steps = g[4];
+    episode_teacher_cost = g[5];
+    episode_takeovers = g[6];
+    episode_first_teacher = g[7];
+    crashes_teacher = g[8];
+    cost_teacher = g[9];
+  }
+
+  static void WriteBuffer(torch::serialize::OutputArchive& a, const std::string& name, const ReplayBuffer& b) {
+    const auto state = b.State();
+    for (std::size_t k = 0; k < state.size(); ++k) a.write(name + "_" + std::to_string(k), state[k]);
+    a.write(name + "_meta", torch::tensor({b.size(), b.next()}, torch::kInt64));
+  }
+  static void ReadBuffer(torch::serialize::InputArchive& a, const std::string& name, ReplayBuffer& b) {
+    std::vector<torch::Tensor> state(8);
+    for (std::size_t k = 0; k < state.size(); ++k) a.read(name + "_" + std::to_string(k), state[k]);
+    torch::Tensor meta;
+    a.read(name + "_meta", meta);
+    b.LoadState(state, meta[0].item<std::int64_t>(), meta[1].item<std::int64_t>());
+  }
+  static torch::Tensor RngTensor(const Pcg64& rng) {
+    std::vector<double> words;
+    for (const std::uint64_t w : rng.GetState()) words.push_back(std::bit_cast<double>(w));
+    return DoublesTensor(words);
+  }
+  static void SetRng(Pcg64& rng, const torch::Tensor& t) {
+    const std::vector<double> w = TensorDoubles(t);
+    std::array<std::uint64_t, 6> words{};
+    for (std::size_t k = 0; k < words.size(); ++k) words[k] = std::bit_cast<std::uint64_t>(w.at(k));
+    rng.SetState(words);
   }
 
   void SaveCheckpoint() const {
@@ -128,9 +262,8 @@ struct Trainer::State {
     torch::serialize::OutputArchive learner_archive;
     learner->Save(learner_archive);
     a.write("learner", learner_archive);
-    const auto buf = buffer.State();
-    for (std::size_t k = 0; k < buf.size(); ++k) a.write("buffer_" + std::to_string(k), buf[k]);
-    a.write("buffer_meta", torch::tensor({buffer.size(), buffer.next()}, torch::kInt64));
+    WriteBuffer(a, "buffer", buffer);
+    WriteBuffer(a, "teacher_buffer", teacher_buffer);
     a.write("env_state", DoublesTensor(env.GetState()));
     a.write("obs",
             torch::from_blob(const_cast<float*>(obs.data()), {static_cast<std::int64_t>(obs.size())}, torch::kFloat32)
@@ -144,13 +277,16 @@ struct Trainer::State {
                                     static_cast<double>(crashes_total),
                                     cost_total};
     a.write("counters", DoublesTensor(counters));
-    std::vector<double> rng_words;
-    for (const std::uint64_t w : replay_rng.GetState()) rng_words.push_back(std::bit_cast<double>(w));
-    a.write("replay_rng", DoublesTensor(rng_words));
+    a.write("replay_rng", RngTensor(replay_rng));
+    a.write("teacher_rng", RngTensor(teacher_rng));
     a.write("recent_costs", DoublesTensor(std::vector<double>(recent_costs.begin(), recent_costs.end())));
+    a.write("guidance", DoublesTensor(GuidanceState()));
+    a.write("window", DoublesTensor(window.State()));
+    a.write("pid", DoublesTensor(pid.State()));
     std::string csv;
     for (const EpochRow& r : rows) csv += EpochCsvLine(r);
     a.write("rows", c10::IValue(csv));
+    a.write("episodes_csv", c10::IValue(episodes_csv));
     const std::string path = out + "/checkpoint.pt", tmp = path + ".tmp";
     a.save_to(tmp);
     std::filesystem::rename(tmp, path);
@@ -165,39 +301,35 @@ struct Trainer::State {
       torch::serialize::InputArchive learner_archive;
       a.read("learner", learner_archive);
       learner->Load(learner_archive);
-      std::vector<torch::Tensor> buf(7);
-      for (std::size_t k = 0; k < buf.size(); ++k) a.read("buffer_" + std::to_string(k), buf[k]);
-      torch::Tensor meta;
-      a.read("buffer_meta", meta);
-      buffer.LoadState(buf, meta[0].item<std::int64_t>(), meta[1].item<std::int64_t>());
+      ReadBuffer(a, "buffer", buffer);
+      ReadBuffer(a, "teacher_buffer", teacher_buffer);
       // A fresh tensor for every read: reading into a defined tensor would try to resize its storage.
       auto read = [&](const char* key) {
         torch::Tensor value;
         a.read(key, value);
         return value;
       };
-      torch::Tensor tensor = read("env_state");
-      env.SetState(TensorDoubles(tensor));
-      tensor = read("obs");
-      std::copy(tensor.data_ptr<float>(), tensor.data_ptr<float>() + tensor.numel(), obs.begin());
-      tensor = read("counters");
-      const std::vector<double> c = TensorDoubles(tensor);
+      env.SetState(TensorDoubles(read("env_state")));
+      const torch::Tensor o = read("obs");
+      std::copy(o.data_ptr<float>(), o.data_ptr<float>() + o.numel(), obs.begin());
+      const std::vector<double> c = TensorDoubles(read("counters"));
       t = static_cast<std::int64_t>(c.at(0));
       episodes = static_cast<std::int64_t>(c.at(1));
       current = {c.at(2), c.at(3), c.at(4), static_cast<std::int64_t>(c.at(5))};
       crashes_total = static_cast<std::int64_t>(c.at(6));
       cost_total = c.at(7);
-      tensor = read("replay_rng");
-      const std::vector<double> w = TensorDoubles(tensor);
-      std::array<std::uint64_t, 6> words{};
-      for (std::size_t k = 0; k < words.size(); ++k) words[k] = std::bit_cast<std::uint64_t>(w.at(k));
-      replay_rng.SetState(words);
-      tensor = read("recent_costs");
-      const std::vector<double> rc = TensorDoubles(tensor);
+      SetRng(replay_rng, read("replay_rng"));
+      SetRng(teacher_rng, read("teacher_rng"));
+      const std::vector<double> rc = TensorDoubles(read("recent_costs"));
       recent_costs.assign(rc.begin(), rc.end());
+      SetGuidanceState(TensorDoubles(read("guidance")));
+      window.SetState(TensorDoubles(read("window")));
+      pid.SetState(TensorDoubles(read("pid")));
       c10::IValue csv;
       a.read("rows", csv);
-      rows = ParseRows(csv.toStringRef());
+      rows = ParseEpochCsv(csv.toStringRef());
+      a.read("episodes_csv", csv);
+      episodes_csv = csv.toStringRef();
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
@@ -205,66 +337,85 @@ struct Trainer::State {
     }
   }
 
-  static std::vector<EpochRow> ParseRows(const std::string& csv) {
-    std::vector<EpochRow> out;
-    std::size_t pos = 0;
-    while (pos < csv.size()) {
-      const std::size_t end = csv.find('\n', pos);
-      const std::string line = csv.substr(pos, end - pos);
-      pos = end == std::string::npos ? csv.size() : end + 1;
-      std::vector<double> v;
-      std::size_t p = 0;
-      while (p <= line.size()) {
-        const std::size_t q = line.find(',', p);
-        v.push_back(std::stod(line.substr(p, q - p)));
-        if (q == std::string::npos) break;
-        p = q + 1;
-      }
-      if (v.size() != 21) throw InputError("corrupt checkpoint: bad metrics row");
-      EpochRow r;
-      r.epoch = static_cast<std::int64_t>(v[0]);
-      r.env_steps = static_cast<std::int64_t>(v[1]);
-      r.episodes = static_cast<std::int64_t>(v[2]);
-      double* d[] = {&r.avg_return,  &r.avg_cost,    &r.crash_ratio,      &r.avg_velocity,
-                     &r.eval_return, &r.eval_cost,   &r.eval_crash_ratio, &r.eval_velocity,
-                     &r.multiplier,  &r.temperature, &r.entropy,          &r.cost_estimate,
-                     &r.loss_q,      &r.loss_qc,     &r.loss_pi,          &r.loss_alpha};
-      for (std::size_t k = 0; k < 16; ++k) *d[k] = v[3 + k];
-      r.train_crashes_total = static_cast<std::int64_t>(v[19]);
-      r.train_cost_total = v[20];
-      out.push_back(r);
-    }
-    return out;
-  }
-
   void WriteCsv() const {
     std::string csv = EpochCsvHeader();
     for (const EpochRow& r : rows) csv += EpochCsvLine(r);
     WriteFileAtomic(out + "/metrics.csv", csv);
+    WriteFileAtomic(out + "/episodes.csv",
+                    "episode,env_steps,return,cost,crashed,steps,velocity,teacher_steps,first_teacher_step,"
+                    "cost_teacher,takeovers\n" +
+                        episodes_csv);
+  }
+
+  /// Who acts at this step, and what goes into the replay row.
+  struct Decision {
+    int action = 0;
+    bool by_teacher = false;
+    bool takeover_start = false;
+    double extra = 0;  // sratrl: log pi_T(a|s); egpo: the student's proposal a_S
+  };
+
+  Decision Decide() {
+    Decision d;
+    if (cfg.algo == "sratrl") {
+      const ActionProbs logp = teacher->LogProbs(obs.data());
+      d.by_teacher = latch.TeacherActs(tau);
+      if (d.by_teacher) {
+        ActionProbs p{};
+        for (std::size_t a = 0; a < p.size(); ++a) p[a] = std::exp(logp[a]);
+        d.action = cfg.sratrl.teacher_greedy ? Argmax(p) : SampleAction(p, teacher_rng);
+      } else {
+        d.action = static_cast<int>(learner->Act(obs.data(), false));
+      }
+      d.extra = logp[static_cast<std::size_t>(d.action)];
+    } else if (cfg.algo == "egpo") {
+      const int proposal = static_cast<int>(learner->Act(obs.data(), false));
+      ActionProbs p = teacher->LogProbs(obs.data());
+      for (double& v : p) v = std::exp(v);
+      const EgpoDecision e = EgpoDecide(proposal, p, egpo_flagged, cfg.egpo, teacher_rng);
+      d.action = e.action;
+      d.by_teacher = e.takeover;
+      d.takeover_start = e.takeover_start;
+      d.extra = proposal;
+    } else {
+      d.action = static_cast<int>(learner->Act(obs.data(), false));
+    }
+    return d;
   }
 
   env::EnvConfig env_config;
   TrainConfig cfg;
   std::string out;
   env::HighwayEnv env, eval_env;
-  ReplayBuffer buffer;
-  Pcg64 replay_rng;
+  ReplayBuffer buffer, teacher_buffer;  // sratrl: D^S and D^T; the others use `buffer` only
+  Pcg64 replay_rng, teacher_rng;
   std::unique_ptr<SacLag> learner;
+  std::unique_ptr<FrozenPolicy> teacher;
+  InterventionWindow window;
+  TakeoverPid pid;
+  TakeoverLatch latch;
+  double tau;
+  bool egpo_flagged = false;
   std::vector<float> obs, next_obs;
   std::int64_t t = 0, episodes = 0, crashes_total = 0;
-  double cost_total = 0;
+  double cost_total = 0, crashes_teacher = 0, cost_teacher = 0;
+  double episode_teacher_steps = 0, episode_teacher_cost = 0, episode_takeovers = 0, episode_first_teacher = -1;
   EpisodeStats current;
   std::deque<double> recent_costs;
   std::vector<EpochRow> rows;
-  std::string timing_csv;
+  std::string episodes_csv, timing_csv;
 };
 
-Trainer::Trainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir)
-    : s_(std::make_unique<State>(env_config, config, std::move(out_dir))) {
-  if (config.algo != "sac-lag" && config.algo != "sac") throw InputError("unknown algorithm '" + config.algo + "'");
+Trainer::Trainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir) {
+  const std::string& a = config.algo;
+  if (a != "sac-lag" && a != "sac" && a != "sratrl" && a != "egpo" && a != "ft") {
+    throw InputError("unknown algorithm '" + a + "'");
+  }
+  if (UsesTeacher(a) && config.teacher.empty()) throw InputError("--algo " + a + " needs --teacher RUN_DIR");
   if (config.epoch_steps <= 0 || config.update_every <= 0 || config.batch <= 0 || config.total_steps <= 0) {
     throw InputError("steps, epoch, update cadence and batch must be positive");
   }
+  s_ = std::make_unique<State>(env_config, config, std::move(out_dir));
 }
 
 Trainer::~Trainer() = default;
@@ -282,51 +433,92 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
     s.env.Reset(s.cfg.seed, s.obs.data());
   }
   const TrainConfig& c = s.cfg;
+  const bool sratrl = c.algo == "sratrl", egpo = c.algo == "egpo";
   using Clock = std::chrono::steady_clock;
   auto epoch_start = Clock::now();
   double env_time = 0, grad_time = 0;
   std::int64_t grad_steps = 0;
   // Per-epoch accumulators (an epoch always starts right after a checkpoint, so none are saved).
-  double sum_ret = 0, sum_cost = 0, sum_vel = 0, crashes = 0;
-  std::int64_t epoch_episodes = 0;
+  double sum_ret = 0, sum_cost = 0, sum_vel = 0, crashes = 0, teacher_steps = 0, takeovers = 0;
+  double sum_eta = 0, n_phases = 0;
+  std::int64_t epoch_episodes = 0, epoch_steps_done = 0;
   UpdateMetrics sum_m;
   std::int64_t n_m = 0;
   while (s.t < c.total_steps) {
     const auto t0 = Clock::now();
-    const int action = static_cast<int>(s.learner->Act(s.obs.data(), false));
-    const env::StepResult r = s.env.Step(action, s.next_obs.data());
-    s.buffer.Add(s.obs.data(), action, r.reward, r.cost, s.next_obs.data(), r.terminated);
-    s.current.ret += r.reward;
+    const State::Decision d = s.Decide();
+    const env::StepResult r = s.env.Step(d.action, s.next_obs.data());
+    // EGPO-D learns from r' = r - w_c c and constrains the takeover starts (spec §4.3).
+    const double reward = egpo ? r.reward - c.egpo.native_cost_weight * r.cost : r.reward;
+    const double cost = egpo ? (d.takeover_start ? 1.0 : 0.0) : r.cost;
+    ReplayBuffer& target = sratrl && d.by_teacher ? s.teacher_buffer : s.buffer;
+    target.Add(s.obs.data(), d.action, reward, cost, s.next_obs.data(), r.terminated, d.extra, d.by_teacher);
+    s.window.Push(d.by_teacher);
+    s.latch.Observe(r.cost);
+    s.current.ret += r.reward;  // training metrics are the task's own reward and cost, for every method
     s.current.cost += r.cost;
     s.current.speed_sum += r.info.speed;
+    if (d.by_teacher) {
+      if (s.episode_first_teacher < 0) s.episode_first_teacher = static_cast<double>(s.current.steps);
+      ++s.episode_teacher_steps;
+      s.episode_teacher_cost += r.cost;
+      s.cost_teacher += r.cost;
+      ++teacher_steps;
+    }
+    if (d.takeover_start) ++s.episode_takeovers;
     ++s.current.steps;
     s.obs.swap(s.next_obs);
     ++s.t;
+    ++epoch_steps_done;
     if (r.terminated || r.truncated) {
       ++s.episodes;
       ++epoch_episodes;
+      const double velocity = s.current.speed_sum / static_cast<double>(s.current.steps);
       sum_ret += s.current.ret;
       sum_cost += s.current.cost;
-      sum_vel += s.current.speed_sum / static_cast<double>(s.current.steps);
+      sum_vel += velocity;
       crashes += r.info.crashed ? 1 : 0;
       s.crashes_total += r.info.crashed ? 1 : 0;
+      s.crashes_teacher += r.info.crashed && d.by_teacher ? 1 : 0;
       s.cost_total += s.current.cost;
+      takeovers += s.episode_takeovers;
       s.recent_costs.push_back(s.current.cost);
       if (s.recent_costs.size() > kEpisodeWindow) s.recent_costs.pop_front();
+      s.episodes_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", s.episodes, s.t, s.current.ret,
+                                    s.current.cost, r.info.crashed ? 1 : 0, s.current.steps, velocity,
+                                    s.episode_teacher_steps, s.episode_first_teacher, s.episode_teacher_cost,
+                                    s.episode_takeovers);
+      if (egpo) {
+        s.pid.EpisodeEnd(s.episode_takeovers);
+        s.learner->SetMultiplier(s.pid.lambda());
+      }
       s.current = {};
+      s.latch.EpisodeEnd();
+      s.egpo_flagged = false;
+      s.episode_teacher_steps = s.episode_teacher_cost = s.episode_takeovers = 0;
+      s.episode_first_teacher = -1;
       s.env.Reset(std::nullopt, s.obs.data());
     }
     env_time += std::chrono::duration<double>(Clock::now() - t0).count();
     if (s.t % c.update_every == 0 && s.t >= c.update_after) {
       const auto g0 = Clock::now();
+      // SRATRL's mix: eta = clip(intervention rate over the window), held for the phase (spec §6.5).
+      const double eta = std::clamp(s.window.Rate(), c.sratrl.eta_min, c.sratrl.eta_max);
+      sum_eta += eta;
+      ++n_phases;
       for (std::int64_t k = 0; k < c.updates_per_phase; ++k) {
-        const UpdateMetrics m = s.learner->Update(s.buffer.Sample(c.batch, s.replay_rng));
+        const Batch batch = sratrl ? ReplayBuffer::SampleMixed(s.buffer, s.teacher_buffer, eta, c.batch, s.replay_rng)
+                                   : s.buffer.Sample(c.batch, s.replay_rng);
+        const UpdateMetrics m = s.learner->Update(batch);
         sum_m.loss_q += m.loss_q;
         sum_m.loss_qc += m.loss_qc;
         sum_m.loss_pi += m.loss_pi;
         sum_m.loss_alpha += m.loss_alpha;
         sum_m.entropy += m.entropy;
         sum_m.cost_estimate += m.cost_estimate;
+        sum_m.teacher_share += m.teacher_share;
+        sum_m.rho_teacher += m.rho_teacher;
+        sum_m.shaping += m.shaping;
         ++n_m;
       }
       if (!s.recent_costs.empty()) {
@@ -338,11 +530,12 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       grad_time += std::chrono::duration<double>(Clock::now() - g0).count();
     }
     if (s.t % c.epoch_steps == 0 || s.t == c.total_steps) {
+      if (sratrl && c.sratrl.ci) s.tau = UpdateThreshold(s.tau, s.window.Rate(), c.sratrl);
       const Evaluation ev = Evaluate(s.eval_env, *s.learner, c.eval_episodes);
       EpochRow row;
-      row.epoch = static_cast<std::int64_t>(s.rows.size()) + 1;
-      row.env_steps = s.t;
-      row.episodes = s.episodes;
+      row.epoch = static_cast<double>(s.rows.size() + 1);
+      row.env_steps = static_cast<double>(s.t);
+      row.episodes = static_cast<double>(s.episodes);
       const auto ne = static_cast<double>(std::max<std::int64_t>(epoch_episodes, 1));
       row.avg_return = sum_ret / ne;
       row.avg_cost = sum_cost / ne;
@@ -361,13 +554,24 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       row.loss_qc = sum_m.loss_qc / nm;
       row.loss_pi = sum_m.loss_pi / nm;
       row.loss_alpha = sum_m.loss_alpha / nm;
-      row.train_crashes_total = s.crashes_total;
+      row.train_crashes_total = static_cast<double>(s.crashes_total);
       row.train_cost_total = s.cost_total;
+      row.intervention_rate = teacher_steps / static_cast<double>(std::max<std::int64_t>(epoch_steps_done, 1));
+      row.threshold = sratrl ? s.tau : 0.0;
+      row.eta = sratrl ? sum_eta / std::max(n_phases, 1.0) : 0.0;
+      row.rho_teacher = sum_m.rho_teacher / nm;
+      row.teacher_share = sum_m.teacher_share / nm;
+      row.shaping = sum_m.shaping / nm;
+      row.takeovers_per_episode = takeovers / ne;
+      row.train_crashes_teacher = s.crashes_teacher;
+      row.train_crashes_student = row.train_crashes_total - s.crashes_teacher;
+      row.train_cost_teacher = s.cost_teacher;
+      row.train_cost_student = s.cost_total - s.cost_teacher;
       s.rows.push_back(row);
       s.WriteCsv();
       const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
       s.timing_csv += fmt::format("{},{},{},{}\n", row.epoch, wall,
-                                  env_time > 0 ? static_cast<double>(c.epoch_steps) / env_time : 0.0,
+                                  env_time > 0 ? static_cast<double>(epoch_steps_done) / env_time : 0.0,
                                   grad_time > 0 ? static_cast<double>(grad_steps) / grad_time : 0.0);
       WriteFileAtomic(s.out + "/timing.csv", "epoch,wall_s,env_steps_per_s,grad_steps_per_s\n" + s.timing_csv);
       s.SaveCheckpoint();
@@ -375,8 +579,8 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       epoch_start = Clock::now();
       env_time = grad_time = 0;
       grad_steps = 0;
-      sum_ret = sum_cost = sum_vel = crashes = 0;
-      epoch_episodes = 0;
+      sum_ret = sum_cost = sum_vel = crashes = teacher_steps = takeovers = sum_eta = n_phases = 0;
+      epoch_episodes = epoch_steps_done = 0;
       sum_m = {};
       n_m = 0;
     }

@@ -173,7 +173,7 @@ TEST(ReplayBufferTest, WrapsAroundAndMixesTwoSources) {
   EXPECT_EQ(only_first.source.sum().item<double>(), 0.0) << "an empty second buffer contributes nothing";
   EXPECT_GE(only_first.reward.min().item<double>(), 2.0) << "the two oldest were overwritten";
   const float o = 9.0f;
-  second.Add(&o, 1, 9, 0, &o, true);
+  second.Add(&o, 1, 9, 0, &o, true, 0.0, /*flag=*/true);  // a teacher row
   const Batch mixed = ReplayBuffer::SampleMixed(first, second, 0.25, 16, rng);
   EXPECT_EQ(mixed.source.sum().item<double>(), 4.0);
   EXPECT_EQ(mixed.obs.size(0), 16);

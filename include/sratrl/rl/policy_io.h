@@ -9,7 +9,9 @@
 
 #include "sratrl/env/config.h"
 #include "sratrl/env/highway_env.h"
+#include "sratrl/rl/guidance.h"
 #include "sratrl/rl/networks.h"
+#include "sratrl/rl/sac_lag.h"
 
 namespace sratrl::rl {
 
@@ -33,6 +35,8 @@ class FrozenPolicy {
   [[nodiscard]] torch::Tensor LogProbabilities(const torch::Tensor& obs);
   /// One action: argmax, or sampled from `generator`.
   std::int64_t Act(const float* obs, bool greedy, torch::Generator& generator);
+  /// log pi(.|s) for one observation (the behaviour-time teacher query of SRATRL and EGPO).
+  [[nodiscard]] ActionProbs LogProbs(const float* obs);
   [[nodiscard]] const RunInfo& info() const { return info_; }
   Mlp& actor() { return actor_; }
 
@@ -40,6 +44,10 @@ class FrozenPolicy {
   RunInfo info_;
   Mlp actor_;
 };
+
+/// The whole SAC-Lag learner of a run (networks, critics, temperature), for Fine-tuning; InputError if the run is
+/// not a SAC-family run or its checkpoint is missing or corrupt.
+[[nodiscard]] std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir);
 
 /// One evaluation episode.
 struct EpisodeResult {

@@ -18,8 +18,8 @@ struct Batch {
   torch::Tensor cost;      // [B] float
   torch::Tensor next_obs;  // [B, D] float
   torch::Tensor terminal;  // [B] float, 1 where the episode terminated (not truncated)
-  torch::Tensor extra;     // [B] float, a method-specific per-sample value (e.g. log pi_T(a|s)); zeros if unused
-  torch::Tensor source;    // [B] float, 1 for samples from the second buffer of a mixed batch
+  torch::Tensor extra;     // [B] float, a method-specific per-sample value (SRATRL: log pi_T(a|s); EGPO: a_S)
+  torch::Tensor source;    // [B] float, the stored flag: 1 for teacher-executed rows (SRATRL's D^T, EGPO takeovers)
 };
 
 class ReplayBuffer {
@@ -28,14 +28,14 @@ class ReplayBuffer {
 
   /// Stores one transition (overwrites the oldest once full).
   void Add(const float* obs, std::int64_t action, double reward, double cost, const float* next_obs, bool terminal,
-           double extra = 0.0);
+           double extra = 0.0, bool flag = false);
   [[nodiscard]] std::int64_t size() const { return size_; }
   [[nodiscard]] std::int64_t capacity() const { return capacity_; }
 
   /// `batch` transitions uniformly with replacement.
   [[nodiscard]] Batch Sample(std::int64_t batch, Pcg64& rng) const;
-  /// round(share * batch) from `second`, the rest from `first` (an empty buffer contributes nothing); rows of the
-  /// second have source = 1.
+  /// round(share * batch) from `second`, the rest from `first` (an empty buffer contributes nothing); rows keep
+  /// their stored flags as `source`.
   [[nodiscard]] static Batch SampleMixed(const ReplayBuffer& first, const ReplayBuffer& second, double share,
                                          std::int64_t batch, Pcg64& rng);
 
@@ -50,7 +50,7 @@ class ReplayBuffer {
 
   std::int64_t capacity_, obs_dim_;
   std::int64_t size_ = 0, next_ = 0;
-  torch::Tensor obs_, action_, reward_, cost_, next_obs_, terminal_, extra_;
+  torch::Tensor obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_;
 };
 
 }  // namespace sratrl::rl

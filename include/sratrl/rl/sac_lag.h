@@ -1,7 +1,9 @@
 // Discrete SAC with a Lagrangian cost constraint (algorithms-spec §1, §2): twin reward critics, one cost critic,
 // polyak targets, automatic temperature toward kappa_H log|A|, and the multiplier beta = softplus(zeta) updated every
 // gradient step from the Q-scale budget b (mode A), or lambda >= 0 from recent episode costs (mode B).
-// With `use_cost = false` it is plain discrete SAC.
+// With `use_cost = false` it is plain discrete SAC. The same update carries the per-row terms of the methods built on
+// it (spec §4.3, §6.6): SRATRL's shaping beta log pi_T(a|s) in the reward target and its compatibility weights rho on
+// teacher rows, and EGPO-D's conservative term on takeover rows; each is off by default.
 #pragma once
 
 #include <torch/torch.h>
@@ -33,11 +35,18 @@ struct SacLagConfig {
   double grad_clip = 40.0;                 // global norm per network
   bool normalize_actor = false;            // divide the actor loss by (1 + beta)
   bool use_cost = true;                    // false: plain discrete SAC
-  std::string lagrange_mode = "q_budget";  // "q_budget" (mode A) or "episode" (mode B)
+  std::string lagrange_mode = "q_budget";  // "q_budget" (mode A), "episode" (mode B) or "external" (SetMultiplier)
   double cost_limit = 5.0;                 // d: allowed expected undiscounted episode cost
   std::int64_t episode_steps = 30;         // T, for the budget conversion
   double lambda_init = 0.001;              // mode B
   double lambda_lr = 1e-5;                 // mode B
+
+  // SRATRL (spec §6.6). Rows with source = 1 were executed by the teacher; extra = log pi_T(a|s) for every row.
+  bool value_shaping = false;     // RS: y = r + beta max(log pi_T(a|s), logp_floor) + gamma V'
+  bool compat_weighting = false;  // CW: rho = clip(exp(log pi_S - log pi_T), rho_min, rho_max) on teacher rows
+  double rho_min = 0.1, rho_max = 1.0, logp_floor = -10.0;
+  // EGPO-D (spec §4.3): source = takeover flag, extra = the student's proposed action a_S.
+  double alpha_cql = 0.0;  // > 0: L_Q = 0.5 MSE - alpha_cql mean[takeover (Q(s, a_exec) - Q(s, a_S))]
 
   /// Mode A budget b = (d / T) (1 - gamma^T) / (1 - gamma) (WCSAC's conversion, spec §2.1).
   [[nodiscard]] double QBudget() const;
@@ -47,7 +56,14 @@ struct SacLagConfig {
 struct UpdateMetrics {
   double loss_q = 0, loss_qc = 0, loss_pi = 0, loss_alpha = 0, loss_zeta = 0;
   double alpha = 0, beta = 0, entropy = 0, cost_estimate = 0, q_mean = 0;
+  double teacher_share = 0;  // fraction of rows with source = 1
+  double rho_teacher = 0;    // mean rho over teacher rows (0 when there are none or CW is off)
+  double shaping = 0;        // mean beta max(log pi_T, floor) added to the reward target
 };
+
+/// SRATRL's rho (spec §6.6): clip(exp(log pi_S - log pi_T), rho_min, rho_max) where from_teacher = 1, else 1; no grad.
+[[nodiscard]] torch::Tensor CompatibilityWeights(const torch::Tensor& logp_student, const torch::Tensor& logp_teacher,
+                                                 const torch::Tensor& from_teacher, double rho_min, double rho_max);
 
 class SacLag {
  public:
@@ -56,6 +72,11 @@ class SacLag {
   /// One gradient step on a minibatch (order of spec §2.6).
   UpdateMetrics Update(const Batch& batch);
 
+  /// The reward-critic target y = r [+ beta max(extra, floor)] + gamma (1 - term) V'(s') and the cost-critic target
+  /// (no shaping, no entropy), with the current networks and scalars (no gradient).
+  [[nodiscard]] torch::Tensor RewardTarget(const Batch& batch);
+  [[nodiscard]] torch::Tensor CostTarget(const Batch& batch);
+
   /// Action for one observation: sampled from pi (greedy = argmax of the logits).
   std::int64_t Act(const float* obs, bool greedy);
   /// Action probabilities for a batch of observations [B, D] (no gradient).
@@ -63,6 +84,11 @@ class SacLag {
 
   /// Mode B: lambda <- max(0, lambda + lr-step toward mean episode cost - d) (Adam on -lambda (J - d)).
   void UpdateEpisodeMultiplier(double mean_episode_cost);
+  /// "external" mode: the multiplier is set by the caller (EGPO's PID on takeovers).
+  void SetMultiplier(double value);
+  /// Fine-tuning (spec §5): actor, critics and log alpha from `teacher`, targets = the copied online critics; the
+  /// multiplier and the optimiser states stay fresh. Same architecture required.
+  void InitFromTeacher(SacLag& teacher);
 
   [[nodiscard]] double alpha() const { return alpha_; }
   [[nodiscard]] double beta() const { return beta_; }
@@ -70,12 +96,17 @@ class SacLag {
   Mlp& actor() { return actor_; }
   Mlp& q1() { return q1_; }
   Mlp& q1_target() { return q1_target_; }
+  Mlp& q2() { return q2_; }
+  Mlp& qc() { return qc_; }
 
   /// Every tensor of the learner (networks, targets, scalars, optimiser states) for checkpoints.
   void Save(torch::serialize::OutputArchive& archive) const;
   void Load(torch::serialize::InputArchive& archive);
 
  private:
+  torch::Tensor RewardTarget(const Batch& batch, const PolicyOutput& next);
+  torch::Tensor CostTarget(const Batch& batch, const PolicyOutput& next);
+
   SacLagConfig config_;
   Mlp actor_, q1_, q2_, qc_, q1_target_, q2_target_, qc_target_;
   torch::Tensor log_alpha_, zeta_, lambda_;

@@ -4,6 +4,7 @@
 //   config.toml   the env config          train.json   the training config, seed, version
 //   metrics.csv   one row per epoch (deterministic columns only)
 //   timing.csv    wall time, env steps/s, gradient steps/s per epoch
+//   episodes.csv  one row per training episode (return, cost, crash, teacher steps, first intervention)
 //   checkpoint.pt everything needed to continue (written atomically at every epoch end)
 #pragma once
 
@@ -13,12 +14,16 @@
 #include <vector>
 
 #include "sratrl/env/config.h"
+#include "sratrl/rl/guidance.h"
 #include "sratrl/rl/sac_lag.h"
 
 namespace sratrl::rl {
 
 struct TrainConfig {
-  std::string algo = "sac-lag";          // "sac-lag" or "sac" (no cost critic, no multiplier)
+  // "sac-lag", "sac" (no cost critic, no multiplier), "sratrl" (teacher-guided SAC-Lag, spec §6), "egpo" (EGPO-D,
+  // spec §4.3) or "ft" (SAC-Lag from the teacher's networks, spec §5).
+  std::string algo = "sac-lag";
+  std::string teacher;                   // run directory of the teacher (sratrl, egpo, ft)
   std::int64_t total_steps = 500000;     // [PAPER]
   std::int64_t epoch_steps = 4000;       // [PAPER]
   std::int64_t update_every = 100;       // [PAPER]: a phase of updates every 100 env steps ...
@@ -26,21 +31,31 @@ struct TrainConfig {
   std::int64_t update_after = 1000;      // no gradient step before this many env steps
   std::int64_t batch = 256;              // [PAPER]
   std::int64_t buffer_capacity = 1000000;
-  int eval_episodes = 10;  // greedy, on a separate env, at every epoch end
+  int eval_episodes = 10;  // greedy, student alone, on a separate env, at every epoch end
   std::uint64_t seed = 0;
   int torch_threads = 1;
   SacLagConfig sac;  // obs_dim and episode_steps are filled from the env
+  SratrlConfig sratrl;
+  EgpoConfig egpo;
 };
 
-/// One row of metrics.csv.
+/// The columns of metrics.csv, in order (one X-macro so that the struct, the header and the parser agree).
+#define SRATRL_EPOCH_COLUMNS(X)                                                                                     \
+  X(epoch) X(env_steps) X(episodes) X(avg_return) X(avg_cost) X(crash_ratio) X(avg_velocity) X(eval_return)         \
+  X(eval_cost) X(eval_crash_ratio) X(eval_velocity) X(multiplier) X(temperature) X(entropy) X(cost_estimate)       \
+  X(loss_q) X(loss_qc) X(loss_pi) X(loss_alpha) X(train_crashes_total) X(train_cost_total) X(intervention_rate)    \
+  X(threshold) X(eta) X(rho_teacher) X(teacher_share) X(shaping) X(takeovers_per_episode) X(train_crashes_student) \
+  X(train_crashes_teacher) X(train_cost_student) X(train_cost_teacher)
+
+/// One row of metrics.csv. Training-episode averages are over the episodes that ended in this epoch; train_* are
+/// totals over all training episodes so far (training-time safety), split by who executed the step (a crash counts
+/// for whoever executed the crashing step). intervention_rate is the fraction of this epoch's steps executed by the
+/// teacher; threshold is SRATRL's tau after this epoch's update; eta, rho_teacher, teacher_share and shaping are
+/// means over this epoch's gradient steps.
 struct EpochRow {
-  std::int64_t epoch = 0, env_steps = 0, episodes = 0;
-  double avg_return = 0, avg_cost = 0, crash_ratio = 0, avg_velocity = 0;  // training episodes of this epoch
-  double eval_return = 0, eval_cost = 0, eval_crash_ratio = 0, eval_velocity = 0;
-  double multiplier = 0, temperature = 0, entropy = 0, cost_estimate = 0;
-  double loss_q = 0, loss_qc = 0, loss_pi = 0, loss_alpha = 0;
-  std::int64_t train_crashes_total = 0;  // training-time safety: crashes and cost over all training episodes so far
-  double train_cost_total = 0;
+#define SRATRL_EPOCH_FIELD(name) double name = 0;
+  SRATRL_EPOCH_COLUMNS(SRATRL_EPOCH_FIELD)
+#undef SRATRL_EPOCH_FIELD
 };
 
 class Trainer {
@@ -59,8 +74,9 @@ class Trainer {
   std::unique_ptr<State> s_;
 };
 
-/// metrics.csv header and one formatted row (shortest round-trip doubles).
+/// metrics.csv header, one formatted row (shortest round-trip doubles), and the parser of such rows.
 [[nodiscard]] std::string EpochCsvHeader();
 [[nodiscard]] std::string EpochCsvLine(const EpochRow& r);
+[[nodiscard]] std::vector<EpochRow> ParseEpochCsv(const std::string& csv_without_header);
 
 }  // namespace sratrl::rl

@@ -1,0 +1,107 @@
+// Teacher guidance of the behaviour policy, without LibTorch: SRATRL's cost-triggered takeover with its adaptive
+// threshold and intervention-rate window (algorithms-spec §6.4, §6.5, §6.8) and EGPO-D's takeover rule with its
+// PID-controlled multiplier on takeover starts (§4.3). Every piece is a small value type with a flat state for
+// checkpoints.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+#include "sratrl/core/rng.h"
+
+namespace sratrl::rl {
+
+inline constexpr int kActions = 5;
+using ActionProbs = std::array<double, kActions>;
+
+struct SratrlConfig {
+  bool ci = true;  // adaptive threshold; false ("w/o CI"): tau stays at tau_fixed
+  bool rs = true;  // teacher-guided value shaping beta log pi_T(a|s)
+  bool cw = true;  // compatibility weights rho on teacher rows
+  double tau0 = 0.0, tau_max = 1.0;
+  double tau_fixed = 0.5;  // w/o CI [DECISION]: a fixed mid-range trigger
+  double kappa = 0.5;      // [PAPER]
+  double r_star = 0.05;    // [PAPER]
+  std::int64_t window = 4000;
+  double eta_min = 0.0, eta_max = 1.0;
+  bool teacher_greedy = false;
+};
+
+/// tau <- clip(tau + kappa (r* - rate), 0, tau_max) (spec §6.8): rises when the teacher is rarely needed.
+[[nodiscard]] double UpdateThreshold(double tau, double rate, const SratrlConfig& c);
+
+/// Ring buffer of the last W "teacher executed this step" flags; rate = count / min(W, pushed) (spec §6.12).
+class InterventionWindow {
+ public:
+  explicit InterventionWindow(std::int64_t capacity) : capacity_(capacity) {}
+  void Push(bool teacher);
+  [[nodiscard]] double Rate() const;
+  [[nodiscard]] std::vector<double> State() const;
+  void SetState(const std::vector<double>& state);
+
+ private:
+  std::int64_t capacity_;
+  std::deque<bool> flags_;
+  std::int64_t teacher_ = 0;
+};
+
+/// SRATRL's takeover latch (spec §6.4): the teacher acts from the step after the student's cost exceeded tau
+/// (strict >) until the episode ends.
+struct TakeoverLatch {
+  bool teacher = false;
+  double c_prev = 0.0;
+  /// Decides who acts at this step; tau is read here only, so a later change never releases a takeover.
+  bool TeacherActs(double tau) {
+    if (!teacher && c_prev > tau) teacher = true;
+    return teacher;
+  }
+  void Observe(double cost) { c_prev = cost; }
+  void EpisodeEnd() { *this = {}; }
+};
+
+/// Samples an action from probabilities with one uniform draw (inverse CDF).
+[[nodiscard]] int SampleAction(const ActionProbs& p, Pcg64& rng);
+[[nodiscard]] int Argmax(const ActionProbs& p);
+
+struct EgpoConfig {
+  double epsilon = 0.05;         // takeover when pi_T(a_S|s) < epsilon
+  double alpha_cql = 3.0;        // conservative critic term on takeover rows
+  double takeover_limit = 2.0;   // takeover starts per episode
+  double kp = 5.0, ki = 0.01, kd = 0.1;
+  std::int64_t window_episodes = 5;
+  double lambda0 = 1e-8;
+  double native_cost_weight = 1.0;  // r' = r - w_c c_native (cost_to_reward)
+  bool one_step_delay = false;      // true: EGPO code's delay (execute a_S at the first flagged step)
+};
+
+/// The guardian's decision at one step (spec §4.3).
+struct EgpoDecision {
+  int action = 0;              // executed
+  bool takeover = false;       // the teacher's action was executed
+  bool takeover_start = false; // charged one takeover cost
+};
+
+/// Decides with the student's proposal a_S, the teacher's probabilities and whether the previous step was flagged;
+/// a_T is sampled from p_T masked to p_T >= epsilon. Updates `flagged_prev`.
+[[nodiscard]] EgpoDecision EgpoDecide(int proposal, const ActionProbs& teacher, bool& flagged_prev,
+                                      const EgpoConfig& c, Pcg64& rng);
+
+/// EGPO's PID multiplier on the mean takeover cost of the last episodes, lambda = softplus(kp e + ki I + kd de),
+/// updated at every episode end (no anti-windup, as in the authors' code).
+class TakeoverPid {
+ public:
+  explicit TakeoverPid(const EgpoConfig& c) : c_(c), lambda_(c.lambda0) {}
+  void EpisodeEnd(double takeover_cost);
+  [[nodiscard]] double lambda() const { return lambda_; }
+  [[nodiscard]] std::vector<double> State() const;
+  void SetState(const std::vector<double>& state);
+
+ private:
+  EgpoConfig c_;
+  std::deque<double> recent_;
+  double integral_ = 0, previous_error_ = 0, lambda_;
+};
+
+}  // namespace sratrl::rl

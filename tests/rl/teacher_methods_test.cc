@@ -1,0 +1,279 @@
+// The methods that use a teacher (algorithms-spec §7.4-7.6): SRATRL's shaped target and compatibility weights,
+// its reduction to SAC-Lag, its takeover routing in the training loop; EGPO-D and Fine-tuning runs; exact resume
+// of every teacher-guided run.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/env/registry.h"
+#include "sratrl/rl/policy_io.h"
+#include "sratrl/rl/trainer.h"
+
+namespace sratrl::rl {
+namespace {
+
+constexpr std::int64_t kObsDim = 4;
+
+SacLagConfig TinyConfig() {
+  SacLagConfig c;
+  c.obs_dim = kObsDim;
+  c.hidden = {32, 32};
+  c.lr_actor = c.lr_critic = c.lr_cost_critic = 3e-3;
+  return c;
+}
+
+// Random transitions; rows [0, n_teacher) are teacher rows with log pi_T = `logp`.
+Batch RandomBatch(std::int64_t n, std::int64_t n_teacher, float logp, std::uint64_t seed) {
+  torch::manual_seed(seed);
+  Batch b;
+  b.obs = torch::randn({n, kObsDim});
+  b.next_obs = torch::randn({n, kObsDim});
+  b.action = torch::randint(0, 5, {n}, torch::kInt64);
+  b.reward = torch::rand({n});
+  b.cost = torch::rand({n});
+  b.terminal = (torch::rand({n}) < 0.2).to(torch::kFloat32);
+  b.extra = torch::full({n}, logp);
+  b.source = torch::zeros({n});
+  b.source.slice(0, 0, n_teacher).fill_(1.0);
+  return b;
+}
+
+TEST(SratrlUpdateTest, CompatibilityWeightsAreOneOnStudentRowsAndClippedRatiosOnTeacherRows) {
+  const torch::Tensor ps = torch::tensor({0.05, 0.6, 0.9, 0.05}).log();
+  const torch::Tensor pt = torch::tensor({0.8, 0.8, 0.5, 0.8}).log();
+  const torch::Tensor from_teacher = torch::tensor({1.0, 1.0, 1.0, 0.0});
+  const torch::Tensor rho = CompatibilityWeights(ps.requires_grad_(), pt, from_teacher, 0.1, 1.0);
+  EXPECT_NEAR(rho[0].item<double>(), 0.1, 1e-6);
+  EXPECT_NEAR(rho[1].item<double>(), 0.75, 1e-6);
+  EXPECT_NEAR(rho[2].item<double>(), 1.0, 1e-6);
+  EXPECT_EQ(rho[3].item<double>(), 1.0) << "student rows";
+  EXPECT_FALSE(rho.requires_grad()) << "rho carries no gradient";
+}
+
+TEST(SratrlUpdateTest, ShapingAddsBetaTimesTheFlooredTeacherLogProbabilityOnlyToTheRewardTarget) {
+  SacLagConfig plain = TinyConfig(), shaped = TinyConfig();
+  shaped.value_shaping = true;
+  SacLag a(plain, 5), b(shaped, 5);
+  Batch batch = RandomBatch(8, 4, -2.0f, 1);
+  batch.extra[0] = -50.0f;  // floored at -10
+  const torch::Tensor diff = b.RewardTarget(batch) - a.RewardTarget(batch);
+  const torch::Tensor expected = b.beta() * batch.extra.clamp_min(-10.0);
+  EXPECT_TRUE(torch::allclose(diff, expected, 1e-5, 1e-5)) << diff << expected;
+  EXPECT_LE(diff.max().item<double>(), 0.0) << "log pi_T <= 0: the shaping never raises a target";
+  EXPECT_TRUE(torch::equal(a.CostTarget(batch), b.CostTarget(batch))) << "no shaping in the cost target";
+}
+
+TEST(SratrlUpdateTest, WithoutTeacherRowsAndWithZeroShapingTheUpdateIsSacLagBitForBit) {
+  SacLagConfig full = TinyConfig();
+  full.value_shaping = true;
+  full.compat_weighting = true;
+  SacLag a(TinyConfig(), 9), b(full, 9);
+  for (std::uint64_t k = 0; k < 5; ++k) {
+    const Batch batch = RandomBatch(16, 0, 0.0f, 100 + k);  // log pi_T = 0: beta * 0 adds exactly nothing
+    const UpdateMetrics ma = a.Update(batch), mb = b.Update(batch);
+    EXPECT_EQ(ma.loss_q, mb.loss_q);
+    EXPECT_EQ(ma.loss_pi, mb.loss_pi);
+  }
+  const auto pa = a.actor()->parameters(), pb = b.actor()->parameters();
+  for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
+}
+
+TEST(SratrlUpdateTest, TeacherRowsAreDownWeightedWhereTheStudentDisagrees) {
+  SacLagConfig c = TinyConfig();
+  c.compat_weighting = true;
+  SacLag sac(c, 3);
+  // The teacher was certain (log pi_T = 0) of actions a near-uniform student gives ~0.2: rho = 0.2.
+  const UpdateMetrics m = sac.Update(RandomBatch(32, 16, 0.0f, 7));
+  EXPECT_EQ(m.teacher_share, 0.5);
+  EXPECT_GT(m.rho_teacher, 0.1);
+  EXPECT_LT(m.rho_teacher, 0.35);
+}
+
+TEST(EgpoUpdateTest, ConservativeTermRaisesTheExecutedActionAndLowersTheProposal) {
+  SacLagConfig c = TinyConfig();
+  c.alpha_cql = 3.0;
+  c.lagrange_mode = "external";
+  SacLag sac(c, 2);
+  Batch b = RandomBatch(64, 64, 0.0f, 11);
+  b.action.fill_(0);  // executed: the teacher's a_T
+  b.extra.fill_(3.0f);  // proposed and rejected: a_S
+  b.reward.zero_();
+  b.terminal.fill_(1.0f);
+  auto gap = [&] {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor q = sac.q1()->forward(b.obs);
+    return (q.select(1, 0) - q.select(1, 3)).mean().item<double>();
+  };
+  const double before = gap();
+  for (int k = 0; k < 20; ++k) sac.Update(b);
+  EXPECT_GT(gap(), before + 0.1);
+  sac.SetMultiplier(0.25);
+  EXPECT_EQ(sac.beta(), 0.25);
+}
+
+// --- the training loop with a teacher --------------------------------------------------------------------------
+
+std::string TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("sratrl_teacher_methods_" + name);
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+env::EnvConfig TinyEnv() {
+  env::EnvConfig e = env::ScenarioDefaults("lanechange");
+  e.duration = 8;
+  return e;
+}
+
+TrainConfig Tiny(const std::string& algo, const std::string& teacher, std::int64_t total) {
+  TrainConfig c;
+  c.algo = algo;
+  c.teacher = teacher;
+  c.total_steps = total;
+  c.epoch_steps = 100;
+  c.update_every = 25;
+  c.updates_per_phase = 5;
+  c.update_after = 50;
+  c.batch = 16;
+  c.eval_episodes = 1;
+  c.buffer_capacity = 1000;
+  c.seed = 4;
+  c.sac.hidden = {16, 16};
+  c.sratrl.window = 100;
+  return c;
+}
+
+class TeacherRunTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    teacher_dir_ = TempDir("teacher");
+    Trainer t(TinyEnv(), Tiny("sac-lag", "", 200), teacher_dir_);
+    t.Run(false);
+  }
+  static std::string teacher_dir_;
+};
+std::string TeacherRunTest::teacher_dir_;
+
+struct EpisodeLine {
+  double steps, teacher_steps, first_teacher;
+};
+
+std::vector<EpisodeLine> ReadEpisodes(const std::string& dir) {
+  std::istringstream in(ReadFile(dir + "/episodes.csv"));
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<EpisodeLine> out;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::istringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) v.push_back(std::stod(cell));
+    out.push_back({v.at(5), v.at(7), v.at(8)});
+  }
+  return out;
+}
+
+TEST_F(TeacherRunTest, SratrlTeacherActsFromTheTriggerToTheEpisodeEndAndNeverAtTheFirstStep) {
+  const std::string dir = TempDir("sratrl_latch");
+  TrainConfig c = Tiny("sratrl", teacher_dir_, 300);
+  c.sratrl.ci = false;
+  c.sratrl.tau_fixed = 0.0;  // any positive cost triggers: many takeovers
+  Trainer t(TinyEnv(), c, dir);
+  t.Run(false);
+  int intervened = 0;
+  for (const EpisodeLine& e : ReadEpisodes(dir)) {
+    if (e.teacher_steps == 0) continue;
+    ++intervened;
+    EXPECT_GE(e.first_teacher, 1) << "no trigger at the first step";
+    EXPECT_EQ(e.teacher_steps, e.steps - e.first_teacher) << "latched until the episode ends";
+  }
+  EXPECT_GT(intervened, 0);
+  EXPECT_GT(t.rows().back().intervention_rate, 0.0);
+  EXPECT_GT(t.rows().back().teacher_share, 0.0) << "teacher rows reach the minibatches";
+  EXPECT_EQ(t.rows().back().threshold, 0.0) << "w/o CI: tau stays fixed";
+}
+
+TEST_F(TeacherRunTest, SratrlThresholdMovesOnlyAtEpochEndsAndNeverReleasesAtMax) {
+  const std::string dir = TempDir("sratrl_tau");
+  TrainConfig c = Tiny("sratrl", teacher_dir_, 300);
+  c.sratrl.tau0 = 1.0;  // tau_max: no cost in [0, 1] can trigger
+  Trainer t(TinyEnv(), c, dir);
+  t.Run(false);
+  for (const EpochRow& r : t.rows()) {
+    EXPECT_EQ(r.intervention_rate, 0.0);
+    EXPECT_EQ(r.threshold, 1.0) << "r < r*: tau rises, clipped to tau_max";
+    EXPECT_EQ(r.teacher_share, 0.0);
+  }
+}
+
+void ExpectResumeEqual(const std::string& algo, const std::string& teacher) {
+  const std::string full_dir = TempDir(algo + "_full"), part_dir = TempDir(algo + "_part");
+  Trainer full(TinyEnv(), Tiny(algo, teacher, 300), full_dir);
+  full.Run(false);
+  {
+    Trainer first(TinyEnv(), Tiny(algo, teacher, 200), part_dir);
+    first.Run(false);
+  }
+  Trainer resumed(TinyEnv(), Tiny(algo, teacher, 300), part_dir);
+  resumed.Run(true);
+  EXPECT_EQ(ReadFile(full_dir + "/metrics.csv"), ReadFile(part_dir + "/metrics.csv")) << algo;
+  EXPECT_EQ(ReadFile(full_dir + "/episodes.csv"), ReadFile(part_dir + "/episodes.csv")) << algo;
+  const auto a = full.learner().actor()->parameters(), b = resumed.learner().actor()->parameters();
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << algo << " tensor " << i;
+}
+
+TEST_F(TeacherRunTest, SratrlResumedRunEqualsTheUninterruptedRun) { ExpectResumeEqual("sratrl", teacher_dir_); }
+TEST_F(TeacherRunTest, EgpoResumedRunEqualsTheUninterruptedRun) { ExpectResumeEqual("egpo", teacher_dir_); }
+
+TEST_F(TeacherRunTest, EgpoLogsTakeoversAndItsMultiplierComesFromThePid) {
+  const std::string dir = TempDir("egpo");
+  TrainConfig c = Tiny("egpo", teacher_dir_, 200);
+  c.egpo.epsilon = 0.19;  // just below uniform: a young teacher still rejects some proposals
+  Trainer t(TinyEnv(), c, dir);
+  t.Run(false);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir + "/train.json"));
+  EXPECT_EQ(j.at("lagrange_mode"), "external");
+  double takeovers = 0;
+  for (const EpochRow& r : t.rows()) takeovers += r.takeovers_per_episode;
+  EXPECT_GT(takeovers, 0.0);
+  EXPECT_GT(t.rows().back().multiplier, 0.0);
+}
+
+TEST_F(TeacherRunTest, FineTuningStartsFromTheTeachersNetworksAndLeavesTheTeacherUnchanged) {
+  const std::unique_ptr<SacLag> teacher = LoadLearner(teacher_dir_);
+  TrainConfig c = Tiny("ft", teacher_dir_, 100);
+  Trainer t(TinyEnv(), c, TempDir("ft"));
+  SacLag& student = t.learner();
+  auto equal = [](Mlp& x, Mlp& y) {
+    const auto px = x->parameters(), py = y->parameters();
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      if (!torch::equal(px[i], py[i])) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(equal(student.actor(), teacher->actor()));
+  EXPECT_TRUE(equal(student.q1(), teacher->q1()));
+  EXPECT_TRUE(equal(student.q2(), teacher->q2()));
+  EXPECT_TRUE(equal(student.qc(), teacher->qc()));
+  EXPECT_TRUE(equal(student.q1_target(), teacher->q1())) << "targets = the teacher's online critics";
+  EXPECT_EQ(student.alpha(), teacher->alpha());
+  EXPECT_NEAR(student.beta(), std::log(2.0), 1e-12) << "the multiplier is reset (zeta = 0)";
+  const torch::Tensor obs = torch::randn({6, student.config().obs_dim});
+  EXPECT_TRUE(torch::equal(student.Probabilities(obs), teacher->Probabilities(obs)));
+  t.Run(false);
+  const std::unique_ptr<SacLag> again = LoadLearner(teacher_dir_);
+  EXPECT_TRUE(equal(again->actor(), teacher->actor())) << "training the student never touches the teacher's run";
+  EXPECT_FALSE(equal(student.actor(), teacher->actor())) << "the student did train";
+}
+
+TEST_F(TeacherRunTest, TeacherMethodsWithoutTeacherAreInputErrors) {
+  EXPECT_THROW(Trainer(TinyEnv(), Tiny("sratrl", "", 100), TempDir("none")), InputError);
+  EXPECT_THROW(Trainer(TinyEnv(), Tiny("egpo", TempDir("missing"), 100), TempDir("none2")), InputError);
+}
+
+}  // namespace
+}  // namespace sratrl::rl
