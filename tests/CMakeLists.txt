@@ -17,6 +17,7 @@ add_subdirectory(cli)
 if(SRATRL_WITH_TORCH)
   sratrl_add_test(rl_sac_lag_test SOURCES rl/sac_lag_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_trainer_test SOURCES rl/trainer_test.cc LIBS sratrl::rl LABELS learning)
+  sratrl_add_test(rl_ppo_lag_test SOURCES rl/ppo_lag_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_guidance_test SOURCES rl/guidance_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_teacher_methods_test SOURCES rl/teacher_methods_test.cc
     LIBS sratrl::rl nlohmann_json::nlohmann_json LABELS learning)

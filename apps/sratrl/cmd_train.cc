@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "sratrl/core/runtime.h"
+#include "sratrl/rl/ppo_lag.h"
 #include "sratrl/rl/trainer.h"
 
 namespace sratrl::cli {
@@ -15,21 +16,31 @@ namespace {
 struct TrainOptions {
   EnvOptions env;
   rl::TrainConfig train;
+  rl::PpoLagConfig ppo;
   std::string out;
   bool resume = false;
-  std::int64_t hidden = 256;
+  std::int64_t hidden = 0;  // 0: the algorithm's default
 };
 
 int Run(TrainOptions o) {
   TuneAllocator();
-  o.train.sac.hidden = {o.hidden, o.hidden};
+  if (o.hidden > 0) o.train.sac.hidden = o.ppo.hidden = {o.hidden, o.hidden};
   const env::EnvConfig env_config = o.env.Resolve();
-  rl::Trainer trainer(env_config, o.train, o.out);
+  o.ppo.cost_limit = o.train.sac.cost_limit;
+  const bool ppo = o.train.algo == "ppo-lag";
+  // Both loops validate their configuration (and the teacher) before anything is written.
+  std::unique_ptr<rl::Trainer> sac;
+  std::unique_ptr<rl::PpoTrainer> on_policy;
+  if (ppo) {
+    on_policy = std::make_unique<rl::PpoTrainer>(env_config, o.train, o.ppo, o.out);
+  } else {
+    sac = std::make_unique<rl::Trainer>(env_config, o.train, o.out);
+  }
   const bool tty = isatty(fileno(stdout)) != 0;
   const std::int64_t epochs = (o.train.total_steps + o.train.epoch_steps - 1) / o.train.epoch_steps;
   fmt::print("# {} on {} (density {}), seed {}, {} steps, run dir {}\n", o.train.algo, env_config.scenario,
              env_config.density, o.train.seed, o.train.total_steps, o.out);
-  trainer.Run(o.resume, [&](const rl::EpochRow& r, double wall) {
+  const auto progress = [&](const rl::EpochRow& r, double wall) {
     const std::string line = fmt::format(
         "epoch {}/{} steps {} return {:.3f} cost {:.3f} crash {:.2f} v {:.2f} | eval return {:.3f} cost {:.3f} "
         "crash {:.2f} | beta {:.3f} alpha {:.4f} | teacher {:.3f} tau {:.3f} | train crashes {} ({:.1f} s)",
@@ -44,7 +55,12 @@ int Run(TrainOptions o) {
       fmt::print("{}\n", line);
     }
     std::fflush(stdout);
-  });
+  };
+  if (ppo) {
+    on_policy->Run(o.resume, progress);
+  } else {
+    sac->Run(o.resume, progress);
+  }
   fmt::print("# done: {}/metrics.csv\n", o.out);
   return 0;
 }
@@ -53,11 +69,11 @@ int Run(TrainOptions o) {
 
 Command AddTrain(CLI::App& app) {
   auto o = std::make_shared<TrainOptions>();
-  CLI::App* cmd = app.add_subcommand("train", "train SAC-Lag, SAC, SRATRL, EGPO-D or Fine-tuning and write a run directory");
+  CLI::App* cmd = app.add_subcommand("train", "train SAC-Lag, SAC, SRATRL, EGPO-D, Fine-tuning or PPO-Lag and write a run directory");
   o->env.Register(cmd, "lanechange");
   rl::TrainConfig& t = o->train;
-  cmd->add_option("--algo", t.algo, "sac-lag | sac | sratrl | egpo | ft")
-      ->check(CLI::IsMember({"sac-lag", "sac", "sratrl", "egpo", "ft"}))
+  cmd->add_option("--algo", t.algo, "sac-lag | sac | sratrl | egpo | ft | ppo-lag")
+      ->check(CLI::IsMember({"sac-lag", "sac", "sratrl", "egpo", "ft", "ppo-lag"}))
       ->capture_default_str();
   cmd->add_option("--teacher", t.teacher, "run directory of the teacher (sratrl, egpo, ft)");
   // SRATRL's components (the paper's ablations are these switches).
@@ -83,6 +99,9 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--takeover-limit", t.egpo.takeover_limit, "egpo: allowed takeover starts per episode")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
+  cmd->add_option("--lagrangian", o->ppo.lagrangian, "ppo-lag: naive (projected Adam) | pid (PID-Lagrangian)")
+      ->check(CLI::IsMember({"naive", "pid"}))
+      ->capture_default_str();
   cmd->add_flag("--egpo-delay", t.egpo.one_step_delay, "egpo: the authors' one-step takeover delay");
   cmd->add_option("--out", o->out, "run directory")->required();
   cmd->add_flag("--resume", o->resume, "continue the run in --out from its last checkpoint");
@@ -102,8 +121,8 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--buffer", t.buffer_capacity, "replay capacity")
       ->check(CLI::Range(1, 100000000))
       ->capture_default_str();
-  cmd->add_option("--hidden", o->hidden, "hidden width of every network (two layers)")
-      ->check(CLI::Range(1, 4096))
+  cmd->add_option("--hidden", o->hidden, "hidden width of every network (two layers); 0: 256 for the SAC family, 64 for PPO")
+      ->check(CLI::Range(0, 4096))
       ->capture_default_str();
   cmd->add_option("--cost-limit", t.sac.cost_limit, "d: allowed expected episode cost")->capture_default_str();
   cmd->add_option("--lagrange", t.sac.lagrange_mode, "q_budget (mode A) | episode (mode B)")

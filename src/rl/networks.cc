@@ -2,11 +2,15 @@
 
 namespace sratrl::rl {
 
-MlpImpl::MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden) {
+MlpImpl::MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh) : tanh_(tanh) {
   std::int64_t width = in;
   for (const std::int64_t h : hidden) {
     net_->push_back(torch::nn::Linear(width, h));
-    net_->push_back(torch::nn::ReLU());
+    if (tanh) {
+      net_->push_back(torch::nn::Tanh());
+    } else {
+      net_->push_back(torch::nn::ReLU());
+    }
     width = h;
   }
   net_->push_back(torch::nn::Linear(width, out));

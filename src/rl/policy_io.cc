@@ -19,6 +19,7 @@ RunInfo ReadRunInfo(const std::string& run_dir) {
     const auto j = nlohmann::json::parse(ReadFile(run_dir + "/train.json"));
     info.algo = j.at("algo").get<std::string>();
     info.hidden = j.at("hidden").get<std::vector<std::int64_t>>();
+    info.tanh = j.value("activation", std::string("relu")) == "tanh";
   } catch (const nlohmann::json::exception& e) {
     throw InputError("malformed '" + run_dir + "/train.json': " + e.what());
   }
@@ -29,7 +30,7 @@ namespace {
 
 Mlp MakeActor(const RunInfo& info) {
   const env::HighwayEnv e(info.env);
-  return Mlp(e.obs_size(), env::kNumActions, info.hidden);
+  return Mlp(e.obs_size(), env::kNumActions, info.hidden, info.tanh);
 }
 
 }  // namespace
@@ -82,7 +83,7 @@ ActionProbs FrozenPolicy::LogProbs(const float* obs) {
 
 std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
   const RunInfo info = ReadRunInfo(run_dir);
-  if (info.algo == "ppo-lag") throw InputError("'" + run_dir + "' is a PPO run: Fine-tuning needs a SAC-family teacher");
+  if (info.tanh) throw InputError("'" + run_dir + "' is a PPO run: Fine-tuning needs a SAC-family teacher");
   const std::string path = run_dir + "/checkpoint.pt";
   if (!std::filesystem::exists(path)) throw InputError("no checkpoint in '" + run_dir + "'");
   SacLagConfig c;
@@ -172,7 +173,7 @@ void ExportTorchScript(Mlp& actor, const std::string& path) {
     m.register_parameter(fmt::format("w{}", l), weights[l], false);
     m.register_parameter(fmt::format("b{}", l), biases[l], false);
     body += fmt::format("        x = torch.addmm(self.b{0}, x, self.w{0}.t())\n", l);
-    if (l + 1 < weights.size()) body += "        x = torch.relu(x)\n";
+    if (l + 1 < weights.size()) body += actor->tanh() ? "        x = torch.tanh(x)\n" : "        x = torch.relu(x)\n";
   }
   m.define(fmt::format("def forward(self, obs):\n        x = obs\n{}        return x\n", body));
   m.define("def probabilities(self, obs):\n        return torch.softmax(self.forward(obs), -1)\n");

@@ -12,54 +12,12 @@
 #include "sratrl/core/check.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/rl/policy_io.h"
+#include "run_common.h"
 
 namespace sratrl::rl {
 namespace {
 
-constexpr std::uint64_t kEvalSeedBase = 1000000000ULL;  // evaluation episodes never share seeds with training
-constexpr std::size_t kEpisodeWindow = 10;              // mode B: mean cost of the last 10 episodes
-
-struct EpisodeStats {
-  double ret = 0, cost = 0, speed_sum = 0;
-  std::int64_t steps = 0;
-};
-
-struct Evaluation {
-  double ret = 0, cost = 0, crash = 0, velocity = 0;
-};
-
-Evaluation Evaluate(env::HighwayEnv& e, SacLag& learner, int episodes) {
-  Evaluation out;
-  std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
-  for (int k = 0; k < episodes; ++k) {
-    e.Reset(kEvalSeedBase + static_cast<std::uint64_t>(k), obs.data());
-    EpisodeStats st;
-    env::StepResult r;
-    do {
-      r = e.Step(static_cast<int>(learner.Act(obs.data(), /*greedy=*/true)), obs.data());
-      st.ret += r.reward;
-      st.cost += r.cost;
-      st.speed_sum += r.info.speed;
-      ++st.steps;
-    } while (!r.terminated && !r.truncated);
-    out.ret += st.ret;
-    out.cost += st.cost;
-    out.crash += r.info.crashed ? 1 : 0;
-    out.velocity += st.speed_sum / static_cast<double>(st.steps);
-  }
-  const double n = std::max(episodes, 1);
-  return {out.ret / n, out.cost / n, out.crash / n, out.velocity / n};
-}
-
-torch::Tensor DoublesTensor(const std::vector<double>& v) {
-  return torch::from_blob(const_cast<double*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kFloat64)
-      .clone();
-}
-
-std::vector<double> TensorDoubles(const torch::Tensor& t) {
-  const torch::Tensor c = t.contiguous().to(torch::kFloat64);
-  return {c.data_ptr<double>(), c.data_ptr<double>() + c.numel()};
-}
+constexpr std::size_t kEpisodeWindow = 10;  // mode B: mean cost of the last 10 episodes
 
 }  // namespace
 
@@ -245,18 +203,6 @@ struct Trainer::State {
     a.read(name + "_meta", meta);
     b.LoadState(state, meta[0].item<std::int64_t>(), meta[1].item<std::int64_t>());
   }
-  static torch::Tensor RngTensor(const Pcg64& rng) {
-    std::vector<double> words;
-    for (const std::uint64_t w : rng.GetState()) words.push_back(std::bit_cast<double>(w));
-    return DoublesTensor(words);
-  }
-  static void SetRng(Pcg64& rng, const torch::Tensor& t) {
-    const std::vector<double> w = TensorDoubles(t);
-    std::array<std::uint64_t, 6> words{};
-    for (std::size_t k = 0; k < words.size(); ++k) words[k] = std::bit_cast<std::uint64_t>(w.at(k));
-    rng.SetState(words);
-  }
-
   void SaveCheckpoint() const {
     torch::serialize::OutputArchive a;
     torch::serialize::OutputArchive learner_archive;
@@ -531,7 +477,8 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
     }
     if (s.t % c.epoch_steps == 0 || s.t == c.total_steps) {
       if (sratrl && c.sratrl.ci) s.tau = UpdateThreshold(s.tau, s.window.Rate(), c.sratrl);
-      const Evaluation ev = Evaluate(s.eval_env, *s.learner, c.eval_episodes);
+      const Evaluation ev = Evaluate(s.eval_env, [&](const float* o) { return static_cast<int>(s.learner->Act(o, true)); },
+                                     c.eval_episodes);
       EpochRow row;
       row.epoch = static_cast<double>(s.rows.size() + 1);
       row.env_steps = static_cast<double>(s.t);

@@ -1,4 +1,4 @@
-// Networks of the discrete SAC family (algorithms-spec §0.3): MLPs with ReLU, one output per action.
+// Networks of the discrete SAC family (algorithms-spec §0.3): MLPs with ReLU, one output per action (PPO: tanh).
 //
 //   s [B, D] -> Linear(D, h1) -> ReLU -> ... -> Linear(h_k, 5) -> [B, 5]
 //
@@ -13,13 +13,15 @@
 
 namespace sratrl::rl {
 
-/// Multi-layer perceptron with ReLU between layers and a linear output.
+/// Multi-layer perceptron with ReLU (SAC family) or tanh (PPO, spec §3.2) between layers and a linear output.
 class MlpImpl : public torch::nn::Module {
  public:
-  MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden);
+  MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh = false);
   torch::Tensor forward(const torch::Tensor& x);
+  [[nodiscard]] bool tanh() const { return tanh_; }
 
  private:
+  bool tanh_;
   torch::nn::Sequential net_;
 };
 TORCH_MODULE(Mlp);

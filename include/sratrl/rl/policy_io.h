@@ -20,6 +20,7 @@ struct RunInfo {
   env::EnvConfig env;                // config.toml
   std::string algo;                  // train.json
   std::vector<std::int64_t> hidden;  // train.json
+  bool tanh = false;                 // train.json "activation" (PPO's networks use tanh)
 };
 
 /// Reads config.toml and train.json of a run; InputError if missing or malformed.

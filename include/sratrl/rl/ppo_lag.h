@@ -1,0 +1,74 @@
+// PPO-Lag and PID-Lag for discrete actions (algorithms-spec §3, OmniSafe PPOLag / CPPOPID): a categorical actor and
+// separate reward and cost value networks (tanh MLPs), 4000-step on-policy epochs with the env reset at each, GAE for
+// reward and cost, the clipped surrogate on (A_r - lambda A_c) / (1 + lambda), and the multiplier updated first in
+// each epoch from the mean cost of the last 100 finished episodes (projected Adam, or the PID-Lagrangian).
+// The run directory has the layout of the SAC-family trainer (trainer.h), so eval, export and reports read both.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sratrl/env/config.h"
+#include "sratrl/rl/trainer.h"
+
+namespace sratrl::rl {
+
+struct PpoLagConfig {
+  std::vector<std::int64_t> hidden = {64, 64};  // tanh (OmniSafe defaults)
+  double lr = 3e-4;                             // actor and both value networks
+  double gamma = 0.99, lambda_gae_reward = 0.95, lambda_gae_cost = 0.95;
+  double clip_ratio = 0.2;
+  double target_kl = 0.02;  // early stop of the update passes
+  double entropy_coef = 0.01;  // [DECISION] spec §3.8: categorical policies collapse without it
+  double grad_clip = 40.0;
+  double critic_l2 = 0.001;
+  std::int64_t update_iters = 40, minibatch = 64;
+  bool linear_lr_decay = true;  // the actor's lr falls linearly to 0 over the run
+  std::string lagrangian = "naive";  // "naive" (projected Adam) or "pid" (Stooke et al.)
+  double cost_limit = 5.0;           // d, the same for every method
+  double lambda_init = 0.001, lambda_lr = 0.035;
+  std::int64_t episode_window = 100;
+  // PID gains: OmniSafe's 0.1 / 0.01 / 0.01 were tuned for a limit of 25; scaled by 25 / d = 5 for d = 5 (spec §3.7).
+  double kp = 0.5, ki = 0.05, kd = 0.05;
+  std::int64_t d_delay = 10;
+  double pid_ema_p = 0.95, pid_ema_d = 0.95, penalty_max = 100.0;
+};
+
+/// OmniSafe's PID-Lagrangian (spec §3.7), one update per epoch from the mean episode cost.
+class PidLagrangian {
+ public:
+  explicit PidLagrangian(const PpoLagConfig& c);
+  double Update(double mean_episode_cost);
+  [[nodiscard]] double lambda() const { return lambda_; }
+  [[nodiscard]] std::vector<double> State() const;
+  void SetState(const std::vector<double>& s);
+
+ private:
+  PpoLagConfig c_;
+  double integral_, proportional_ = 0, cost_ema_ = 0, lambda_;
+  std::deque<double> history_;
+};
+
+/// GAE over one path (spec §3.3): x rewards or costs, v the values of its states, bootstrap V after the last step.
+/// Returns advantages; the value targets are advantages + v.
+[[nodiscard]] std::vector<double> Gae(const std::vector<double>& x, const std::vector<double>& v, double bootstrap,
+                                      double gamma, double lambda);
+
+class PpoTrainer {
+ public:
+  PpoTrainer(const env::EnvConfig& env_config, const TrainConfig& train, const PpoLagConfig& ppo, std::string out_dir);
+  ~PpoTrainer();
+  void Run(bool resume, const std::function<void(const EpochRow&, double wall_s)>& on_epoch = {});
+  [[nodiscard]] const std::vector<EpochRow>& rows() const;
+  [[nodiscard]] double lambda() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+}  // namespace sratrl::rl

@@ -1,0 +1,487 @@
+#include "sratrl/rl/ppo_lag.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "run_common.h"
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/rl/networks.h"
+
+namespace sratrl::rl {
+
+PidLagrangian::PidLagrangian(const PpoLagConfig& c)
+    : c_(c), integral_(c.lambda_init), lambda_(c.lambda_init), history_{0.0} {}
+
+double PidLagrangian::Update(double mean_episode_cost) {
+  const double e = mean_episode_cost - c_.cost_limit;
+  integral_ = std::max(0.0, integral_ + c_.ki * e);  // anti-windup at 0
+  proportional_ = c_.pid_ema_p * proportional_ + (1 - c_.pid_ema_p) * e;
+  cost_ema_ = c_.pid_ema_d * cost_ema_ + (1 - c_.pid_ema_d) * mean_episode_cost;
+  const double derivative = std::max(0.0, cost_ema_ - history_.front());  // reacts to cost increases only
+  lambda_ = std::min(std::max(0.0, c_.kp * proportional_ + integral_ + c_.kd * derivative), c_.penalty_max);
+  history_.push_back(cost_ema_);
+  if (static_cast<std::int64_t>(history_.size()) > c_.d_delay) history_.pop_front();
+  return lambda_;
+}
+
+std::vector<double> PidLagrangian::State() const {
+  std::vector<double> s = {integral_, proportional_, cost_ema_, lambda_};
+  s.insert(s.end(), history_.begin(), history_.end());
+  return s;
+}
+
+void PidLagrangian::SetState(const std::vector<double>& s) {
+  if (s.size() < 5) throw InputError("corrupt checkpoint: PID state");
+  integral_ = s[0];
+  proportional_ = s[1];
+  cost_ema_ = s[2];
+  lambda_ = s[3];
+  history_.assign(s.begin() + 4, s.end());
+}
+
+std::vector<double> Gae(const std::vector<double>& x, const std::vector<double>& v, double bootstrap, double gamma,
+                        double lambda) {
+  std::vector<double> adv(x.size());
+  double next_value = bootstrap, acc = 0;
+  for (std::size_t k = x.size(); k-- > 0;) {
+    const double delta = x[k] + gamma * next_value - v[k];
+    acc = delta + gamma * lambda * acc;
+    adv[k] = acc;
+    next_value = v[k];
+  }
+  return adv;
+}
+
+namespace {
+
+torch::Tensor Column(const std::vector<double>& v) {
+  return torch::tensor(v, torch::TensorOptions().dtype(torch::kFloat64)).to(torch::kFloat32);
+}
+
+double Clip(Mlp& m, double limit) { return torch::nn::utils::clip_grad_norm_(m->parameters(), limit); }
+
+torch::Tensor L2(Mlp& m) {
+  torch::Tensor s = torch::zeros({});
+  for (const auto& p : m->parameters()) s = s + p.square().sum();
+  return s;
+}
+
+}  // namespace
+
+struct PpoTrainer::State {
+  State(const env::EnvConfig& ec, const TrainConfig& tc, const PpoLagConfig& p, std::string dir)
+      : env_config(ec),
+        cfg(tc),
+        ppo(p),
+        out(std::move(dir)),
+        env(ec),
+        eval_env(ec),
+        actor((torch::manual_seed(DeriveSeed(tc.seed, 0x1ea7)), Mlp(env.obs_size(), env::kNumActions, p.hidden, true))),
+        vr(env.obs_size(), 1, p.hidden, true),
+        vc(env.obs_size(), 1, p.hidden, true),
+        lambda(torch::full({1}, p.lambda_init, torch::requires_grad())),
+        pid(p),
+        generator(torch::make_generator<torch::CPUGeneratorImpl>(DeriveSeed(tc.seed, 0x9e0))) {
+    opt_actor = std::make_unique<torch::optim::Adam>(actor->parameters(), torch::optim::AdamOptions(p.lr));
+    opt_vr = std::make_unique<torch::optim::Adam>(vr->parameters(), torch::optim::AdamOptions(p.lr));
+    opt_vc = std::make_unique<torch::optim::Adam>(vc->parameters(), torch::optim::AdamOptions(p.lr));
+    opt_lambda = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{lambda},
+                                                      torch::optim::AdamOptions(p.lambda_lr));
+  }
+
+  [[nodiscard]] double Multiplier() const {
+    return ppo.lagrangian == "pid" ? pid.lambda() : lambda.item<double>();
+  }
+
+  void WriteRunFiles() const {
+    std::filesystem::create_directories(out);
+    WriteFileAtomic(out + "/config.toml", env::ToToml(env_config));
+    const nlohmann::json j = {{"version", SRATRL_VERSION},
+                              {"algo", "ppo-lag"},
+                              {"seed", cfg.seed},
+                              {"total_steps", cfg.total_steps},
+                              {"epoch_steps", cfg.epoch_steps},
+                              {"eval_episodes", cfg.eval_episodes},
+                              {"torch_threads", cfg.torch_threads},
+                              {"hidden", ppo.hidden},
+                              {"activation", "tanh"},
+                              {"lr", ppo.lr},
+                              {"gamma", ppo.gamma},
+                              {"lambda_gae_reward", ppo.lambda_gae_reward},
+                              {"lambda_gae_cost", ppo.lambda_gae_cost},
+                              {"clip_ratio", ppo.clip_ratio},
+                              {"target_kl", ppo.target_kl},
+                              {"entropy_coef", ppo.entropy_coef},
+                              {"grad_clip", ppo.grad_clip},
+                              {"critic_l2", ppo.critic_l2},
+                              {"update_iters", ppo.update_iters},
+                              {"minibatch", ppo.minibatch},
+                              {"linear_lr_decay", ppo.linear_lr_decay},
+                              {"lagrangian", ppo.lagrangian},
+                              {"cost_limit", ppo.cost_limit},
+                              {"lambda_init", ppo.lambda_init},
+                              {"lambda_lr", ppo.lambda_lr},
+                              {"episode_window", ppo.episode_window},
+                              {"pid", {ppo.kp, ppo.ki, ppo.kd, ppo.d_delay}}};
+    WriteFileAtomic(out + "/train.json", j.dump(2) + "\n");
+  }
+
+  void SaveCheckpoint() const {
+    torch::serialize::OutputArchive a, learner;
+    auto module = [&](const char* name, const Mlp& m) {
+      torch::serialize::OutputArchive sub;
+      m->save(sub);
+      learner.write(name, sub);
+    };
+    auto optimizer = [&](const char* name, const torch::optim::Optimizer& o) {
+      torch::serialize::OutputArchive sub;
+      o.save(sub);
+      learner.write(name, sub);
+    };
+    module("actor", actor);  // the layout FrozenPolicy reads
+    module("vr", vr);
+    module("vc", vc);
+    optimizer("opt_actor", *opt_actor);
+    optimizer("opt_vr", *opt_vr);
+    optimizer("opt_vc", *opt_vc);
+    optimizer("opt_lambda", *opt_lambda);
+    learner.write("lambda", lambda);
+    a.write("learner", learner);
+    a.write("pid", DoublesTensor(pid.State()));
+    a.write("recent_costs", DoublesTensor({recent_costs.begin(), recent_costs.end()}));
+    a.write("counters", DoublesTensor({static_cast<double>(t), static_cast<double>(episodes),
+                                       static_cast<double>(crashes_total), cost_total}));
+    a.write("generator_state", generator.get_state());
+    std::string csv;
+    for (const EpochRow& r : rows) csv += EpochCsvLine(r);
+    a.write("rows", c10::IValue(csv));
+    a.write("episodes_csv", c10::IValue(episodes_csv));
+    const std::string path = out + "/checkpoint.pt", tmp = path + ".tmp";
+    a.save_to(tmp);
+    std::filesystem::rename(tmp, path);
+  }
+
+  void LoadCheckpoint() {
+    const std::string path = out + "/checkpoint.pt";
+    if (!std::filesystem::exists(path)) throw InputError("--resume: no checkpoint in '" + out + "'");
+    try {
+      torch::serialize::InputArchive a, learner;
+      a.load_from(path);
+      a.read("learner", learner);
+      auto module = [&](const char* name, Mlp& m) {
+        torch::serialize::InputArchive sub;
+        learner.read(name, sub);
+        m->load(sub);
+      };
+      auto optimizer = [&](const char* name, torch::optim::Optimizer& o) {
+        torch::serialize::InputArchive sub;
+        learner.read(name, sub);
+        o.load(sub);
+      };
+      module("actor", actor);
+      module("vr", vr);
+      module("vc", vc);
+      optimizer("opt_actor", *opt_actor);
+      optimizer("opt_vr", *opt_vr);
+      optimizer("opt_vc", *opt_vc);
+      optimizer("opt_lambda", *opt_lambda);
+      auto read = [&](torch::serialize::InputArchive& from, const char* key) {
+        torch::Tensor value;
+        from.read(key, value);
+        return value;
+      };
+      {
+        torch::NoGradGuard no_grad;
+        lambda.copy_(read(learner, "lambda"));
+      }
+      pid.SetState(TensorDoubles(read(a, "pid")));
+      const std::vector<double> rc = TensorDoubles(read(a, "recent_costs"));
+      recent_costs.assign(rc.begin(), rc.end());
+      const std::vector<double> c = TensorDoubles(read(a, "counters"));
+      t = static_cast<std::int64_t>(c.at(0));
+      episodes = static_cast<std::int64_t>(c.at(1));
+      crashes_total = static_cast<std::int64_t>(c.at(2));
+      cost_total = c.at(3);
+      generator.set_state(read(a, "generator_state"));
+      c10::IValue csv;
+      a.read("rows", csv);
+      rows = ParseEpochCsv(csv.toStringRef());
+      a.read("episodes_csv", csv);
+      episodes_csv = csv.toStringRef();
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError("corrupt checkpoint '" + path + "': " + e.what());
+    }
+  }
+
+  void WriteCsv() const {
+    std::string csv = EpochCsvHeader();
+    for (const EpochRow& r : rows) csv += EpochCsvLine(r);
+    WriteFileAtomic(out + "/metrics.csv", csv);
+    WriteFileAtomic(out + "/episodes.csv",
+                    "episode,env_steps,return,cost,crashed,steps,velocity,teacher_steps,first_teacher_step,"
+                    "cost_teacher,takeovers\n" +
+                        episodes_csv);
+  }
+
+  env::EnvConfig env_config;
+  TrainConfig cfg;
+  PpoLagConfig ppo;
+  std::string out;
+  env::HighwayEnv env, eval_env;
+  Mlp actor, vr, vc;
+  torch::Tensor lambda;
+  std::unique_ptr<torch::optim::Adam> opt_actor, opt_vr, opt_vc, opt_lambda;
+  PidLagrangian pid;
+  torch::Generator generator;
+  std::deque<double> recent_costs;
+  std::int64_t t = 0, episodes = 0, crashes_total = 0;
+  double cost_total = 0;
+  std::vector<EpochRow> rows;
+  std::string episodes_csv, timing_csv;
+};
+
+PpoTrainer::PpoTrainer(const env::EnvConfig& env_config, const TrainConfig& train, const PpoLagConfig& ppo,
+                       std::string out_dir) {
+  if (ppo.lagrangian != "naive" && ppo.lagrangian != "pid") {
+    throw InputError("unknown Lagrangian '" + ppo.lagrangian + "' (naive or pid)");
+  }
+  if (train.epoch_steps <= 0 || train.total_steps <= 0 || ppo.minibatch <= 0 || ppo.update_iters < 0) {
+    throw InputError("steps, epoch, minibatch and update passes must be positive");
+  }
+  s_ = std::make_unique<State>(env_config, train, ppo, std::move(out_dir));
+}
+
+PpoTrainer::~PpoTrainer() = default;
+const std::vector<EpochRow>& PpoTrainer::rows() const { return s_->rows; }
+double PpoTrainer::lambda() const { return s_->Multiplier(); }
+
+void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, double)>& on_epoch) {
+  State& s = *s_;
+  const PpoLagConfig& p = s.ppo;
+  torch::set_num_threads(s.cfg.torch_threads);
+  if (resume) {
+    s.LoadCheckpoint();
+  } else {
+    s.WriteRunFiles();
+  }
+  const auto d = static_cast<std::size_t>(s.env.obs_size());
+  const std::int64_t total_epochs = (s.cfg.total_steps + s.cfg.epoch_steps - 1) / s.cfg.epoch_steps;
+  using Clock = std::chrono::steady_clock;
+  while (s.t < s.cfg.total_steps) {
+    const auto epoch_start = Clock::now();
+    const std::int64_t epoch = static_cast<std::int64_t>(s.rows.size());
+    const std::int64_t n = std::min(s.cfg.epoch_steps, s.cfg.total_steps - s.t);
+    // 1. Rollout; the env is reset at every epoch start (OmniSafe), from a seed of its own so that no env state
+    //    needs to be checkpointed.
+    std::vector<float> obs(d), next_obs(d), all_obs;
+    all_obs.reserve(static_cast<std::size_t>(n) * d);
+    std::vector<std::int64_t> actions;
+    std::vector<double> logp_old, rewards, costs, values_r, values_c, adv_r, adv_c, ret_r, ret_c;
+    s.env.Reset(DeriveSeed(s.cfg.seed, 0xe90c0000ULL + static_cast<std::uint64_t>(epoch)), obs.data());
+    std::size_t path_start = 0;
+    EpisodeStats ep;
+    double sum_ret = 0, sum_cost = 0, sum_vel = 0, crashes = 0, finished = 0;
+    const auto env_t0 = Clock::now();
+    auto values = [&](const std::vector<float>& o) {
+      const torch::Tensor x = torch::from_blob(const_cast<float*>(o.data()), {1, static_cast<std::int64_t>(d)});
+      return std::pair{s.vr->forward(x).item<double>(), s.vc->forward(x).item<double>()};
+    };
+    auto finish_path = [&](double boot_r, double boot_c) {
+      auto slice = [&](const std::vector<double>& v) {
+        return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(path_start), v.end());
+      };
+      const std::vector<double> vr = slice(values_r), vc = slice(values_c);
+      const std::vector<double> ar = Gae(slice(rewards), vr, boot_r, p.gamma, p.lambda_gae_reward);
+      const std::vector<double> ac = Gae(slice(costs), vc, boot_c, p.gamma, p.lambda_gae_cost);
+      for (std::size_t k = 0; k < ar.size(); ++k) {
+        adv_r.push_back(ar[k]);
+        adv_c.push_back(ac[k]);
+        ret_r.push_back(ar[k] + vr[k]);
+        ret_c.push_back(ac[k] + vc[k]);
+      }
+      path_start = rewards.size();
+    };
+    {
+      torch::NoGradGuard no_grad;
+      for (std::int64_t k = 0; k < n; ++k) {
+        const torch::Tensor x = torch::from_blob(obs.data(), {1, static_cast<std::int64_t>(d)});
+        const torch::Tensor log_probs = torch::log_softmax(s.actor->forward(x), -1);
+        const std::int64_t a = torch::multinomial(log_probs.exp(), 1, false, s.generator).item<std::int64_t>();
+        const auto [v_r, v_c] = values(obs);
+        const env::StepResult r = s.env.Step(static_cast<int>(a), next_obs.data());
+        all_obs.insert(all_obs.end(), obs.begin(), obs.end());
+        actions.push_back(a);
+        logp_old.push_back(log_probs[0][a].item<double>());
+        rewards.push_back(r.reward);
+        costs.push_back(r.cost);
+        values_r.push_back(v_r);
+        values_c.push_back(v_c);
+        ++s.t;
+        ep.ret += r.reward;
+        ep.cost += r.cost;
+        ep.speed_sum += r.info.speed;
+        ++ep.steps;
+        const bool done = r.terminated || r.truncated;
+        if (done) {
+          ++s.episodes;
+          ++finished;
+          const double velocity = ep.speed_sum / static_cast<double>(ep.steps);
+          sum_ret += ep.ret;
+          sum_cost += ep.cost;
+          sum_vel += velocity;
+          crashes += r.info.crashed ? 1 : 0;
+          s.crashes_total += r.info.crashed ? 1 : 0;
+          s.cost_total += ep.cost;
+          s.recent_costs.push_back(ep.cost);
+          if (static_cast<std::int64_t>(s.recent_costs.size()) > p.episode_window) s.recent_costs.pop_front();
+          s.episodes_csv += fmt::format("{},{},{},{},{},{},{},0,-1,0,0\n", s.episodes, s.t, ep.ret, ep.cost,
+                                        r.info.crashed ? 1 : 0, ep.steps, velocity);
+        }
+        // Bootstrap: 0 after a terminal step, V(final obs) after a truncation or at the epoch cut (spec §3.3).
+        if (r.terminated) {
+          finish_path(0.0, 0.0);
+        } else if (r.truncated || k + 1 == n) {
+          const auto [b_r, b_c] = values(next_obs);
+          finish_path(b_r, b_c);
+        }
+        if (done) {
+          ep = {};
+          s.env.Reset(std::nullopt, obs.data());
+        } else {
+          obs.swap(next_obs);
+        }
+      }
+    }
+    const double env_time = std::chrono::duration<double>(Clock::now() - env_t0).count();
+    // 2. The multiplier first, from the episodes that have just finished (skipped while none has).
+    if (!s.recent_costs.empty()) {
+      double mean = 0;
+      for (const double v : s.recent_costs) mean += v;
+      mean /= static_cast<double>(s.recent_costs.size());
+      if (p.lagrangian == "pid") {
+        s.pid.Update(mean);
+      } else {
+        s.opt_lambda->zero_grad();
+        const torch::Tensor loss = -s.lambda * (mean - p.cost_limit);
+        loss.sum().backward();
+        s.opt_lambda->step();
+        torch::NoGradGuard no_grad;
+        s.lambda.clamp_(0.0);
+      }
+    }
+    const double lam = s.Multiplier();
+    // 3. Advantages: reward standardised, cost centred only.
+    const torch::Tensor o = torch::from_blob(all_obs.data(), {n, static_cast<std::int64_t>(d)}).clone();
+    const torch::Tensor act = torch::tensor(actions, torch::kInt64);
+    const torch::Tensor lp_old = Column(logp_old);
+    torch::Tensor ar = Column(adv_r), ac = Column(adv_c);
+    ar = (ar - ar.mean()) / (ar.std(false) + 1e-8);
+    ac = ac - ac.mean();
+    const torch::Tensor adv = (ar - lam * ac) / (1 + lam);
+    const torch::Tensor rr = Column(ret_r), rc = Column(ret_c);
+    torch::Tensor old_log_probs;
+    {
+      torch::NoGradGuard no_grad;
+      old_log_probs = torch::log_softmax(s.actor->forward(o), -1);
+    }
+    // The actor's learning rate falls linearly over the epochs (set from the epoch, so a resumed run agrees).
+    if (p.linear_lr_decay) {
+      const double frac = 1.0 - static_cast<double>(epoch) / static_cast<double>(total_epochs);
+      for (auto& group : s.opt_actor->param_groups()) {
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(p.lr * frac);
+      }
+    }
+    // 4. Passes of minibatch steps (V_r, V_c, actor), stopped early once KL(old || new) > target_kl.
+    const auto g0 = Clock::now();
+    double sum_lv = 0, sum_lc = 0, sum_lpi = 0, sum_ent = 0;
+    std::int64_t steps = 0;
+    for (std::int64_t pass = 0; pass < p.update_iters; ++pass) {
+      const torch::Tensor perm = torch::randperm(n, s.generator, torch::TensorOptions().dtype(torch::kInt64));
+      for (std::int64_t start = 0; start < n; start += p.minibatch) {
+        const torch::Tensor idx = perm.slice(0, start, std::min(start + p.minibatch, n));
+        const torch::Tensor ob = o.index_select(0, idx);
+        const torch::Tensor loss_vr =
+            (s.vr->forward(ob).squeeze(1) - rr.index_select(0, idx)).square().mean() + p.critic_l2 * L2(s.vr);
+        s.opt_vr->zero_grad();
+        loss_vr.backward();
+        Clip(s.vr, p.grad_clip);
+        s.opt_vr->step();
+        const torch::Tensor loss_vc =
+            (s.vc->forward(ob).squeeze(1) - rc.index_select(0, idx)).square().mean() + p.critic_l2 * L2(s.vc);
+        s.opt_vc->zero_grad();
+        loss_vc.backward();
+        Clip(s.vc, p.grad_clip);
+        s.opt_vc->step();
+        const torch::Tensor log_probs = torch::log_softmax(s.actor->forward(ob), -1);
+        const torch::Tensor logp = log_probs.gather(1, act.index_select(0, idx).view({-1, 1})).squeeze(1);
+        const torch::Tensor ratio = (logp - lp_old.index_select(0, idx)).exp();
+        const torch::Tensor a_mb = adv.index_select(0, idx);
+        const torch::Tensor surrogate =
+            torch::min(ratio * a_mb, ratio.clamp(1 - p.clip_ratio, 1 + p.clip_ratio) * a_mb);
+        const torch::Tensor entropy = -(log_probs.exp() * log_probs).sum(-1).mean();
+        const torch::Tensor loss_pi = -surrogate.mean() - p.entropy_coef * entropy;
+        s.opt_actor->zero_grad();
+        loss_pi.backward();
+        Clip(s.actor, p.grad_clip);
+        s.opt_actor->step();
+        sum_lv += loss_vr.item<double>();
+        sum_lc += loss_vc.item<double>();
+        sum_lpi += loss_pi.item<double>();
+        sum_ent += entropy.item<double>();
+        ++steps;
+      }
+      torch::NoGradGuard no_grad;
+      const torch::Tensor new_log_probs = torch::log_softmax(s.actor->forward(o), -1);
+      // Mean over the batch (the categorical port of OmniSafe's sum(-1), spec §3.9).
+      const double kl = (old_log_probs.exp() * (old_log_probs - new_log_probs)).sum(-1).mean().item<double>();
+      if (kl > p.target_kl) break;
+    }
+    const double grad_time = std::chrono::duration<double>(Clock::now() - g0).count();
+    const Evaluation ev = Evaluate(
+        s.eval_env,
+        [&](const float* x) {
+          torch::NoGradGuard no_grad;
+          const torch::Tensor t = torch::from_blob(const_cast<float*>(x), {1, static_cast<std::int64_t>(d)});
+          return static_cast<int>(s.actor->forward(t).argmax(-1).item<std::int64_t>());
+        },
+        s.cfg.eval_episodes);
+    EpochRow row;
+    row.epoch = static_cast<double>(epoch + 1);
+    row.env_steps = static_cast<double>(s.t);
+    row.episodes = static_cast<double>(s.episodes);
+    const double ne = std::max(finished, 1.0);
+    row.avg_return = sum_ret / ne;
+    row.avg_cost = sum_cost / ne;
+    row.crash_ratio = crashes / ne;
+    row.avg_velocity = sum_vel / ne;
+    row.eval_return = ev.ret;
+    row.eval_cost = ev.cost;
+    row.eval_crash_ratio = ev.crash;
+    row.eval_velocity = ev.velocity;
+    row.multiplier = lam;
+    const auto ns = static_cast<double>(std::max<std::int64_t>(steps, 1));
+    row.entropy = sum_ent / ns;
+    row.loss_q = sum_lv / ns;
+    row.loss_qc = sum_lc / ns;
+    row.loss_pi = sum_lpi / ns;
+    row.train_crashes_total = static_cast<double>(s.crashes_total);
+    row.train_cost_total = s.cost_total;
+    row.train_crashes_student = row.train_crashes_total;
+    row.train_cost_student = s.cost_total;
+    s.rows.push_back(row);
+    s.WriteCsv();
+    const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
+    s.timing_csv += fmt::format("{},{},{},{}\n", row.epoch, wall, env_time > 0 ? static_cast<double>(n) / env_time : 0.0,
+                                grad_time > 0 ? static_cast<double>(steps) / grad_time : 0.0);
+    WriteFileAtomic(s.out + "/timing.csv", "epoch,wall_s,env_steps_per_s,grad_steps_per_s\n" + s.timing_csv);
+    s.SaveCheckpoint();
+    if (on_epoch) on_epoch(row, wall);
+  }
+}
+
+}  // namespace sratrl::rl

@@ -1,0 +1,75 @@
+// Pieces shared by the training loops (SAC family and PPO): per-epoch greedy evaluation, flat tensors for
+// checkpoint state. Private to the rl library.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <array>
+#include <bit>
+#include <functional>
+#include <vector>
+
+#include "sratrl/core/rng.h"
+#include "sratrl/env/highway_env.h"
+
+namespace sratrl::rl {
+
+constexpr std::uint64_t kEvalSeedBase = 1000000000ULL;  // evaluation episodes never share seeds with training
+
+struct EpisodeStats {
+  double ret = 0, cost = 0, speed_sum = 0;
+  std::int64_t steps = 0;
+};
+
+struct Evaluation {
+  double ret = 0, cost = 0, crash = 0, velocity = 0;
+};
+
+/// Greedy evaluation of `act` on `episodes` fixed episodes (seeds kEvalSeedBase + k).
+inline Evaluation Evaluate(env::HighwayEnv& e, const std::function<int(const float*)>& act, int episodes) {
+  Evaluation out;
+  std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
+  for (int k = 0; k < episodes; ++k) {
+    e.Reset(kEvalSeedBase + static_cast<std::uint64_t>(k), obs.data());
+    EpisodeStats st;
+    env::StepResult r;
+    do {
+      r = e.Step(act(obs.data()), obs.data());
+      st.ret += r.reward;
+      st.cost += r.cost;
+      st.speed_sum += r.info.speed;
+      ++st.steps;
+    } while (!r.terminated && !r.truncated);
+    out.ret += st.ret;
+    out.cost += st.cost;
+    out.crash += r.info.crashed ? 1 : 0;
+    out.velocity += st.speed_sum / static_cast<double>(st.steps);
+  }
+  const double n = std::max(episodes, 1);
+  return {out.ret / n, out.cost / n, out.crash / n, out.velocity / n};
+}
+
+inline torch::Tensor DoublesTensor(const std::vector<double>& v) {
+  return torch::from_blob(const_cast<double*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kFloat64)
+      .clone();
+}
+
+inline std::vector<double> TensorDoubles(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous().to(torch::kFloat64);
+  return {c.data_ptr<double>(), c.data_ptr<double>() + c.numel()};
+}
+
+inline torch::Tensor RngTensor(const Pcg64& rng) {
+  std::vector<double> words;
+  for (const std::uint64_t w : rng.GetState()) words.push_back(std::bit_cast<double>(w));
+  return DoublesTensor(words);
+}
+
+inline void SetRng(Pcg64& rng, const torch::Tensor& t) {
+  const std::vector<double> w = TensorDoubles(t);
+  std::array<std::uint64_t, 6> words{};
+  for (std::size_t k = 0; k < words.size(); ++k) words[k] = std::bit_cast<std::uint64_t>(w.at(k));
+  rng.SetState(words);
+}
+
+}  // namespace sratrl::rl
