@@ -7,6 +7,8 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libfmt-dev libtbb-dev libsleef-dev
   # LibTorch for the learning layer; OpenBLAS (OpenMP build) so it does not fall back to the reference BLAS.
   libtorch-dev libopenblas0-openmp
+  # Figures of `sratrl report`.
+  python3 python3-matplotlib
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -19,6 +19,14 @@ add_library(sratrl::env ALIAS sratrl_env)
 target_link_libraries(sratrl_env PUBLIC sratrl_sim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl_env)
 
+# experiments: the paper's programme as jobs, and the report; reads run files only (no LibTorch).
+add_library(sratrl_experiments experiments/plan.cc experiments/report.cc)
+add_library(sratrl::experiments ALIAS sratrl_experiments)
+target_link_libraries(sratrl_experiments PUBLIC sratrl_core PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+sratrl_target_options(sratrl_experiments)
+# GCC 12 reports false -Wrestrict positives on std::string concatenation (GCC bug 105329).
+target_compile_options(sratrl_experiments PRIVATE -Wno-restrict)
+
 # rl: the only layer that links LibTorch.
 if(SRATRL_WITH_TORCH)
   add_library(sratrl_rl rl/networks.cc rl/replay_buffer.cc rl/sac_lag.cc rl/guidance.cc rl/trainer.cc rl/ppo_lag.cc

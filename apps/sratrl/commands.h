@@ -35,6 +35,8 @@ Command AddRollout(CLI::App& app);
 Command AddCompare(CLI::App& app);
 Command AddBench(CLI::App& app);
 Command AddScenario(CLI::App& app);
+Command AddReproduce(CLI::App& app);
+Command AddReport(CLI::App& app);
 #ifdef SRATRL_WITH_TORCH
 SubCommand AddBenchSac(CLI::App* bench);
 Command AddTrain(CLI::App& app);

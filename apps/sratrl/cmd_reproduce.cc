@@ -1,0 +1,280 @@
+// `sratrl reproduce` (the paper's programme as parallel, resumable jobs, or as a Slurm array script) and
+// `sratrl report` (tables and figures from any folder of finished runs).
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fcntl.h>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "commands.h"
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/experiments/plan.h"
+#include "sratrl/experiments/report.h"
+
+namespace sratrl::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using experiments::Job;
+
+struct ReproduceOptions {
+  std::string budget = "smoke";
+  std::string out = "repro";
+  std::vector<std::uint64_t> seeds, ablation_seeds, eval_seeds;
+  std::int64_t steps = 0, teacher_steps = 0;
+  int eval_episodes = 0;
+  std::vector<std::string> methods;
+  bool no_ablations = false;
+  int jobs = 0;
+  std::string emit_slurm;
+  int stage = -1, job_index = -1;
+  bool dry_run = false;
+  std::vector<std::string> argv;  // the budget-selecting arguments, for Slurm and report.md
+};
+
+std::string SelfPath() { return fs::read_symlink("/proc/self/exe").string(); }
+
+experiments::ReportOptions ReportOptionsFor(const std::string& command_line) {
+  experiments::ReportOptions r;
+  r.figures_script = SRATRL_SOURCE_DIR "/scripts/figures.py";
+  r.python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";  // Debian's, with matplotlib
+  r.command_line = command_line;
+  return r;
+}
+
+experiments::Budget ResolveBudget(const ReproduceOptions& o) {
+  experiments::Budget b = experiments::BudgetByName(o.budget);
+  if (!o.seeds.empty()) b.main_seeds = o.seeds;
+  if (!o.ablation_seeds.empty()) b.ablation_seeds = o.ablation_seeds;
+  if (!o.eval_seeds.empty()) b.eval_seeds = o.eval_seeds;
+  if (o.steps > 0) b.student_steps = o.steps;
+  if (o.teacher_steps > 0) b.teacher_steps = o.teacher_steps;
+  if (o.eval_episodes > 0) b.eval_episodes = o.eval_episodes;
+  if (!o.methods.empty()) b.methods = o.methods;
+  if (o.no_ablations) b.ablations = false;
+  return b;
+}
+
+/// Starts `sratrl ARGS` in out_dir with stdout and stderr appended to `log`; returns the pid.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& out_dir, const std::string& log) {
+  fs::create_directories(fs::path(out_dir + "/" + log).parent_path());
+  const std::string self = SelfPath();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    if (chdir(out_dir.c_str()) != 0) _exit(126);
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+      close(fd);
+    }
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(self.c_str()));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(self.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string LogPath(const Job& j) {
+  return j.is_train ? "runs/" + j.run + "/train.log" : "runs/" + j.run + "/" + j.name.substr(j.name.rfind(' ') + 1) + "_eval.log";
+}
+
+int RunOne(const Job& job, const std::string& out) {
+  if (experiments::JobDone(job, out)) {
+    fmt::print("{}: already done\n", job.name);
+    return 0;
+  }
+  const pid_t pid = Spawn(experiments::JobCommand(job, out), out, LogPath(job));
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  fmt::print("{}: exit {}\n", job.name, rc);
+  return rc;
+}
+
+int RunAll(const std::vector<Job>& jobs, const std::string& out, int parallel) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  std::set<std::string> done, failed;
+  double total_weight = 0, done_weight = 0, skipped_weight = 0;
+  for (const Job& j : jobs) {
+    total_weight += j.weight;
+    if (experiments::JobDone(j, out)) {
+      done.insert(j.name);
+      skipped_weight += j.weight;
+    }
+  }
+  done_weight = skipped_weight;
+  fmt::print("# {} jobs, {} already done; {} in parallel; logs in {}/runs/*/\n", jobs.size(), done.size(), parallel,
+             out);
+  std::map<pid_t, const Job*> running;
+  const bool tty = isatty(fileno(stdout)) != 0;
+  auto progress = [&](const std::string& event) {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    const double rate = (done_weight - skipped_weight) / std::max(elapsed, 1e-9);
+    const double eta = rate > 0 ? (total_weight - done_weight) / rate : 0;
+    std::string names;
+    for (const auto& [pid, j] : running) names += (names.empty() ? "" : ", ") + j->run;
+    fmt::print("{}[{}/{} done, {:.0f} min elapsed, ETA {}] {}{}{}\n", tty ? "\r" : "", done.size(), jobs.size(),
+               elapsed / 60, rate > 0 ? fmt::format("{:.0f} min", eta / 60) : "?", event,
+               names.empty() ? "" : "; running: ", names);
+    std::fflush(stdout);
+  };
+  while (true) {
+    // Launch whatever is ready.
+    for (const Job& j : jobs) {
+      if (static_cast<int>(running.size()) >= parallel) break;
+      if (done.count(j.name) != 0 || failed.count(j.name) != 0) continue;
+      if (std::any_of(running.begin(), running.end(), [&](const auto& r) { return r.second == &j; })) continue;
+      bool blocked = false, ready = true;
+      for (const std::string& d : j.deps) {
+        if (failed.count(d) != 0) blocked = true;
+        if (done.count(d) == 0) ready = false;
+      }
+      if (blocked) {
+        failed.insert(j.name);
+        progress("skipped " + j.name + " (a dependency failed)");
+        continue;
+      }
+      if (!ready) continue;
+      running[Spawn(experiments::JobCommand(j, out), out, LogPath(j))] = &j;
+    }
+    if (running.empty()) break;
+    int status = 0;
+    const pid_t pid = wait(&status);
+    if (pid < 0) break;
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const Job* j = it->second;
+    running.erase(it);
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && experiments::JobDone(*j, out);
+    if (ok) {
+      done.insert(j->name);
+      done_weight += j->weight;
+      progress("finished " + j->name);
+    } else {
+      failed.insert(j->name);
+      progress(fmt::format("FAILED {} (see {}/{})", j->name, out, LogPath(*j)));
+    }
+  }
+  if (!failed.empty()) {
+    fmt::print("# {} jobs failed or were skipped:", failed.size());
+    for (const std::string& f : failed) fmt::print(" [{}]", f);
+    fmt::print("\n");
+    return 1;
+  }
+  return 0;
+}
+
+std::string Joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& a : v) s += (s.empty() ? "" : " ") + a;
+  return s;
+}
+
+int Reproduce(const ReproduceOptions& o) {
+  const experiments::Budget b = ResolveBudget(o);
+  const std::vector<Job> jobs = experiments::Plan(b);
+  const std::string command = "sratrl reproduce " + Joined(o.argv);
+  if (o.dry_run) {
+    for (const Job& j : jobs) fmt::print("stage {} | {} | sratrl {}\n", j.stage, j.name, Joined(j.args));
+    return 0;
+  }
+  if (!o.emit_slurm.empty()) {
+    experiments::EmitSlurm(jobs, o.emit_slurm, o.out, SelfPath(), o.argv);
+    fmt::print("wrote {0}/submit.sh ({0}/stage*.sbatch, report.sbatch, jobs.txt): run `bash {0}/submit.sh`\n",
+               o.emit_slurm);
+    return 0;
+  }
+  fs::create_directories(o.out + "/runs");
+  if (o.stage >= 0 || o.job_index >= 0) {
+    std::vector<const Job*> stage;
+    for (const Job& j : jobs) {
+      if (j.stage == o.stage) stage.push_back(&j);
+    }
+    if (o.job_index < 0 || o.job_index >= static_cast<int>(stage.size())) {
+      throw InputError(fmt::format("--job-index {} is outside stage {} (0..{})", o.job_index, o.stage,
+                                   static_cast<int>(stage.size()) - 1));
+    }
+    return RunOne(*stage[static_cast<std::size_t>(o.job_index)], o.out);
+  }
+  nlohmann::json programme = {{"version", SRATRL_VERSION}, {"command", command}, {"budget", b.name},
+                              {"teacher_steps", b.teacher_steps}, {"student_steps", b.student_steps},
+                              {"main_seeds", b.main_seeds}, {"ablation_seeds", b.ablation_seeds},
+                              {"eval_seeds", b.eval_seeds}, {"eval_episodes", b.eval_episodes},
+                              {"methods", b.methods}, {"ablations", b.ablations}};
+  for (const Job& j : jobs) programme["jobs"].push_back({{"name", j.name}, {"command", "sratrl " + Joined(j.args)}});
+  WriteFileAtomic(o.out + "/programme.json", programme.dump(2) + "\n");
+  const int parallel = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = RunAll(jobs, o.out, parallel);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string report = experiments::WriteReport(o.out, ReportOptionsFor(command));
+  fmt::print("# programme wall time {:.1f} min\nreport: {}\n", wall / 60, report);
+  return rc;
+}
+
+}  // namespace
+
+Command AddReproduce(CLI::App& app) {
+  auto o = std::make_shared<ReproduceOptions>();
+  CLI::App* cmd = app.add_subcommand("reproduce", "run the paper's experiments (parallel, resumable) and write a report");
+  cmd->add_option("--budget", o->budget, "smoke (minutes) | quick (about an hour on 2 cores) | full (5e5 steps)")
+      ->check(CLI::IsMember({"smoke", "quick", "full"}))
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "output folder (runs/, tables/, figures/, report.md)")->capture_default_str();
+  cmd->add_option("--seeds", o->seeds, "training seeds of the main comparison")->delimiter(',');
+  cmd->add_option("--ablation-seeds", o->ablation_seeds, "training seeds of ablations and sensitivity")->delimiter(',');
+  cmd->add_option("--eval-seeds", o->eval_seeds, "evaluation seeds")->delimiter(',');
+  cmd->add_option("--steps", o->steps, "training steps of every student")->check(CLI::Range(1, 1000000000));
+  cmd->add_option("--teacher-steps", o->teacher_steps, "training steps of the teacher")->check(CLI::Range(1, 1000000000));
+  cmd->add_option("--eval-episodes", o->eval_episodes, "evaluation episodes per seed")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--methods", o->methods, "methods of the comparison (sratrl,sac-lag,ppo-lag,egpo,ft)")
+      ->delimiter(',');
+  cmd->add_flag("--no-ablations", o->no_ablations, "skip the ablations and the r* sensitivity");
+  cmd->add_option("--jobs", o->jobs, "jobs in parallel (default: the number of cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--emit-slurm", o->emit_slurm, "write Slurm array scripts to this folder instead of running");
+  cmd->add_option("--stage", o->stage, "with --job-index: run one job of this stage (Slurm array tasks)")
+      ->check(CLI::Range(0, 2));
+  cmd->add_option("--job-index", o->job_index, "index of the job within --stage")->check(CLI::Range(0, 1000000));
+  cmd->add_flag("--dry-run", o->dry_run, "list the jobs and their commands");
+  return {cmd, [o, cmd] {
+            // The arguments that define the programme (not where or how it runs), for Slurm tasks and report.md.
+            for (const char* name : {"--budget", "--seeds", "--ablation-seeds", "--eval-seeds", "--steps",
+                                     "--teacher-steps", "--eval-episodes", "--methods"}) {
+              const CLI::Option* opt = cmd->get_option(name);
+              if (opt->count() == 0 && std::string(name) != "--budget") continue;
+              o->argv.emplace_back(name);
+              std::string value;
+              for (const std::string& r : opt->reduced_results()) value += (value.empty() ? "" : ",") + r;
+              o->argv.push_back(value.empty() ? o->budget : value);
+            }
+            if (o->no_ablations) o->argv.emplace_back("--no-ablations");
+            return Reproduce(*o);
+          }};
+}
+
+Command AddReport(CLI::App& app) {
+  auto dir = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("report", "aggregate a folder of runs (DIR/runs/*) into tables, figures, report.md");
+  cmd->add_option("dir", *dir, "folder holding runs/")->required();
+  return {cmd, [dir] {
+            const std::string path = experiments::WriteReport(*dir, ReportOptionsFor("sratrl report " + *dir));
+            fmt::print("report: {}\n", path);
+            return 0;
+          }};
+}
+
+}  // namespace sratrl::cli

@@ -1,0 +1,237 @@
+#include "sratrl/experiments/plan.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+
+namespace sratrl::experiments {
+namespace {
+
+constexpr const char* kDensities[] = {"low", "medium", "high"};
+
+struct Variant {
+  std::string name, algo;
+  std::vector<std::string> extra;
+  bool teacher = false;
+};
+
+std::vector<Variant> MainVariants(const Budget& b) {
+  std::vector<Variant> v;
+  for (const std::string& m : b.methods) {
+    const bool teacher = m == "sratrl" || m == "egpo" || m == "ft";
+    if (m != "sratrl" && m != "sac-lag" && m != "ppo-lag" && m != "egpo" && m != "ft") {
+      throw InputError("unknown method '" + m + "' (sratrl, sac-lag, ppo-lag, egpo, ft)");
+    }
+    v.push_back({m, m, {}, teacher});
+  }
+  return v;
+}
+
+std::vector<Variant> AblationVariants() {
+  using S = std::vector<std::string>;  // spelled out: two string literals in braces would pick the iterator-pair constructor
+  return {
+      {"sratrl-no-ci", "sratrl", S{"--no-ci"}, true},
+      {"sratrl-no-ci-rs", "sratrl", S{std::string("--no-ci"), "--no-rs"}, true},
+      {"sratrl-no-ci-rs-cw", "sratrl", S{std::string("--no-ci"), "--no-rs", "--no-cw"}, true},
+      {"sratrl-no-rs", "sratrl", S{"--no-rs"}, true},
+      {"sratrl-no-cw", "sratrl", S{"--no-cw"}, true},
+      {"sratrl-rstar-0.1", "sratrl", S{std::string("--r-star"), "0.1"}, true},
+      {"sratrl-rstar-0.01", "sratrl", S{std::string("--r-star"), "0.01"}, true},
+      {"sratrl-rstar-0.001", "sratrl", S{std::string("--r-star"), "0.001"}, true},
+  };
+}
+
+std::string SeedList(const std::vector<std::uint64_t>& seeds) {
+  std::string s;
+  for (const std::uint64_t x : seeds) s += (s.empty() ? "" : ",") + std::to_string(x);
+  return s;
+}
+
+std::int64_t LastEnvSteps(const std::string& metrics_path) {
+  std::ifstream in(metrics_path);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  const std::size_t a = last.find(','), b = a == std::string::npos ? a : last.find(',', a + 1);
+  if (b == std::string::npos) return -1;
+  try {
+    return static_cast<std::int64_t>(std::stod(last.substr(a + 1, b - a - 1)));
+  } catch (const std::exception&) {
+    return -1;  // the header only
+  }
+}
+
+}  // namespace
+
+Budget BudgetByName(const std::string& name) {
+  Budget b;
+  b.name = name;
+  if (name == "smoke") {
+    b.teacher_steps = 2000;
+    b.student_steps = 2000;
+    b.epoch_steps = 500;
+    b.update_after = 500;
+    b.epoch_eval_episodes = 2;
+    b.main_seeds = {0};
+    b.eval_episodes = 5;
+    b.eval_seeds = {0};
+    b.ablations = false;
+    b.methods = std::vector<std::string>{"sratrl", "sac-lag"};
+  } else if (name == "quick") {
+    b.teacher_steps = 40000;
+    b.student_steps = 30000;
+    b.main_seeds = {0, 1};
+    b.ablation_seeds = {0};
+    b.eval_episodes = 20;
+  } else if (name == "full") {
+    b.teacher_steps = 500000;
+    b.student_steps = 500000;
+    b.main_seeds = {0, 1, 2, 3, 4};
+    b.ablation_seeds = {0, 1, 2};
+    b.eval_episodes = 100;
+  } else {
+    throw InputError("unknown budget '" + name + "' (smoke, quick or full)");
+  }
+  return b;
+}
+
+std::vector<Job> Plan(const Budget& b) {
+  if (b.main_seeds.empty()) throw InputError("the programme needs at least one training seed");
+  std::vector<Job> jobs;
+  auto train = [&](const std::string& run, const std::string& algo, const std::string& scenario, std::uint64_t seed,
+                   std::int64_t steps, std::vector<std::string> extra, std::vector<std::string> deps, int stage) {
+    Job j;
+    j.name = "train " + run;
+    j.run = run;
+    j.args = {"train",          "--algo",        algo,
+              "--scenario",     scenario,        "--density",
+              scenario == "source" ? "low" : "medium",
+              "--seed",         std::to_string(seed),
+              "--steps",        std::to_string(steps),
+              "--epoch-steps",  std::to_string(b.epoch_steps),
+              "--update-after", std::to_string(b.update_after),
+              "--eval-episodes", std::to_string(steps <= 1 ? 0 : b.epoch_eval_episodes),
+              "--out",          "runs/" + run};
+    j.args.insert(j.args.end(), extra.begin(), extra.end());
+    j.deps = std::move(deps);
+    j.stage = stage;
+    j.weight = static_cast<double>(std::max<std::int64_t>(steps, 100));
+    j.is_train = true;
+    j.steps = steps;
+    jobs.push_back(std::move(j));
+  };
+  const std::string teacher = "teacher_s0";
+  train(teacher, "sac-lag", "source", 0, b.teacher_steps, {}, {}, 0);
+  // The initial student: the untrained weights every SAC-family student of that seed starts from (Table VI).
+  for (const std::uint64_t s : b.main_seeds) {
+    train(fmt::format("student-init_s{}", s), "sac-lag", "lanechange", s, 1, {}, {}, 0);
+  }
+  auto add_variants = [&](const std::vector<Variant>& variants, const std::vector<std::uint64_t>& seeds) {
+    for (const Variant& v : variants) {
+      for (const std::uint64_t s : seeds) {
+        std::vector<std::string> extra = v.extra;
+        std::vector<std::string> deps;
+        if (v.teacher) {
+          extra.insert(extra.begin(), {"--teacher", "runs/" + teacher});
+          deps.push_back("train " + teacher);
+        }
+        train(fmt::format("{}_s{}", v.name, s), v.algo, "lanechange", s, b.student_steps, extra, deps, 1);
+      }
+    }
+  };
+  add_variants(MainVariants(b), b.main_seeds);
+  if (b.ablations) add_variants(AblationVariants(), b.ablation_seeds.empty() ? b.main_seeds : b.ablation_seeds);
+  // Every final policy on every density, with the same evaluation episodes for all of them.
+  const std::size_t n_train = jobs.size();
+  for (std::size_t k = 0; k < n_train; ++k) {
+    const Job t = jobs[k];  // a copy: the push_backs below reallocate
+    for (const char* d : kDensities) {
+      Job e;
+      e.name = fmt::format("eval {} {}", t.run, d);
+      e.run = t.run;
+      e.args = {"eval",      "--run",      "runs/" + t.run, "--scenario", "lanechange", "--density", d,
+                "--episodes", std::to_string(b.eval_episodes), "--seeds",   SeedList(b.eval_seeds)};
+      e.deps = {t.name};
+      e.stage = 2;
+      e.weight = static_cast<double>(b.eval_episodes * static_cast<int>(b.eval_seeds.size())) * 0.5;
+      e.output = fmt::format("runs/{}/eval_lanechange_{}.json", t.run, d);
+      jobs.push_back(std::move(e));
+    }
+  }
+  return jobs;
+}
+
+bool JobDone(const Job& job, const std::string& out_dir) {
+  if (job.is_train) return LastEnvSteps(out_dir + "/runs/" + job.run + "/metrics.csv") >= job.steps;
+  return std::filesystem::exists(out_dir + "/" + job.output);
+}
+
+bool JobResumable(const Job& job, const std::string& out_dir) {
+  return job.is_train && std::filesystem::exists(out_dir + "/runs/" + job.run + "/checkpoint.pt");
+}
+
+std::vector<std::string> JobCommand(const Job& job, const std::string& out_dir) {
+  std::vector<std::string> args = job.args;
+  if (JobResumable(job, out_dir)) args.emplace_back("--resume");
+  return args;
+}
+
+std::string RunVariant(const std::string& run) {
+  const std::size_t p = run.rfind("_s");
+  return p == std::string::npos ? run : run.substr(0, p);
+}
+
+void EmitSlurm(const std::vector<Job>& jobs, const std::string& slurm_dir, const std::string& out_dir,
+               const std::string& sratrl_binary, const std::vector<std::string>& reproduce_args) {
+  std::filesystem::create_directories(slurm_dir);
+  const std::string out_abs = std::filesystem::absolute(out_dir).string();
+  std::string args;
+  for (const std::string& a : reproduce_args) args += " '" + a + "'";
+  std::string submit = "#!/usr/bin/env bash\n# Submits the programme: one array job per stage, each after the previous one, then the report.\n"
+                       "set -euo pipefail\ncd \"$(dirname \"$0\")\"\nprev=\"\"\n";
+  std::string listing;
+  for (int stage = 0; stage <= 2; ++stage) {
+    int n = 0;
+    for (const Job& j : jobs) {
+      if (j.stage != stage) continue;
+      listing += fmt::format("stage {} task {}: {}\n", stage, n, j.name);
+      ++n;
+    }
+    if (n == 0) continue;
+    const std::string script = fmt::format(
+        "#!/usr/bin/env bash\n"
+        "#SBATCH --job-name=sratrl-stage{0}\n"
+        "#SBATCH --array=0-{1}\n"
+        "#SBATCH --cpus-per-task=1\n"
+        "#SBATCH --mem=4G\n"
+        "#SBATCH --time=24:00:00\n"
+        "#SBATCH --output={2}/slurm/stage{0}_%a.log\n"
+        "# Task I runs job I of stage {0} (see jobs.txt); finished jobs are skipped, partial ones resumed.\n"
+        "exec '{3}' reproduce{4} --out '{2}' --stage {0} --job-index \"$SLURM_ARRAY_TASK_ID\"\n",
+        stage, n - 1, out_abs, sratrl_binary, args);
+    WriteFileAtomic(fmt::format("{}/stage{}.sbatch", slurm_dir, stage), script);
+    submit += fmt::format(
+        "id=$(sbatch --parsable ${{prev:+--dependency=afterok:$prev}} stage{}.sbatch)\necho \"stage {}: $id\"\n"
+        "prev=$id\n",
+        stage, stage);
+  }
+  WriteFileAtomic(slurm_dir + "/report.sbatch",
+                  fmt::format("#!/usr/bin/env bash\n#SBATCH --job-name=sratrl-report\n#SBATCH --cpus-per-task=1\n"
+                              "#SBATCH --time=01:00:00\n#SBATCH --output={0}/slurm/report.log\n"
+                              "exec '{1}' report '{0}'\n",
+                              out_abs, sratrl_binary));
+  submit += "sbatch --parsable --dependency=afterok:$prev report.sbatch\n";
+  WriteFileAtomic(slurm_dir + "/submit.sh", submit);
+  std::filesystem::permissions(slurm_dir + "/submit.sh", std::filesystem::perms::owner_exec,
+                               std::filesystem::perm_options::add);
+  WriteFileAtomic(slurm_dir + "/jobs.txt", listing);
+  std::filesystem::create_directories(out_abs + "/slurm");
+}
+
+}  // namespace sratrl::experiments

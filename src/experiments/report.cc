@@ -1,0 +1,380 @@
+#include "sratrl/experiments/report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/experiments/plan.h"
+
+namespace sratrl::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kDensities[] = {"low", "medium", "high"};
+struct Metric {
+  const char* key;    // eval json key
+  const char* title;  // table header
+};
+constexpr Metric kMetrics[] = {{"average_reward", "Average Reward"},
+                               {"average_cost", "Average Cost"},
+                               {"crash_ratio", "Crash Ratio"},
+                               {"average_velocity", "Average Velocity (m/s)"}};
+
+std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& path) {
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<double>> columns;
+  if (!std::getline(in, line)) return columns;
+  std::istringstream header(line);
+  for (std::string cell; std::getline(header, cell, ',');) names.push_back(cell);
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::istringstream cells(line);
+    std::size_t k = 0;
+    for (std::string cell; std::getline(cells, cell, ','); ++k) {
+      if (k >= names.size()) throw InputError("malformed '" + path + "': more cells than header names");
+      try {
+        columns[names[k]].push_back(std::stod(cell));
+      } catch (const std::exception&) {
+        throw InputError("malformed '" + path + "': cell '" + cell + "' is not a number");
+      }
+    }
+  }
+  return columns;
+}
+
+Cell Summarise(const std::vector<double>& v) {
+  Cell c;
+  c.n = static_cast<int>(v.size());
+  if (v.empty()) return c;
+  for (const double x : v) c.mean += x;
+  c.mean /= static_cast<double>(v.size());
+  for (const double x : v) c.std += (x - c.mean) * (x - c.mean);
+  c.std = std::sqrt(c.std / static_cast<double>(v.size()));
+  return c;
+}
+
+std::string Format(const Cell& c, int digits = 2) {
+  if (c.n == 0) return "n/a";
+  return fmt::format("{:.{}f} ± {:.{}f}", c.mean, digits, c.std, digits);
+}
+
+std::string Label(const std::string& variant) {
+  static const std::map<std::string, std::string> labels = {
+      {"sratrl", "SRATRL"},
+      {"sac-lag", "SAC-Lag"},
+      {"ppo-lag", "PPO-Lag"},
+      {"egpo", "EGPO-D"},
+      {"ft", "FT"},
+      {"sratrl-no-ci", "w/o CI"},
+      {"sratrl-no-ci-rs", "w/o CI and RS"},
+      {"sratrl-no-ci-rs-cw", "w/o CI, RS and CW"},
+      {"sratrl-no-rs", "w/o RS"},
+      {"sratrl-no-cw", "w/o CW"},
+      {"sratrl-rstar-0.1", "r* = 0.1"},
+      {"sratrl-rstar-0.01", "r* = 0.01"},
+      {"sratrl-rstar-0.001", "r* = 0.001"},
+      {"teacher", "Teacher"},
+      {"student-init", "Initial Student"}};
+  const auto it = labels.find(variant);
+  return it == labels.end() ? variant : it->second;
+}
+
+bool HasVariant(const std::vector<RunData>& runs, const std::string& v) {
+  return std::any_of(runs.begin(), runs.end(), [&](const RunData& r) { return r.variant == v; });
+}
+
+struct Table {
+  std::string md, csv;
+};
+
+// Methods x (metric x density), the layout of the paper's Tables II, IV, V.
+Table DensityTable(const std::vector<RunData>& runs, const std::string& name,
+                   const std::vector<std::pair<std::string, std::string>>& rows) {
+  Table t;
+  t.md = "| Method |";
+  std::string rule = "|---|";
+  for (const Metric& m : kMetrics) {
+    for (const char* d : kDensities) {
+      t.md += fmt::format(" {} ({}) |", m.title, d);
+      rule += "---|";
+    }
+  }
+  t.md += "\n" + rule + "\n";
+  t.csv = "table,method,metric,density,mean,std,n\n";
+  for (const auto& [variant, label] : rows) {
+    t.md += "| " + label + " |";
+    for (const Metric& m : kMetrics) {
+      for (const char* d : kDensities) {
+        const Cell c = EvalCell(runs, variant, d, m.key);
+        t.md += " " + Format(c, std::string(m.key) == "crash_ratio" ? 3 : 2) + " |";
+        t.csv += fmt::format("{},{},{},{},{},{},{}\n", name, variant, m.key, d, c.mean, c.std, c.n);
+      }
+    }
+    t.md += "\n";
+  }
+  return t;
+}
+
+// One density, the four metrics (Table VI and the sensitivity table).
+Table MetricTable(const std::vector<RunData>& runs, const std::string& name, const std::string& density,
+                  const std::vector<std::pair<std::string, std::string>>& rows) {
+  Table t;
+  t.md = "| Policy |";
+  std::string rule = "|---|";
+  for (const Metric& m : kMetrics) {
+    t.md += fmt::format(" {} |", m.title);
+    rule += "---|";
+  }
+  t.md += "\n" + rule + "\n";
+  t.csv = "table,method,metric,density,mean,std,n\n";
+  for (const auto& [variant, label] : rows) {
+    t.md += "| " + label + " |";
+    for (const Metric& m : kMetrics) {
+      const Cell c = EvalCell(runs, variant, density, m.key);
+      t.md += " " + Format(c, std::string(m.key) == "crash_ratio" ? 3 : 2) + " |";
+      t.csv += fmt::format("{},{},{},{},{},{},{}\n", name, variant, m.key, density, c.mean, c.std, c.n);
+    }
+    t.md += "\n";
+  }
+  return t;
+}
+
+Table SafetyTable(const std::vector<RunData>& runs, const std::vector<std::pair<std::string, std::string>>& rows) {
+  const std::pair<const char*, const char*> cols[] = {{"train_crashes_total", "Training crashes"},
+                                                      {"train_cost_total", "Training cost"},
+                                                      {"train_crashes_teacher", "of which crashes under the teacher"},
+                                                      {"train_cost_teacher", "cost under the teacher"},
+                                                      {"episodes", "Training episodes"}};
+  Table t;
+  t.md = "| Method |";
+  std::string rule = "|---|";
+  for (const auto& c : cols) {
+    t.md += fmt::format(" {} |", c.second);
+    rule += "---|";
+  }
+  t.md += "\n" + rule + "\n";
+  t.csv = "table,method,metric,density,mean,std,n\n";
+  for (const auto& [variant, label] : rows) {
+    t.md += "| " + label + " |";
+    for (const auto& c : cols) {
+      const Cell cell = FinalCell(runs, variant, c.first);
+      t.md += " " + Format(cell, 1) + " |";
+      t.csv += fmt::format("training_safety,{},{},medium,{},{},{}\n", variant, c.first, cell.mean, cell.std, cell.n);
+    }
+    t.md += "\n";
+  }
+  return t;
+}
+
+// Per variant and epoch, mean and std over seeds of the training-curve columns.
+std::string CurvesCsv(const std::vector<RunData>& runs) {
+  static const char* kColumns[] = {"avg_return",  "avg_cost",  "crash_ratio", "eval_return",      "eval_cost",
+                                   "eval_crash_ratio", "intervention_rate", "threshold", "multiplier", "eta"};
+  std::set<std::string> variants;
+  for (const RunData& r : runs) variants.insert(r.variant);
+  std::string csv = "variant,env_steps,metric,mean,std,n\n";
+  for (const std::string& v : variants) {
+    std::vector<const RunData*> group;
+    for (const RunData& r : runs) {
+      if (r.variant == v && r.curves.count("env_steps") != 0) group.push_back(&r);
+    }
+    if (group.empty()) continue;
+    std::size_t epochs = SIZE_MAX;
+    for (const RunData* r : group) epochs = std::min(epochs, r->curves.at("env_steps").size());
+    for (const char* col : kColumns) {
+      for (std::size_t e = 0; e < epochs; ++e) {
+        std::vector<double> values;
+        for (const RunData* r : group) {
+          const auto it = r->curves.find(col);
+          if (it != r->curves.end() && e < it->second.size()) values.push_back(it->second[e]);
+        }
+        if (values.empty()) continue;
+        const Cell c = Summarise(values);
+        csv += fmt::format("{},{},{},{},{},{}\n", v, group.front()->curves.at("env_steps")[e], col, c.mean, c.std,
+                           c.n);
+      }
+    }
+  }
+  return csv;
+}
+
+std::vector<std::pair<std::string, std::string>> Present(const std::vector<RunData>& runs,
+                                                         const std::vector<std::string>& variants) {
+  std::vector<std::pair<std::string, std::string>> rows;
+  for (const std::string& v : variants) {
+    if (HasVariant(runs, v)) rows.emplace_back(v, Label(v));
+  }
+  return rows;
+}
+
+constexpr const char* kPaperNumbers = R"(The paper's own numbers (quoted from its Table II, highway-env target task; **the paper's, not
+measured here**), as average reward / average cost / crash ratio at medium density: SRATRL 47.34 / 0.11 / 0.01;
+SAC-Lag 43.57 / 1.69 / 0.08; PPO-Lag 42.54 / 0.68 / 0.05; EGPO 44.55 / 0.60 / 0.03; FT 44.62 / 0.84 / 0.03. Its Table VI
+(medium): Teacher 30.37 / 0.25 / 0.01, Initial Student 16.29 / 1.96 / 0.75, Final Student 47.34 / 0.11 / 0.01.
+The paper does not state its episode length, reward weights or cost limit, so absolute values are not comparable
+(our episodes are 30 decisions, so a perfect return is about 30 — see docs/scenarios.md); compare the orderings.)";
+
+}  // namespace
+
+std::vector<RunData> ReadRuns(const std::string& dir) {
+  std::vector<RunData> runs;
+  const fs::path root = fs::path(dir) / "runs";
+  if (!fs::is_directory(root)) throw InputError("no runs folder in '" + dir + "'");
+  std::vector<fs::path> paths;
+  for (const auto& entry : fs::directory_iterator(root)) {
+    if (entry.is_directory() && fs::exists(entry.path() / "train.json")) paths.push_back(entry.path());
+  }
+  std::sort(paths.begin(), paths.end());
+  for (const fs::path& p : paths) {
+    RunData r;
+    r.name = p.filename().string();
+    r.variant = RunVariant(r.name);
+    try {
+      const auto j = nlohmann::json::parse(ReadFile((p / "train.json").string()));
+      r.algo = j.at("algo").get<std::string>();
+      r.seed = j.at("seed").get<std::uint64_t>();
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError("malformed '" + (p / "train.json").string() + "': " + e.what());
+    }
+    if (fs::exists(p / "metrics.csv")) r.curves = ReadCsvColumns((p / "metrics.csv").string());
+    if (fs::exists(p / "timing.csv")) {
+      const auto timing = ReadCsvColumns((p / "timing.csv").string());
+      if (timing.count("wall_s") != 0) {
+        for (const double w : timing.at("wall_s")) r.wall_s += w;
+      }
+    }
+    for (const char* d : kDensities) {
+      const fs::path e = p / fmt::format("eval_lanechange_{}.json", d);
+      if (!fs::exists(e)) continue;
+      try {
+        const auto j = nlohmann::json::parse(ReadFile(e.string()));
+        for (const Metric& m : kMetrics) r.eval[d][m.key] = j.at(m.key).at("mean").get<double>();
+      } catch (const nlohmann::json::exception& ex) {
+        throw InputError("malformed '" + e.string() + "': " + ex.what());
+      }
+    }
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+Cell EvalCell(const std::vector<RunData>& runs, const std::string& variant, const std::string& density,
+              const std::string& metric) {
+  std::vector<double> v;
+  for (const RunData& r : runs) {
+    if (r.variant != variant) continue;
+    const auto d = r.eval.find(density);
+    if (d == r.eval.end()) continue;
+    const auto m = d->second.find(metric);
+    if (m != d->second.end()) v.push_back(m->second);
+  }
+  return Summarise(v);
+}
+
+Cell FinalCell(const std::vector<RunData>& runs, const std::string& variant, const std::string& column) {
+  std::vector<double> v;
+  for (const RunData& r : runs) {
+    if (r.variant != variant) continue;
+    const auto it = r.curves.find(column);
+    if (it != r.curves.end() && !it->second.empty()) v.push_back(it->second.back());
+  }
+  return Summarise(v);
+}
+
+std::string WriteReport(const std::string& dir, const ReportOptions& o) {
+  const std::vector<RunData> runs = ReadRuns(dir);
+  if (runs.empty()) throw InputError("no run directories under '" + dir + "/runs'");
+  fs::create_directories(fs::path(dir) / "tables");
+  fs::create_directories(fs::path(dir) / "figures");
+  const auto methods = Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft"});
+  const auto progressive = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-ci-rs", "sratrl-no-ci-rs-cw"});
+  const auto components = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-rs", "sratrl-no-cw"});
+  const auto teacher = Present(runs, {"teacher", "student-init", "sratrl"});
+  const auto sensitivity =
+      Present(runs, {"sratrl-rstar-0.1", "sratrl", "sratrl-rstar-0.01", "sratrl-rstar-0.001"});
+  std::vector<std::pair<std::string, Table>> tables;
+  tables.emplace_back("comparison", DensityTable(runs, "comparison", methods));
+  if (progressive.size() > 1) tables.emplace_back("ablation_progressive", DensityTable(runs, "ablation_progressive", progressive));
+  if (components.size() > 1) tables.emplace_back("ablation_components", DensityTable(runs, "ablation_components", components));
+  auto teacher_rows = teacher;
+  for (auto& [v, label] : teacher_rows) {
+    if (v == "sratrl") label = "Final Student (SRATRL)";
+  }
+  tables.emplace_back("teacher", MetricTable(runs, "teacher", "medium", teacher_rows));
+  auto sensitivity_rows = sensitivity;
+  for (auto& [v, label] : sensitivity_rows) {
+    if (v == "sratrl") label = "r* = 0.05 (default)";
+  }
+  if (sensitivity_rows.size() > 1) tables.emplace_back("sensitivity", MetricTable(runs, "sensitivity", "medium", sensitivity_rows));
+  auto all_students = methods;
+  for (const auto& row : progressive) {
+    if (row.first != "sratrl") all_students.push_back(row);
+  }
+  for (const auto& row : components) {
+    if (row.first != "sratrl" && row.first != "sratrl-no-ci") all_students.push_back(row);
+  }
+  tables.emplace_back("training_safety", SafetyTable(runs, all_students));
+  for (const auto& [name, t] : tables) {
+    WriteFileAtomic(fmt::format("{}/tables/{}.md", dir, name), t.md);
+    WriteFileAtomic(fmt::format("{}/tables/{}.csv", dir, name), t.csv);
+  }
+  WriteFileAtomic(dir + "/figures/curves.csv", CurvesCsv(runs));
+  // Figures: matplotlib through the script shipped in scripts/ (the C++ side has written all the data).
+  std::string figures_note;
+  if (!o.figures_script.empty() && fs::exists(o.figures_script)) {
+    const std::string cmd = fmt::format("'{}' '{}' '{}/figures' > '{}/figures/figures.log' 2>&1", o.python,
+                                        o.figures_script, dir, dir);
+    const int rc = std::system(cmd.c_str());
+    figures_note = rc == 0 ? "" : fmt::format("Figures were not drawn (`{}` failed; see figures/figures.log).\n", cmd);
+  } else {
+    figures_note = "Figures were not drawn: scripts/figures.py was not found.\n";
+  }
+  // report.md
+  double wall = 0;
+  for (const RunData& r : runs) wall += r.wall_s;
+  std::string md = "# SRATRL reproduction report\n\n";
+  md += fmt::format("Runs: {} in `{}/runs`; summed training wall time {:.1f} min (jobs ran in parallel).\n", runs.size(),
+                    dir, wall / 60);
+  if (!o.command_line.empty()) md += fmt::format("Produced by: `{}`\n", o.command_line);
+  md += fmt::format("Version: sratrl {}. Every run directory holds its config.toml, train.json (full training "
+                    "config, seed, version), metrics.csv, episodes.csv and its evaluations.\n\n",
+                    SRATRL_VERSION);
+  md += "Protocol: every method trains on `lanechange` at medium density; the teacher trains on `source`. Every final "
+        "policy is evaluated greedily on low, medium and high density with the same evaluation episodes "
+        "(env seed s·10⁶ + k). Cells are mean ± std over training seeds of each seed's evaluation mean.\n\n";
+  auto section = [&](const std::string& title, const std::string& name, const std::string& figure) {
+    const auto it = std::find_if(tables.begin(), tables.end(), [&](const auto& t) { return t.first == name; });
+    if (it == tables.end()) return;
+    md += "## " + title + "\n\n" + it->second.md + fmt::format("\n(CSV: `tables/{}.csv`)\n\n", name);
+    if (!figure.empty() && fs::exists(fmt::format("{}/figures/{}.png", dir, figure))) {
+      md += fmt::format("![{}](figures/{}.png)\n\n", title, figure);
+    }
+  };
+  section("Comparison (Table II)", "comparison", "comparison");
+  section("Training-time safety", "training_safety", "");
+  section("Progressive ablation (Table IV)", "ablation_progressive", "ablation_progressive");
+  section("Per-component ablation (Table V)", "ablation_components", "ablation_components");
+  section("Teacher and student in the target task, medium density (Table VI)", "teacher", "");
+  section("Sensitivity to r* (medium density)", "sensitivity", "sensitivity");
+  if (fs::exists(dir + "/figures/intervention.png")) {
+    md += "## Intervention rate during training, SRATRL vs EGPO-D (Fig. 8)\n\n![intervention](figures/intervention.png)\n\n";
+  }
+  md += figures_note;
+  md += "\n## The paper's numbers\n\n" + std::string(kPaperNumbers) + "\n";
+  const std::string path = dir + "/report.md";
+  WriteFileAtomic(path, md);
+  return path;
+}
+
+}  // namespace sratrl::experiments
