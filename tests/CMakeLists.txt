@@ -14,7 +14,17 @@ sratrl_add_test(determinism_test SOURCES determinism/determinism_test.cc LIBS sr
 
 add_subdirectory(cli)
 
+sratrl_add_test(experiments_test SOURCES experiments/experiments_test.cc
+  LIBS sratrl::experiments nlohmann_json::nlohmann_json LABELS experiments)
 if(SRATRL_WITH_TORCH)
+  # A real smoke reproduction (teacher, SRATRL, SAC-Lag, evaluations, report), then its tables checked against the
+  # per-run files.
+  set(SMOKE_DIR ${CMAKE_CURRENT_BINARY_DIR}/smoke_reproduction)
+  add_test(NAME cli_reproduce_smoke COMMAND bash -c "rm -rf '${SMOKE_DIR}' && exec '${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh' 0 'report: .*report.md' '$<TARGET_FILE:sratrl>' reproduce --budget smoke --out '${SMOKE_DIR}'")
+  set_tests_properties(cli_reproduce_smoke PROPERTIES LABELS "cli;experiments" FIXTURES_SETUP smoke_reproduction)
+  add_test(NAME experiments_smoke_report COMMAND experiments_test --gtest_filter=SmokeReportTest.*)
+  set_tests_properties(experiments_smoke_report PROPERTIES LABELS experiments ENVIRONMENT SRATRL_SMOKE_DIR=${SMOKE_DIR}
+                       FIXTURES_REQUIRED smoke_reproduction)
   sratrl_add_test(rl_sac_lag_test SOURCES rl/sac_lag_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_trainer_test SOURCES rl/trainer_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_ppo_lag_test SOURCES rl/ppo_lag_test.cc LIBS sratrl::rl LABELS learning)

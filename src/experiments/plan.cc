@@ -58,10 +58,11 @@ std::int64_t LastEnvSteps(const std::string& metrics_path) {
   while (std::getline(in, line)) {
     if (!line.empty()) last = line;
   }
-  const std::size_t a = last.find(','), b = a == std::string::npos ? a : last.find(',', a + 1);
-  if (b == std::string::npos) return -1;
+  const std::size_t a = last.find(',');  // env_steps is the second column
+  if (a == std::string::npos) return -1;
+  const std::size_t b = last.find(',', a + 1);
   try {
-    return static_cast<std::int64_t>(std::stod(last.substr(a + 1, b - a - 1)));
+    return static_cast<std::int64_t>(std::stod(last.substr(a + 1, b == std::string::npos ? b : b - a - 1)));
   } catch (const std::exception&) {
     return -1;  // the header only
   }

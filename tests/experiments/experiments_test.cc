@@ -1,0 +1,203 @@
+// The experiment programme and its report: the plan's jobs and dependencies, completion and resume checks, Slurm
+// emission, and tables that agree with the per-run files they aggregate (hand-made runs with known numbers), plus
+// the same check on a real smoke reproduction when SRATRL_SMOKE_DIR names one (the CLI fixture sets it).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/experiments/plan.h"
+#include "sratrl/experiments/report.h"
+
+namespace sratrl::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("sratrl_experiments_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnThreeDensities) {
+  const std::vector<Job> jobs = Plan(BudgetByName("quick"));
+  std::set<std::string> names;
+  for (const Job& j : jobs) EXPECT_TRUE(names.insert(j.name).second) << "duplicate job " << j.name;
+  std::size_t trains = 0, evals = 0;
+  for (const Job& j : jobs) {
+    if (j.is_train) {
+      ++trains;
+      const bool guided = std::find(j.args.begin(), j.args.end(), "--teacher") != j.args.end();
+      EXPECT_EQ(guided, !j.deps.empty()) << j.name;
+      if (guided) {
+        EXPECT_EQ(j.deps, std::vector<std::string>{"train teacher_s0"});
+      }
+    } else {
+      ++evals;
+      ASSERT_EQ(j.deps.size(), 1u);
+      EXPECT_TRUE(names.count(j.deps[0]) != 0) << j.name;
+    }
+    for (const std::string& d : j.deps) EXPECT_TRUE(names.count(d) != 0) << d;
+  }
+  // quick: teacher, 2 initial students, 5 methods x 2 seeds, 8 ablation / sensitivity variants x 1 seed.
+  EXPECT_EQ(trains, 1u + 2u + 10u + 8u);
+  EXPECT_EQ(evals, 3 * trains);
+  EXPECT_EQ(jobs.front().name, "train teacher_s0");
+}
+
+TEST(PlanTest, BudgetsScaleAndBadNamesAreInputErrors) {
+  EXPECT_EQ(BudgetByName("full").student_steps, 500000);
+  EXPECT_LT(BudgetByName("smoke").student_steps, BudgetByName("quick").student_steps);
+  EXPECT_THROW(BudgetByName("huge"), InputError);
+  Budget b = BudgetByName("smoke");
+  b.methods = {"sratrl", "dqn"};
+  EXPECT_THROW(Plan(b), InputError);
+}
+
+TEST(PlanTest, TrainJobsAreDoneAtTheirStepCountAndResumeFromACheckpoint) {
+  const std::string out = TempDir("done");
+  Job j;
+  j.is_train = true;
+  j.run = "x_s0";
+  j.steps = 200;
+  j.args = {"train", "--out", "runs/x_s0"};
+  EXPECT_FALSE(JobDone(j, out));
+  EXPECT_EQ(JobCommand(j, out).back(), "runs/x_s0") << "nothing to resume";
+  fs::create_directories(out + "/runs/x_s0");
+  WriteFileAtomic(out + "/runs/x_s0/metrics.csv", "epoch,env_steps\n1,100\n");
+  WriteFileAtomic(out + "/runs/x_s0/checkpoint.pt", "");
+  EXPECT_FALSE(JobDone(j, out));
+  EXPECT_EQ(JobCommand(j, out).back(), "--resume");
+  WriteFileAtomic(out + "/runs/x_s0/metrics.csv", "epoch,env_steps\n1,100\n2,200\n");
+  EXPECT_TRUE(JobDone(j, out));
+  EXPECT_EQ(RunVariant("sratrl-no-ci-rs_s12"), "sratrl-no-ci-rs");
+}
+
+TEST(PlanTest, SlurmHasOneArrayTaskPerJobOfEachStage) {
+  const std::vector<Job> jobs = Plan(BudgetByName("smoke"));
+  const std::string dir = TempDir("slurm");
+  EmitSlurm(jobs, dir + "/slurm", dir + "/out", "/usr/bin/sratrl", {"--budget", "smoke"});
+  std::map<int, int> per_stage;
+  for (const Job& j : jobs) ++per_stage[j.stage];
+  for (const auto& [stage, n] : per_stage) {
+    const std::string script = ReadFile(dir + "/slurm/stage" + std::to_string(stage) + ".sbatch");
+    EXPECT_NE(script.find("#SBATCH --array=0-" + std::to_string(n - 1) + "\n"), std::string::npos) << script;
+    EXPECT_NE(script.find("--stage " + std::to_string(stage) + " --job-index \"$SLURM_ARRAY_TASK_ID\""),
+              std::string::npos);
+  }
+  const std::string submit = ReadFile(dir + "/slurm/submit.sh");
+  EXPECT_NE(submit.find("--dependency=afterok"), std::string::npos);
+  EXPECT_NE(submit.find("report.sbatch"), std::string::npos);
+}
+
+// --- the report ---------------------------------------------------------------------------------------------
+
+void WriteRun(const std::string& dir, const std::string& name, const std::string& algo, int seed, double reward,
+              double crashes_total) {
+  const std::string run = dir + "/runs/" + name;
+  fs::create_directories(run);
+  WriteFileAtomic(run + "/train.json", nlohmann::json{{"algo", algo}, {"seed", seed}}.dump());
+  WriteFileAtomic(run + "/metrics.csv",
+                  "epoch,env_steps,avg_return,avg_cost,crash_ratio,train_crashes_total,train_cost_total\n"
+                  "1,100,1,2,0.5,3,4\n2,200," +
+                      std::to_string(reward) + ",1,0.25," + std::to_string(crashes_total) + ",9\n");
+  for (const char* d : {"low", "medium", "high"}) {
+    const nlohmann::json j = {{"average_reward", {{"mean", reward}}},
+                              {"average_cost", {{"mean", reward / 10}}},
+                              {"crash_ratio", {{"mean", 0.1}}},
+                              {"average_velocity", {{"mean", 20.0}}}};
+    WriteFileAtomic(run + "/eval_lanechange_" + std::string(d) + ".json", j.dump());
+  }
+}
+
+std::map<std::string, std::array<double, 3>> ReadTableCsv(const std::string& path) {
+  std::map<std::string, std::array<double, 3>> cells;  // "method metric density" -> mean, std, n
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> v;
+    std::istringstream cells_in(line);
+    for (std::string c; std::getline(cells_in, c, ',');) v.push_back(c);
+    cells[v.at(1) + " " + v.at(2) + " " + v.at(3)] = {std::stod(v.at(4)), std::stod(v.at(5)), std::stod(v.at(6))};
+  }
+  return cells;
+}
+
+TEST(ReportTest, TablesAreMeanAndStdOverSeedsOfTheRunFiles) {
+  const std::string dir = TempDir("report");
+  WriteRun(dir, "sratrl_s0", "sratrl", 0, 20.0, 5);
+  WriteRun(dir, "sratrl_s1", "sratrl", 1, 24.0, 7);
+  WriteRun(dir, "sac-lag_s0", "sac-lag", 0, 10.0, 30);
+  const std::string report = WriteReport(dir, {});
+  const auto t = ReadTableCsv(dir + "/tables/comparison.csv");
+  EXPECT_DOUBLE_EQ(t.at("sratrl average_reward medium")[0], 22.0);
+  EXPECT_DOUBLE_EQ(t.at("sratrl average_reward medium")[1], 2.0) << "population std over training seeds";
+  EXPECT_EQ(t.at("sratrl average_reward medium")[2], 2);
+  EXPECT_DOUBLE_EQ(t.at("sac-lag average_cost high")[0], 1.0);
+  EXPECT_EQ(t.count("ppo-lag average_reward medium"), 0u) << "methods without runs are left out";
+  const auto safety = ReadTableCsv(dir + "/tables/training_safety.csv");
+  EXPECT_DOUBLE_EQ(safety.at("sratrl train_crashes_total medium")[0], 6.0) << "the final row's running total";
+  const std::string md = ReadFile(report);
+  EXPECT_NE(md.find("## Comparison (Table II)"), std::string::npos);
+  EXPECT_NE(md.find("| SRATRL | 22.00 ± 2.00"), std::string::npos) << md;
+  EXPECT_NE(md.find("the paper's, not"), std::string::npos) << "the paper's numbers are marked as the paper's";
+  const std::string curves = ReadFile(dir + "/figures/curves.csv");
+  EXPECT_NE(curves.find("sratrl,200,avg_return,22,2,2"), std::string::npos) << curves;
+}
+
+TEST(ReportTest, MalformedRunFilesAreInputErrors) {
+  const std::string dir = TempDir("malformed");
+  WriteRun(dir, "sratrl_s0", "sratrl", 0, 20.0, 5);
+  WriteFileAtomic(dir + "/runs/sratrl_s0/metrics.csv", "epoch,env_steps\n1,abc\n");
+  EXPECT_THROW(ReadRuns(dir), InputError);
+  EXPECT_THROW(ReadRuns(TempDir("empty_folder")), InputError);
+}
+
+// A real smoke reproduction (the CLI test `cli_reproduce_smoke` runs it and sets SRATRL_SMOKE_DIR): every method
+// run has every cell, and each cell equals the mean of its runs' evaluation files.
+TEST(SmokeReportTest, TablesAreCompleteAndAgreeWithThePerRunEvaluations) {
+  const char* env = std::getenv("SRATRL_SMOKE_DIR");
+  if (env == nullptr) GTEST_SKIP() << "SRATRL_SMOKE_DIR not set (run through ctest)";
+  const std::string dir = env;
+  ASSERT_TRUE(fs::exists(dir + "/report.md"));
+  const auto table = ReadTableCsv(dir + "/tables/comparison.csv");
+  std::map<std::string, std::vector<double>> from_runs;
+  for (const auto& entry : fs::directory_iterator(dir + "/runs")) {
+    const std::string variant = RunVariant(entry.path().filename().string());
+    if (variant != "sratrl" && variant != "sac-lag") continue;
+    for (const char* d : {"low", "medium", "high"}) {
+      const auto j = nlohmann::json::parse(ReadFile(entry.path().string() + "/eval_lanechange_" + d + ".json"));
+      for (const char* m : {"average_reward", "average_cost", "crash_ratio", "average_velocity"}) {
+        from_runs[variant + " " + m + " " + d].push_back(j.at(m).at("mean").get<double>());
+      }
+    }
+  }
+  ASSERT_EQ(from_runs.size(), 2u * 4u * 3u) << "SRATRL and one baseline, four metrics, three densities";
+  for (const auto& [key, values] : from_runs) {
+    ASSERT_TRUE(table.count(key) != 0) << key;
+    double mean = 0;
+    for (const double v : values) mean += v;
+    mean /= static_cast<double>(values.size());
+    EXPECT_NEAR(table.at(key)[0], mean, 1e-9) << key;
+    EXPECT_EQ(table.at(key)[2], static_cast<double>(values.size())) << key;
+  }
+  EXPECT_EQ(ReadFile(dir + "/tables/comparison.md").find("n/a"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir + "/tables/teacher.md"));
+  EXPECT_TRUE(fs::exists(dir + "/tables/training_safety.md"));
+}
+
+}  // namespace
+}  // namespace sratrl::experiments
