@@ -358,6 +358,9 @@ Trainer::Trainer(const env::EnvConfig& env_config, const TrainConfig& config, st
     throw InputError("unknown algorithm '" + a + "'");
   }
   if (UsesTeacher(a) && config.teacher.empty()) throw InputError("--algo " + a + " needs --teacher RUN_DIR");
+  if (UsesTeacher(a) && !std::filesystem::exists(config.teacher + "/train.json")) {
+    throw InputError("--teacher '" + config.teacher + "' is not a run directory (no train.json)");
+  }
   if (config.epoch_steps <= 0 || config.update_every <= 0 || config.batch <= 0 || config.total_steps <= 0) {
     throw InputError("steps, epoch, update cadence and batch must be positive");
   }

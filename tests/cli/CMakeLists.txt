@@ -47,3 +47,25 @@ if(SRATRL_WITH_TORCH)
   sratrl_cli_test(cli_eval_needs_one_source 2 "exactly one of --run and --policy" $<TARGET_FILE:sratrl> eval
     --episodes 2)
 endif()
+if(SRATRL_WITH_TORCH)
+  # The teacher-guided methods and PPO through the CLI, with the tiny run above as the teacher.
+  sratrl_cli_test(cli_train_sratrl 0 "epoch 1/1" $<TARGET_FILE:sratrl> train --algo sratrl
+    --teacher ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --no-cw ${TINY_TRAIN}_sratrl --steps 100)
+  sratrl_cli_test(cli_train_egpo 0 "epoch 1/1" $<TARGET_FILE:sratrl> train --algo egpo
+    --teacher ${CMAKE_CURRENT_BINARY_DIR}/tiny_run ${TINY_TRAIN}_egpo --steps 100)
+  sratrl_cli_test(cli_train_ft 0 "epoch 1/1" $<TARGET_FILE:sratrl> train --algo ft
+    --teacher ${CMAKE_CURRENT_BINARY_DIR}/tiny_run ${TINY_TRAIN}_ft --steps 100)
+  set_tests_properties(cli_train_sratrl cli_train_egpo cli_train_ft PROPERTIES DEPENDS cli_train_resume)
+  sratrl_cli_test(cli_train_ppo_pid 0 "epoch 1/1" $<TARGET_FILE:sratrl> train --algo ppo-lag --lagrangian pid
+    ${TINY_TRAIN}_ppo --steps 100)
+  sratrl_cli_test(cli_train_sratrl_needs_teacher 2 "needs --teacher" $<TARGET_FILE:sratrl> train --algo sratrl
+    --steps 10 --out ${CMAKE_CURRENT_BINARY_DIR}/no_teacher_run)
+  sratrl_cli_test(cli_train_teacher_not_a_run 2 "train.json" $<TARGET_FILE:sratrl> train --algo egpo
+    --teacher ${CMAKE_CURRENT_BINARY_DIR}/no_such_teacher --steps 10 --out ${CMAKE_CURRENT_BINARY_DIR}/egpo_bad)
+endif()
+sratrl_cli_test(cli_reproduce_bad_budget 105 "budget" $<TARGET_FILE:sratrl> reproduce --budget huge)
+sratrl_cli_test(cli_reproduce_dry_run 0 "train teacher_s0" $<TARGET_FILE:sratrl> reproduce --budget full --dry-run)
+sratrl_cli_test(cli_reproduce_slurm 0 "submit.sh" $<TARGET_FILE:sratrl> reproduce --budget quick
+  --out ${CMAKE_CURRENT_BINARY_DIR}/slurm_out --emit-slurm ${CMAKE_CURRENT_BINARY_DIR}/slurm)
+sratrl_cli_test(cli_report_without_runs 2 "no runs folder" $<TARGET_FILE:sratrl> report
+  ${CMAKE_CURRENT_BINARY_DIR}/no_such_folder)
