@@ -155,10 +155,7 @@ struct PpoTrainer::State {
     a.write("counters", DoublesTensor({static_cast<double>(t), static_cast<double>(episodes),
                                        static_cast<double>(crashes_total), cost_total}));
     a.write("generator_state", generator.get_state());
-    std::string csv;
-    for (const EpochRow& r : rows) csv += EpochCsvLine(r);
-    a.write("rows", c10::IValue(csv));
-    a.write("episodes_csv", c10::IValue(episodes_csv));
+    SaveRows(a, rows, episodes_csv);
     const std::string path = out + "/checkpoint.pt", tmp = path + ".tmp";
     a.save_to(tmp);
     std::filesystem::rename(tmp, path);
@@ -206,11 +203,7 @@ struct PpoTrainer::State {
       crashes_total = static_cast<std::int64_t>(c.at(2));
       cost_total = c.at(3);
       generator.set_state(read(a, "generator_state"));
-      c10::IValue csv;
-      a.read("rows", csv);
-      rows = ParseEpochCsv(csv.toStringRef());
-      a.read("episodes_csv", csv);
-      episodes_csv = csv.toStringRef();
+      LoadRows(a, rows, episodes_csv);
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
@@ -218,15 +211,7 @@ struct PpoTrainer::State {
     }
   }
 
-  void WriteCsv() const {
-    std::string csv = EpochCsvHeader();
-    for (const EpochRow& r : rows) csv += EpochCsvLine(r);
-    WriteFileAtomic(out + "/metrics.csv", csv);
-    WriteFileAtomic(out + "/episodes.csv",
-                    "episode,env_steps,return,cost,crashed,steps,velocity,teacher_steps,first_teacher_step,"
-                    "cost_teacher,takeovers\n" +
-                        episodes_csv);
-  }
+  void WriteCsv() const { WriteRunCsvs(out, rows, episodes_csv); }
 
   env::EnvConfig env_config;
   TrainConfig cfg;

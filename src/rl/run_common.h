@@ -10,7 +10,9 @@
 #include <vector>
 
 #include "sratrl/core/rng.h"
+#include "sratrl/core/atomic_file.h"
 #include "sratrl/env/highway_env.h"
+#include "sratrl/rl/trainer.h"
 
 namespace sratrl::rl {
 
@@ -70,6 +72,34 @@ inline void SetRng(Pcg64& rng, const torch::Tensor& t) {
   std::array<std::uint64_t, 6> words{};
   for (std::size_t k = 0; k < words.size(); ++k) words[k] = std::bit_cast<std::uint64_t>(w.at(k));
   rng.SetState(words);
+}
+
+/// metrics.csv and episodes.csv of a run directory, written atomically.
+inline void WriteRunCsvs(const std::string& out, const std::vector<EpochRow>& rows, const std::string& episodes_csv) {
+  std::string csv = EpochCsvHeader();
+  for (const EpochRow& r : rows) csv += EpochCsvLine(r);
+  WriteFileAtomic(out + "/metrics.csv", csv);
+  WriteFileAtomic(out + "/episodes.csv",
+                  "episode,env_steps,return,cost,crashed,steps,velocity,teacher_steps,first_teacher_step,"
+                  "cost_teacher,takeovers\n" +
+                      episodes_csv);
+}
+
+/// The rows of both CSVs inside a checkpoint (so a resumed run rewrites them exactly).
+inline void SaveRows(torch::serialize::OutputArchive& a, const std::vector<EpochRow>& rows,
+                     const std::string& episodes_csv) {
+  std::string csv;
+  for (const EpochRow& r : rows) csv += EpochCsvLine(r);
+  a.write("rows", c10::IValue(csv));
+  a.write("episodes_csv", c10::IValue(episodes_csv));
+}
+
+inline void LoadRows(torch::serialize::InputArchive& a, std::vector<EpochRow>& rows, std::string& episodes_csv) {
+  c10::IValue csv;
+  a.read("rows", csv);
+  rows = ParseEpochCsv(csv.toStringRef());
+  a.read("episodes_csv", csv);
+  episodes_csv = csv.toStringRef();
 }
 
 }  // namespace sratrl::rl

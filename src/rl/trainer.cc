@@ -229,10 +229,7 @@ struct Trainer::State {
     a.write("guidance", DoublesTensor(GuidanceState()));
     a.write("window", DoublesTensor(window.State()));
     a.write("pid", DoublesTensor(pid.State()));
-    std::string csv;
-    for (const EpochRow& r : rows) csv += EpochCsvLine(r);
-    a.write("rows", c10::IValue(csv));
-    a.write("episodes_csv", c10::IValue(episodes_csv));
+    SaveRows(a, rows, episodes_csv);
     const std::string path = out + "/checkpoint.pt", tmp = path + ".tmp";
     a.save_to(tmp);
     std::filesystem::rename(tmp, path);
@@ -271,11 +268,7 @@ struct Trainer::State {
       SetGuidanceState(TensorDoubles(read("guidance")));
       window.SetState(TensorDoubles(read("window")));
       pid.SetState(TensorDoubles(read("pid")));
-      c10::IValue csv;
-      a.read("rows", csv);
-      rows = ParseEpochCsv(csv.toStringRef());
-      a.read("episodes_csv", csv);
-      episodes_csv = csv.toStringRef();
+      LoadRows(a, rows, episodes_csv);
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
@@ -283,15 +276,7 @@ struct Trainer::State {
     }
   }
 
-  void WriteCsv() const {
-    std::string csv = EpochCsvHeader();
-    for (const EpochRow& r : rows) csv += EpochCsvLine(r);
-    WriteFileAtomic(out + "/metrics.csv", csv);
-    WriteFileAtomic(out + "/episodes.csv",
-                    "episode,env_steps,return,cost,crashed,steps,velocity,teacher_steps,first_teacher_step,"
-                    "cost_teacher,takeovers\n" +
-                        episodes_csv);
-  }
+  void WriteCsv() const { WriteRunCsvs(out, rows, episodes_csv); }
 
   /// Who acts at this step, and what goes into the replay row.
   struct Decision {

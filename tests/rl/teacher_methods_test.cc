@@ -3,6 +3,8 @@
 // of every teacher-guided run.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -150,7 +152,8 @@ TrainConfig Tiny(const std::string& algo, const std::string& teacher, std::int64
 class TeacherRunTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    teacher_dir_ = TempDir("teacher");
+    // One teacher per test process: ctest -j runs the tests of this file as parallel processes.
+    teacher_dir_ = TempDir("teacher_" + std::to_string(::getpid()));
     Trainer t(TinyEnv(), Tiny("sac-lag", "", 200), teacher_dir_);
     t.Run(false);
   }
