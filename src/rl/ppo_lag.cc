@@ -156,9 +156,7 @@ struct PpoTrainer::State {
                                        static_cast<double>(crashes_total), cost_total}));
     a.write("generator_state", generator.get_state());
     SaveRows(a, rows, episodes_csv);
-    const std::string path = out + "/checkpoint.pt", tmp = path + ".tmp";
-    a.save_to(tmp);
-    std::filesystem::rename(tmp, path);
+    SaveArchiveAtomic(a, out + "/checkpoint.pt");
   }
 
   void LoadCheckpoint() {

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <bit>
+#include <filesystem>
 #include <functional>
 #include <vector>
 
@@ -72,6 +73,13 @@ inline void SetRng(Pcg64& rng, const torch::Tensor& t) {
   std::array<std::uint64_t, 6> words{};
   for (std::size_t k = 0; k < words.size(); ++k) words[k] = std::bit_cast<std::uint64_t>(w.at(k));
   rng.SetState(words);
+}
+
+/// Writes a checkpoint archive atomically (temp file + rename), so a kill never leaves a half-written one.
+inline void SaveArchiveAtomic(torch::serialize::OutputArchive& a, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  a.save_to(tmp);
+  std::filesystem::rename(tmp, path);
 }
 
 /// metrics.csv and episodes.csv of a run directory, written atomically.

@@ -230,9 +230,7 @@ struct Trainer::State {
     a.write("window", DoublesTensor(window.State()));
     a.write("pid", DoublesTensor(pid.State()));
     SaveRows(a, rows, episodes_csv);
-    const std::string path = out + "/checkpoint.pt", tmp = path + ".tmp";
-    a.save_to(tmp);
-    std::filesystem::rename(tmp, path);
+    SaveArchiveAtomic(a, out + "/checkpoint.pt");
   }
 
   void LoadCheckpoint() {
