@@ -35,11 +35,21 @@ void HardCopy(torch::nn::Module& to, const torch::nn::Module& from) {
   for (std::size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
 }
 
-void PolyakUpdate(torch::nn::Module& to, const torch::nn::Module& from, double tau) {
+void LoadInPlace(torch::nn::Module& m, torch::serialize::InputArchive& archive) {
   torch::NoGradGuard no_grad;
-  const auto src = from.parameters();
-  auto dst = to.parameters();
-  for (std::size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - tau).add_(src[i], tau);
+  for (auto& p : m.named_parameters(/*recurse=*/false)) {
+    torch::Tensor t;
+    archive.read(p.key(), t);
+    TORCH_CHECK(t.sizes() == p.value().sizes(), "parameter '", p.key(), "' has shape ", t.sizes(), ", expected ",
+                p.value().sizes());
+    p.value().copy_(t);
+  }
+  for (const auto& child : m.named_children()) {
+    if (!child.value()->is_serializable()) continue;
+    torch::serialize::InputArchive sub;
+    archive.read(child.key(), sub);
+    LoadInPlace(*child.value(), sub);
+  }
 }
 
 void Freeze(torch::nn::Module& m) {

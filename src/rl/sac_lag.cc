@@ -7,11 +7,25 @@ namespace {
 
 torch::optim::AdamOptions AdamOpts(double lr, double eps) { return torch::optim::AdamOptions(lr).eps(eps); }
 
-void Step(torch::optim::Optimizer& opt, const torch::Tensor& loss, torch::nn::Module* clip_module, double clip) {
+void Step(torch::optim::Optimizer& opt, const torch::Tensor& loss) {
   opt.zero_grad();
   loss.backward();
-  if (clip_module != nullptr && clip > 0) torch::nn::utils::clip_grad_norm_(clip_module->parameters(), clip);
   opt.step();
+}
+
+// zero grad, backward, clip each network's gradient norm, Adam.
+void Step(FlatParams& params, FlatAdam& opt, const torch::Tensor& loss, std::size_t networks, double clip) {
+  params.ZeroGrad();
+  loss.backward();
+  if (clip > 0) {
+    for (std::size_t k = 0; k < networks; ++k) params.ClipGradNorm(k, clip);
+  }
+  opt.Step();
+}
+
+std::vector<torch::nn::Module*> Frozen(std::vector<torch::nn::Module*> modules) {
+  for (torch::nn::Module* m : modules) Freeze(*m);
+  return modules;
 }
 
 torch::Tensor PickAction(const torch::Tensor& q, const torch::Tensor& action) {
@@ -35,21 +49,21 @@ SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
       q1_target_(config.obs_dim, config.num_actions, config.hidden),
       q2_target_(config.obs_dim, config.num_actions, config.hidden),
       qc_target_(config.obs_dim, config.num_actions, config.hidden),
+      flat_actor_({actor_.ptr().get()}),
+      flat_q_({q1_.ptr().get(), q2_.ptr().get()}),
+      flat_qc_({qc_.ptr().get()}),
+      flat_q_target_(Frozen({q1_target_.ptr().get(), q2_target_.ptr().get()})),
+      flat_qc_target_(Frozen({qc_target_.ptr().get()})),
+      opt_actor_(flat_actor_, config.lr_actor, config.adam_eps),
+      opt_q_(flat_q_, config.lr_critic, config.adam_eps),
+      opt_qc_(flat_qc_, config.lr_cost_critic, config.adam_eps),
       generator_(torch::make_generator<torch::CPUGeneratorImpl>(seed)) {
   HardCopy(*q1_target_, *q1_);
   HardCopy(*q2_target_, *q2_);
   HardCopy(*qc_target_, *qc_);
-  Freeze(*q1_target_);
-  Freeze(*q2_target_);
-  Freeze(*qc_target_);
   log_alpha_ = torch::full({1}, config.init_log_alpha, torch::requires_grad());
   zeta_ = torch::full({1}, config.init_zeta, torch::requires_grad());
   lambda_ = torch::full({1}, config.lambda_init, torch::requires_grad());
-  opt_actor_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), AdamOpts(config.lr_actor, config.adam_eps));
-  std::vector<torch::Tensor> q_params = q1_->parameters();
-  for (auto& p : q2_->parameters()) q_params.push_back(p);
-  opt_q_ = std::make_unique<torch::optim::Adam>(q_params, AdamOpts(config.lr_critic, config.adam_eps));
-  opt_qc_ = std::make_unique<torch::optim::Adam>(qc_->parameters(), AdamOpts(config.lr_cost_critic, config.adam_eps));
   opt_alpha_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
                                                     AdamOpts(config.lr_alpha, config.adam_eps));
   opt_zeta_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{zeta_},
@@ -57,9 +71,9 @@ SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
   opt_lambda_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{lambda_},
                                                      AdamOpts(config.lambda_lr, config.adam_eps));
   alpha_ = std::exp(config.init_log_alpha);
-  beta_ = !config.use_cost                    ? 0.0
+  beta_ = !config.use_cost                     ? 0.0
           : config.lagrange_mode != "q_budget" ? config.lambda_init
-                                              : std::log1p(std::exp(config.init_zeta));
+                                               : std::log1p(std::exp(config.init_zeta));
   target_entropy_ = config.target_entropy_scale * std::log(static_cast<double>(config.num_actions));
 }
 
@@ -124,17 +138,13 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     const torch::Tensor gap1 = q1 - PickAction(q1_all, proposed), gap2 = q2 - PickAction(q2_all, proposed);
     loss_q = 0.5 * loss_q - config_.alpha_cql * ((b.source * gap1).mean() + (b.source * gap2).mean());
   }
-  opt_q_->zero_grad();
-  loss_q.backward();
-  torch::nn::utils::clip_grad_norm_(q1_->parameters(), config_.grad_clip);
-  torch::nn::utils::clip_grad_norm_(q2_->parameters(), config_.grad_clip);
-  opt_q_->step();
+  Step(flat_q_, opt_q_, loss_q, 2, config_.grad_clip);
   m.loss_q = loss_q.item<double>();
   m.q_mean = q1.mean().item<double>();
   // 2. Cost critic.
   if (config_.use_cost) {
     const torch::Tensor loss_qc = torch::mse_loss(PickAction(qc_->forward(b.obs), b.action), yc);
-    Step(*opt_qc_, loss_qc, qc_.ptr().get(), config_.grad_clip);
+    Step(flat_qc_, opt_qc_, loss_qc, 1, config_.grad_clip);
     m.loss_qc = loss_qc.item<double>();
   }
   // 3. Actor, against the updated critics.
@@ -151,12 +161,12 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   if (rho.defined()) per_state = rho * per_state;
   torch::Tensor loss_pi = per_state.mean();
   if (config_.normalize_actor) loss_pi = loss_pi / (1 + beta);
-  Step(*opt_actor_, loss_pi, actor_.ptr().get(), config_.grad_clip);
+  Step(flat_actor_, opt_actor_, loss_pi, 1, config_.grad_clip);
   m.loss_pi = loss_pi.item<double>();
   // 4. Temperature: log alpha falls when the entropy is above the target.
   const torch::Tensor entropy = -(pi.probs * pi.log_probs).sum(-1).detach();
   const torch::Tensor loss_alpha = (log_alpha_ * (entropy - target_entropy_)).mean();
-  Step(*opt_alpha_, loss_alpha, nullptr, 0);
+  Step(*opt_alpha_, loss_alpha);
   alpha_ = log_alpha_.exp().item<double>();
   m.loss_alpha = loss_alpha.item<double>();
   m.entropy = entropy.mean().item<double>();
@@ -166,15 +176,14 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     m.cost_estimate = jc.item<double>();
     if (config_.lagrange_mode == "q_budget") {
       const torch::Tensor loss_zeta = torch::softplus(zeta_) * (config_.QBudget() - jc);
-      Step(*opt_zeta_, loss_zeta.sum(), nullptr, 0);
+      Step(*opt_zeta_, loss_zeta.sum());
       beta_ = torch::softplus(zeta_).item<double>();
       m.loss_zeta = loss_zeta.item<double>();
     }
   }
   // 6. Targets.
-  PolyakUpdate(*q1_target_, *q1_, config_.polyak);
-  PolyakUpdate(*q2_target_, *q2_, config_.polyak);
-  if (config_.use_cost) PolyakUpdate(*qc_target_, *qc_, config_.polyak);
+  PolyakUpdate(flat_q_target_, flat_q_, config_.polyak);
+  if (config_.use_cost) PolyakUpdate(flat_qc_target_, flat_qc_, config_.polyak);
   m.alpha = alpha_;
   m.beta = beta_;
   return m;
@@ -183,7 +192,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
 void SacLag::UpdateEpisodeMultiplier(double mean_episode_cost) {
   if (!config_.use_cost || config_.lagrange_mode != "episode" || std::isnan(mean_episode_cost)) return;
   const torch::Tensor loss = -lambda_ * (mean_episode_cost - config_.cost_limit);
-  Step(*opt_lambda_, loss.sum(), nullptr, 0);
+  Step(*opt_lambda_, loss.sum());
   {
     torch::NoGradGuard no_grad;
     lambda_.clamp_(0.0);
@@ -248,9 +257,9 @@ void SacLag::Save(torch::serialize::OutputArchive& archive) const {
     o.save(sub);
     archive.write(name, sub);
   };
-  save_opt("opt_actor", *opt_actor_);
-  save_opt("opt_q", *opt_q_);
-  save_opt("opt_qc", *opt_qc_);
+  opt_actor_.Save(archive, "adam_actor");
+  opt_q_.Save(archive, "adam_q");
+  opt_qc_.Save(archive, "adam_qc");
   save_opt("opt_alpha", *opt_alpha_);
   save_opt("opt_zeta", *opt_zeta_);
   save_opt("opt_lambda", *opt_lambda_);
@@ -261,7 +270,7 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
   auto load_module = [&](const char* name, Mlp& m) {
     torch::serialize::InputArchive sub;
     archive.read(name, sub);
-    m->load(sub);
+    LoadInPlace(*m, sub);
   };
   load_module("actor", actor_);
   load_module("q1", q1_);
@@ -285,9 +294,11 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
     archive.read(name, sub);
     o.load(sub);
   };
-  load_opt("opt_actor", *opt_actor_);
-  load_opt("opt_q", *opt_q_);
-  load_opt("opt_qc", *opt_qc_);
+  std::vector<torch::Tensor> q_params = q1_->parameters();
+  for (auto& p : q2_->parameters()) q_params.push_back(p);
+  opt_actor_.Load(archive, "adam_actor", "opt_actor", actor_->parameters());
+  opt_q_.Load(archive, "adam_q", "opt_q", q_params);
+  opt_qc_.Load(archive, "adam_qc", "opt_qc", qc_->parameters());
   load_opt("opt_alpha", *opt_alpha_);
   load_opt("opt_zeta", *opt_zeta_);
   load_opt("opt_lambda", *opt_lambda_);
@@ -295,9 +306,9 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
   archive.read("generator_state", g);
   generator_.set_state(g);
   alpha_ = log_alpha_.exp().item<double>();
-  beta_ = !config_.use_cost                    ? 0.0
+  beta_ = !config_.use_cost                     ? 0.0
           : config_.lagrange_mode != "q_budget" ? lambda_.item<double>()
-                                               : torch::softplus(zeta_).item<double>();
+                                                : torch::softplus(zeta_).item<double>();
 }
 
 }  // namespace sratrl::rl

@@ -39,8 +39,9 @@ struct PolicyOutput {
 /// Copies `from`'s parameters into `to` (same architecture).
 void HardCopy(torch::nn::Module& to, const torch::nn::Module& from);
 
-/// to <- (1 - tau) to + tau from, without gradient.
-void PolyakUpdate(torch::nn::Module& to, const torch::nn::Module& from, double tau);
+/// Module::load, but copying into the existing parameter tensors (Module::load replaces their storage, which would
+/// cut them loose from a FlatParams buffer); a shape mismatch is an error naming the parameter.
+void LoadInPlace(torch::nn::Module& m, torch::serialize::InputArchive& archive);
 
 /// Sets requires_grad(false) on every parameter (target networks, frozen teachers).
 void Freeze(torch::nn::Module& m);

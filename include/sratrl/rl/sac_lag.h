@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "sratrl/rl/flat_params.h"
 #include "sratrl/rl/networks.h"
 #include "sratrl/rl/replay_buffer.h"
 
@@ -109,8 +110,11 @@ class SacLag {
 
   SacLagConfig config_;
   Mlp actor_, q1_, q2_, qc_, q1_target_, q2_target_, qc_target_;
+  // Each network's parameters live in one flat buffer (twin critics and their targets share one); see flat_params.h.
+  FlatParams flat_actor_, flat_q_, flat_qc_, flat_q_target_, flat_qc_target_;
+  FlatAdam opt_actor_, opt_q_, opt_qc_;
   torch::Tensor log_alpha_, zeta_, lambda_;
-  std::unique_ptr<torch::optim::Adam> opt_actor_, opt_q_, opt_qc_, opt_alpha_, opt_zeta_, opt_lambda_;
+  std::unique_ptr<torch::optim::Adam> opt_alpha_, opt_zeta_, opt_lambda_;
   double alpha_ = 1.0, beta_ = 0.0, target_entropy_ = 0.0;
   torch::Generator generator_;
 };

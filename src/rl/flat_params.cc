@@ -1,0 +1,119 @@
+#include "sratrl/rl/flat_params.h"
+
+#include <cmath>
+
+namespace sratrl::rl {
+
+FlatParams::FlatParams(const std::vector<torch::nn::Module*>& modules) {
+  std::vector<torch::Tensor> params;
+  bool trainable = false;
+  offsets_.push_back(0);
+  for (torch::nn::Module* m : modules) {
+    for (const torch::Tensor& p : m->parameters()) {
+      TORCH_CHECK(p.scalar_type() == torch::kFloat32 && p.is_contiguous(), "FlatParams: contiguous float32 only");
+      params.push_back(p);
+      trainable = trainable || p.requires_grad();
+    }
+    std::int64_t size = offsets_.back();
+    for (const torch::Tensor& p : m->parameters()) size += p.numel();
+    offsets_.push_back(size);
+  }
+  data_ = torch::empty({offsets_.back()}, torch::kFloat32);
+  grad_ = torch::zeros({trainable ? offsets_.back() : 0}, torch::kFloat32);  // targets keep no gradient
+  torch::NoGradGuard no_grad;
+  std::int64_t at = 0;
+  for (torch::Tensor& p : params) {
+    const std::int64_t n = p.numel();
+    torch::Tensor view = data_.narrow(0, at, n).view(p.sizes());
+    view.copy_(p);
+    p.set_data(view);
+    if (p.requires_grad()) p.mutable_grad() = grad_.narrow(0, at, n).view(p.sizes());
+    at += n;
+  }
+}
+
+torch::Tensor FlatParams::DataOf(std::size_t k) const {
+  return data_.narrow(0, offsets_.at(k), offsets_.at(k + 1) - offsets_.at(k));
+}
+
+torch::Tensor FlatParams::GradOf(std::size_t k) const {
+  return grad_.narrow(0, offsets_.at(k), offsets_.at(k + 1) - offsets_.at(k));
+}
+
+void FlatParams::ClipGradNorm(std::size_t k, double max_norm) {
+  torch::Tensor g = GradOf(k);
+  g.mul_((max_norm / (g.norm() + 1e-6)).clamp_max(1.0));
+}
+
+void PolyakUpdate(FlatParams& to, const FlatParams& from, double tau) {
+  TORCH_CHECK(to.data().numel() == from.data().numel(), "PolyakUpdate: different architectures");
+  torch::NoGradGuard no_grad;
+  to.data().mul_(1 - tau).add_(from.data(), tau);
+}
+
+FlatAdam::FlatAdam(FlatParams& params, double lr, double eps, double beta1, double beta2)
+    : params_(params),
+      lr_(lr),
+      eps_(eps),
+      beta1_(beta1),
+      beta2_(beta2),
+      exp_avg_(torch::zeros_like(params.data())),
+      exp_avg_sq_(torch::zeros_like(params.data())) {}
+
+void FlatAdam::Step() {
+  // The operator sequence of LibTorch 1.13's Adam::step, so that results equal it bit for bit (tested).
+  torch::NoGradGuard no_grad;
+  ++step_;
+  const double bias_correction1 = 1 - std::pow(beta1_, static_cast<double>(step_));
+  const double bias_correction2 = 1 - std::pow(beta2_, static_cast<double>(step_));
+  const torch::Tensor& grad = params_.grad();
+  exp_avg_.mul_(beta1_).add_(grad, 1 - beta1_);
+  exp_avg_sq_.mul_(beta2_).addcmul_(grad, grad, 1 - beta2_);
+  const torch::Tensor denom = (exp_avg_sq_.sqrt() / std::sqrt(bias_correction2)).add_(eps_);
+  params_.data().addcdiv_(exp_avg_, denom, -lr_ / bias_correction1);
+}
+
+void FlatAdam::Save(torch::serialize::OutputArchive& archive, const std::string& prefix) const {
+  archive.write(prefix + "_exp_avg", exp_avg_);
+  archive.write(prefix + "_exp_avg_sq", exp_avg_sq_);
+  archive.write(prefix + "_step", torch::tensor(step_, torch::kInt64));
+}
+
+void FlatAdam::Load(torch::serialize::InputArchive& archive, const std::string& prefix, const std::string& legacy_name,
+                    const std::vector<torch::Tensor>& legacy_params) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor step;
+  if (archive.try_read(prefix + "_step", step)) {
+    step_ = step.item<std::int64_t>();
+    for (torch::Tensor* state : {&exp_avg_, &exp_avg_sq_}) {
+      torch::Tensor t;  // read needs an undefined tensor: it replaces a defined one's storage
+      archive.read(prefix + (state == &exp_avg_ ? "_exp_avg" : "_exp_avg_sq"), t);
+      TORCH_CHECK(t.numel() == state->numel(), "checkpoint: optimiser state '", prefix, "' has the wrong size");
+      state->copy_(t);
+    }
+    return;
+  }
+  // Older checkpoint: a per-tensor torch::optim::Adam over the same parameters, in the same order.
+  torch::optim::Adam legacy(legacy_params, torch::optim::AdamOptions(lr_).eps(eps_));
+  torch::serialize::InputArchive sub;
+  archive.read(legacy_name, sub);
+  legacy.load(sub);
+  exp_avg_.zero_();
+  exp_avg_sq_.zero_();
+  step_ = 0;
+  std::int64_t at = 0;
+  for (const torch::Tensor& p : legacy_params) {
+    const std::int64_t n = p.numel();
+    const auto it = legacy.state().find(c10::guts::to_string(p.unsafeGetTensorImpl()));
+    if (it != legacy.state().end()) {
+      const auto& s = static_cast<const torch::optim::AdamParamState&>(*it->second);
+      exp_avg_.narrow(0, at, n).copy_(s.exp_avg().reshape({-1}));
+      exp_avg_sq_.narrow(0, at, n).copy_(s.exp_avg_sq().reshape({-1}));
+      step_ = s.step();
+    }
+    at += n;
+  }
+  TORCH_CHECK(at == exp_avg_.numel(), "checkpoint: optimiser '", legacy_name, "' is for other parameters");
+}
+
+}  // namespace sratrl::rl
