@@ -9,6 +9,7 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/highway_env.h"
+#include "run_common.h"
 
 namespace sratrl::rl {
 
@@ -45,7 +46,7 @@ FrozenPolicy::FrozenPolicy(const std::string& run_dir) : info_(ReadRunInfo(run_d
     learner.read("actor", actor);
     actor_->load(actor);
   } catch (const std::exception& e) {
-    throw InputError("corrupt checkpoint '" + path + "': " + e.what());
+    throw CorruptCheckpoint(path, e);
   }
   Freeze(*actor_);
   actor_->eval();
@@ -96,7 +97,7 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
     archive.read("learner", sub);
     learner->Load(sub);
   } catch (const std::exception& e) {
-    throw InputError("corrupt checkpoint '" + path + "': " + e.what());
+    throw CorruptCheckpoint(path, e);
   }
   return learner;
 }

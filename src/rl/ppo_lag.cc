@@ -205,7 +205,7 @@ struct PpoTrainer::State {
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
-      throw InputError("corrupt checkpoint '" + path + "': " + e.what());
+      throw CorruptCheckpoint(path, e);
     }
   }
 

@@ -10,8 +10,9 @@
 #include <functional>
 #include <vector>
 
-#include "sratrl/core/rng.h"
 #include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/core/rng.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/rl/trainer.h"
 
@@ -76,6 +77,13 @@ inline void SetRng(Pcg64& rng, const torch::Tensor& t) {
 }
 
 /// Writes a checkpoint archive atomically (temp file + rename), so a kill never leaves a half-written one.
+/// "corrupt checkpoint 'PATH': WHY" in one line: LibTorch's errors carry a C++ backtrace that the user has no use for.
+inline InputError CorruptCheckpoint(const std::string& path, const std::exception& e) {
+  const auto* c10_error = dynamic_cast<const c10::Error*>(&e);
+  return InputError("corrupt checkpoint '" + path +
+                    "': " + (c10_error ? c10_error->what_without_backtrace() : e.what()));
+}
+
 inline void SaveArchiveAtomic(torch::serialize::OutputArchive& a, const std::string& path) {
   const std::string tmp = path + ".tmp";
   a.save_to(tmp);

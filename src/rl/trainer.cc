@@ -270,7 +270,7 @@ struct Trainer::State {
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
-      throw InputError("corrupt checkpoint '" + path + "': " + e.what());
+      throw CorruptCheckpoint(path, e);
     }
   }
 

@@ -87,7 +87,14 @@ TEST(TrainerTest, CorruptCheckpointIsAnInputErrorAndLeavesItInPlace) {
   std::filesystem::create_directories(dir);
   WriteFileAtomic(dir + "/checkpoint.pt", "not a checkpoint");
   Trainer t(TinyEnv(), TinyTraining(100), dir);
-  EXPECT_THROW(t.Run(true), InputError);
+  try {
+    t.Run(true);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    const std::string what = e.what();  // one line naming the file, without LibTorch's C++ backtrace
+    EXPECT_NE(what.find("corrupt checkpoint '" + dir + "/checkpoint.pt'"), std::string::npos) << what;
+    EXPECT_EQ(what.find("frame #"), std::string::npos) << what;
+  }
   EXPECT_EQ(ReadFile(dir + "/checkpoint.pt"), "not a checkpoint");
 }
 
