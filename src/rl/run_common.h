@@ -76,7 +76,6 @@ inline void SetRng(Pcg64& rng, const torch::Tensor& t) {
   rng.SetState(words);
 }
 
-/// Writes a checkpoint archive atomically (temp file + rename), so a kill never leaves a half-written one.
 /// "corrupt checkpoint 'PATH': WHY" in one line: LibTorch's errors carry a C++ backtrace that the user has no use for.
 inline InputError CorruptCheckpoint(const std::string& path, const std::exception& e) {
   const auto* c10_error = dynamic_cast<const c10::Error*>(&e);
@@ -84,6 +83,7 @@ inline InputError CorruptCheckpoint(const std::string& path, const std::exceptio
                     "': " + (c10_error ? c10_error->what_without_backtrace() : e.what()));
 }
 
+/// Writes a checkpoint archive atomically (temp file + rename), so a kill never leaves a half-written one.
 inline void SaveArchiveAtomic(torch::serialize::OutputArchive& a, const std::string& path) {
   const std::string tmp = path + ".tmp";
   a.save_to(tmp);
