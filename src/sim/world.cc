@@ -53,6 +53,7 @@ void World::Refresh() {
   order_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) order_[i] = i;
   member_mask_.clear();     // forces a full rebuild of the lane lists
+  lanes_in_range_ = false;  // and a full lane update at the next move
   pending_impacts_ = true;  // the state may carry impacts set from outside
   SortAndIndex();
 }
@@ -96,27 +97,27 @@ Neighbours World::FindNeighbours(int vehicle, int lane) const {
 
 Neighbours World::SearchLane(int vehicle, int lane) const {
   const std::size_t n = order_.size();
-  const double* xs = lane_x_.data() + static_cast<std::size_t>(lane) * n;
   const int* idx = lane_idx_.data() + static_cast<std::size_t>(lane) * n;
   const int count = lane_count_[static_cast<std::size_t>(lane)];
-  const double s = traffic_.x[vehicle];
+  const double* x = traffic_.x.data();
+  const double s = x[vehicle];
   // First member with x >= s.
-  const int first = static_cast<int>(std::lower_bound(xs, xs + count, s) - xs);
+  const int first = static_cast<int>(std::partition_point(idx, idx + count, [&](int v) { return x[v] < s; }) - idx);
   Neighbours nb;
   // Front: the smallest x >= s; among equal x the last in road order wins.
   double front_x = 0;
   for (int k = first; k < count; ++k) {
     if (idx[k] == vehicle) continue;
-    if (nb.front >= 0 && xs[k] != front_x) break;
+    if (nb.front >= 0 && x[idx[k]] != front_x) break;
     nb.front = idx[k];
-    front_x = xs[k];
+    front_x = x[idx[k]];
   }
   // Rear: the largest x < s; among equal x the first in road order wins.
   double rear_x = 0;
   for (int k = first - 1; k >= 0; --k) {
-    if (nb.rear >= 0 && xs[k] != rear_x) break;
+    if (nb.rear >= 0 && x[idx[k]] != rear_x) break;
     nb.rear = idx[k];
-    rear_x = xs[k];
+    rear_x = x[idx[k]];
   }
   return nb;
 }
@@ -152,17 +153,18 @@ double World::IdmAccelerationOf(int params_of, int follower, int leader) const {
 bool World::Mobil(int i, int candidate) const {
   const Traffic& t = traffic_;
   const Neighbours nb_new = FindNeighbours(i, candidate);
-  const Neighbours nb_old = FindNeighbours(i, t.lane[i]);
   MobilInputs in;
   in.self_pred = IdmAccelerationOf(i, i, nb_new.front);
-  in.self_now = IdmAccelerationOf(i, i, nb_old.front);
-  if (params_.mobil.politeness == 0) {
+  if (params_.mobil.politeness == 0 && act_phase_) {
+    in.self_now = own_acc_[i];  // this frame's own-lane acceleration, computed for every car
     // Both tests must pass and have no side effects, so the cheap incentive test (cached free-road terms) goes
     // first; the other drivers' terms are multiplied by 0 and cannot change the decision (all finite).
     if (in.self_pred - in.self_now < params_.mobil.min_acc_gain) return false;
     in.new_follower_pred = IdmAccelerationOf(i, nb_new.rear, i);
     return MobilAccepts(params_.mobil, in);
   }
+  const Neighbours nb_old = FindNeighbours(i, t.lane[i]);
+  in.self_now = IdmAccelerationOf(i, i, nb_old.front);
   in.new_follower_pred = IdmAccelerationOf(i, nb_new.rear, i);
   in.new_follower = IdmAccelerationOf(i, nb_new.rear, nb_new.front);
   in.old_follower = IdmAccelerationOf(i, nb_old.rear, i);
@@ -198,6 +200,34 @@ void World::ChangeLanePolicy(int i) {
   if (t.target_lane[i] != lane) changing_.push_back(i);
 }
 
+void World::OwnLaneAcceleration() {
+  const Traffic& t = traffic_;
+  const int n = t.size();
+  front_.resize(static_cast<std::size_t>(n));
+  own_acc_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) front_[i] = own_front_[i] != -2 ? own_front_[i] : SearchLane(i, t.lane[i]).front;
+  // IdmAccelerationOf(i, i, front) for every car in one branch-free pass: the divisions of consecutive cars overlap.
+  const double* __restrict x = t.x.data();
+  const double* __restrict v = t.speed.data();
+  const double* __restrict ch = t.cos_h.data();
+  const double* __restrict sh = t.sin_h.data();
+  const double* __restrict free_road = free_road_.data();
+  const int* __restrict front = front_.data();
+  double* __restrict out = own_acc_.data();
+  const IdmParams& p = params_.idm;
+  const double d0 = p.distance_wanted, time_wanted = p.time_wanted, a = p.comfort_acc_max, two_sqrt_ab = two_sqrt_ab_;
+  const bool libm_pow = params_.exact_math;
+  for (int i = 0; i < n; ++i) {
+    const int j = front[i] >= 0 ? front[i] : i;  // a free road computes a harmless dummy term
+    const double c = ch[i], s = sh[i], vi = v[i];
+    const double dvx = vi * c - v[j] * ch[j], dvy = vi * s - v[j] * sh[j];
+    const double desired = (d0 + vi * time_wanted) + (vi * (dvx * c + dvy * s)) / two_sqrt_ab;
+    const double q = desired / NotZero(x[j] - x[i]);
+    const double interaction = a * (libm_pow ? LibmPow(q, 2.0) : q * q);
+    out[i] = front[i] >= 0 ? free_road[i] - interaction : free_road[i];
+  }
+}
+
 // ---- one frame ---------------------------------------------------------------------------------------------------
 
 SRATRL_HOT void World::ComputeCommands() {
@@ -217,6 +247,7 @@ SRATRL_HOT void World::ComputeCommands() {
   }
   BatchFreeRoad(params_.exact_math, params_.idm.comfort_acc_max, n, t.speed.data(), v0_.data(), t.delta.data(),
                 free_road_.data(), log_ratio_.data());
+  OwnLaneAcceleration();
   const double delay = params_.mobil.lane_change_delay;
   for (int i = 1; i < n; ++i) {
     // Most cars are neither changing lane nor at a decision point: skip the call for them.
@@ -244,10 +275,7 @@ SRATRL_HOT void World::ComputeCommands() {
       t.acceleration[i] = -1.0 * t.speed[i];
     } else if (i > 0) {
       t.steering[i] = steer_[i];
-      double acc = free_road_[i];
-      // IdmAccelerationOf(i, i, front) inlined for the hot path (its generality costs ~6 % of a frame).
-      const int front = FindNeighbours(i, t.lane[i]).front;
-      if (front >= 0) acc -= IdmInteraction(idm, DesiredGap(i, front), t.x[front] - t.x[i], params_.exact_math);
+      double acc = own_acc_[i];
       if (t.lane[i] != t.target_lane[i]) {
         acc = std::min(acc, IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front));
       }
@@ -272,7 +300,9 @@ SRATRL_HOT void World::Integrate() {
                          t.cos_h.data(),    t.sin_h.data(),   t.speed.data()};
   BatchBicycleRates(params_.exact_math, body.length / 2, n, in, vx_.data(), vy_.data(), w_.data());
   changed_idx_.resize(m);
-  int changed = 0;
+  moved_idx_.resize(m);
+  int changed = 0, moved = 0;
+  double x_min = t.x[0], x_max = t.x[0];
   {
     double* __restrict x = t.x.data();
     double* __restrict y = t.y.data();
@@ -282,13 +312,22 @@ SRATRL_HOT void World::Integrate() {
     const double* __restrict vy = vy_.data();
     const double* __restrict w = w_.data();
     int* __restrict changed_idx = changed_idx_.data();
+    int* __restrict moved_idx = moved_idx_.data();
     for (int i = 0; i < n; ++i) {
       x[i] += vx[i] * dt;
-      y[i] += vy[i] * dt;
+      x_min = std::min(x_min, x[i]);
+      x_max = std::max(x_max, x[i]);
+      const double ny = y[i] + vy[i] * dt;
       const double h = heading[i] + w[i] * dt;
-      // Same bits, same cos/sin: only changed headings are re-evaluated.
+      // Same bits, same cos/sin: only changed headings are re-evaluated; only cars whose y or heading changed can
+      // change lane (listed without a branch).
+      const bool h_changed = std::bit_cast<std::uint64_t>(h) != std::bit_cast<std::uint64_t>(heading[i]);
+      const bool y_changed = std::bit_cast<std::uint64_t>(ny) != std::bit_cast<std::uint64_t>(y[i]);
       changed_idx[changed] = i;
-      changed += std::bit_cast<std::uint64_t>(h) != std::bit_cast<std::uint64_t>(heading[i]) ? 1 : 0;
+      changed += h_changed ? 1 : 0;
+      moved_idx[moved] = i;
+      moved += (h_changed || y_changed) ? 1 : 0;
+      y[i] = ny;
       heading[i] = h;
       v[i] += acc[i] * dt;
     }
@@ -299,19 +338,36 @@ SRATRL_HOT void World::Integrate() {
       if (!t.has_impact[i]) continue;
       t.x[i] += t.impact_x[i];
       t.y[i] += t.impact_y[i];
+      x_min = std::min(x_min, t.x[i]);
+      x_max = std::max(x_max, t.x[i]);
       t.crashed[i] = 1;
       t.has_impact[i] = 0;
+      moved_idx_[moved++] = i;  // may repeat a car: the lane updates below are idempotent
     }
     pending_impacts_ = false;
   }
   BatchSinCos(params_.exact_math, changed, changed_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
-  for (int i = 0; i < n; ++i) t.lane[i] = ClosestLane(params_.road, t.x[i], t.y[i], t.heading[i]);  // on_state_update
+  // on_state_update. While every car stays within [0, length] (before and after this move), a car's closest lane
+  // and lane memberships depend on y and heading only (road.h's fast path, SortAndIndex's bands), so only the cars
+  // whose y or heading changed are re-evaluated.
+  const bool in_range = 0 <= x_min && x_max <= params_.road.length;
+  moved_only_ = in_range && lanes_in_range_;
+  lanes_in_range_ = in_range;
+  if (!moved_only_) {
+    moved = n;
+    for (int i = 0; i < n; ++i) moved_idx_[i] = i;
+  }
+  moved_count_ = moved;
+  for (int k = 0; k < moved; ++k) {
+    const int i = moved_idx_[k];
+    t.lane[i] = ClosestLane(params_.road, t.x[i], t.y[i], t.heading[i]);
+  }
 }
 
 SRATRL_HOT void World::SortAndIndex() {
   const Traffic& t = traffic_;
   const std::size_t n = order_.size();
-  // Global x order: refresh the keys; sort only if they are no longer increasing.
+  // Global x order: refresh the keys; sort only if they are no longer strictly increasing.
   sorted_x_.resize(n);
   bool sorted = true;
   for (std::size_t a = 0; a < n; ++a) {
@@ -333,22 +389,30 @@ SRATRL_HOT void World::SortAndIndex() {
       sorted_x_[b] = xv;
     }
   }
-  // Lane membership (centre within lane_width/2 + 1 m; a car between two lanes is in both) as a bit mask per car.
+  // Lane membership (centre within lane_width/2 + 1 m; a car between two lanes is in both) as a bit mask per car,
+  // re-evaluated for the cars Integrate listed (all of them after a reset or near the road's ends).
   const RoadParams& road = params_.road;
   const double half_band = road.lane_width / 2 + 1.0;
   const double inv_width = 1.0 / road.lane_width;  // only picks the candidate lanes; membership is exact
   const int last_lane = road.lanes - 1;
-  bool rebuild = member_mask_.size() != n || lane_x_.size() != static_cast<std::size_t>(road.lanes) * n;
-  member_mask_.resize(n, 0);
-  own_lane_.resize(n, -1);
+  bool rebuild = member_mask_.size() != n || lane_idx_.size() != static_cast<std::size_t>(road.lanes) * n;
+  if (rebuild) {
+    member_mask_.assign(n, 0);
+    own_lane_.assign(n, -1);
+    moved_count_ = static_cast<int>(n);
+    moved_idx_.resize(n);
+    for (std::size_t v = 0; v < n; ++v) moved_idx_[v] = static_cast<int>(v);
+  }
   const double width = road.lane_width, x_lo = -kLaneVehicleLength, x_hi = road.length + kLaneVehicleLength;
   const double* __restrict xs_all = t.x.data();
   const double* __restrict ys_all = t.y.data();
   const int* __restrict lane = t.lane.data();
+  const int* __restrict moved = moved_idx_.data();
   std::uint32_t* __restrict masks = member_mask_.data();
   int* __restrict own_lane = own_lane_.data();
   bool changed = false;
-  for (std::size_t v = 0; v < n; ++v) {
+  for (int k = 0; k < moved_count_; ++k) {
+    const int v = moved[k];
     const double x = xs_all[v], y = ys_all[v];
     const double fy = y * inv_width;
     int lo = static_cast<int>(fy);
@@ -363,27 +427,15 @@ SRATRL_HOT void World::SortAndIndex() {
     masks[v] = mask;
     own_lane[v] = lane[v];
   }
-  rebuild |= changed;
-  // Same members in the same lanes: refresh their x; the lists stay valid while x increases strictly along them.
-  if (!rebuild) {
-    for (std::size_t k = 0; k < static_cast<std::size_t>(road.lanes) && !rebuild; ++k) {
-      double* xs = lane_x_.data() + k * n;
-      const int* idx = lane_idx_.data() + k * n;
-      const int count = lane_count_[k];
-      for (int s = 0; s < count; ++s) {
-        xs[s] = t.x[idx[s]];
-        rebuild |= s > 0 && !(xs[s - 1] < xs[s]);
-      }
-    }
-  }
-  if (rebuild) RebuildLanes();
+  // The lane lists are subsequences of the global order: with the same members and the order unchanged (strictly
+  // increasing, so no x ties either) they are still valid.
+  if (rebuild || changed || !sorted) RebuildLanes();
 }
 
 SRATRL_HOT void World::RebuildLanes() {
   const Traffic& t = traffic_;
   const std::size_t n = order_.size();
   const auto lanes = static_cast<std::size_t>(params_.road.lanes);
-  lane_x_.resize(lanes * n);
   lane_idx_.resize(lanes * n);
   lane_count_.assign(lanes, 0);
   own_front_.assign(n, -2);
@@ -395,7 +447,6 @@ SRATRL_HOT void World::RebuildLanes() {
       const int k = std::countr_zero(mask);
       const std::size_t slot = static_cast<std::size_t>(k) * n + static_cast<std::size_t>(lane_count_[k]);
       if (k == t.lane[v]) own_slot_[v] = lane_count_[k];
-      lane_x_[slot] = sorted_x_[a];
       lane_idx_[slot] = v;
       ++lane_count_[k];
     }
@@ -406,11 +457,11 @@ SRATRL_HOT void World::RebuildLanes() {
     const int s = own_slot_[v];
     if (s < 0) continue;
     const std::size_t base = static_cast<std::size_t>(t.lane[v]) * n;
-    const double* xs = lane_x_.data() + base;
     const int* idx = lane_idx_.data() + base;
     const int count = lane_count_[static_cast<std::size_t>(t.lane[v])];
-    const bool tie = (s > 0 && xs[s - 1] == xs[s]) || (s + 1 < count && xs[s + 1] == xs[s]) ||
-                     (s + 2 < count && xs[s + 2] == xs[s + 1]) || (s > 1 && xs[s - 2] == xs[s - 1]);
+    const auto xs = [&](int k) { return t.x[idx[k]]; };
+    const bool tie = (s > 0 && xs(s - 1) == xs(s)) || (s + 1 < count && xs(s + 1) == xs(s)) ||
+                     (s + 2 < count && xs(s + 2) == xs(s + 1)) || (s > 1 && xs(s - 2) == xs(s - 1));
     if (tie) continue;
     own_front_[v] = s + 1 < count ? idx[s + 1] : -1;
     own_rear_[v] = s > 0 ? idx[s - 1] : -1;

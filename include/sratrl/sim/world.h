@@ -57,6 +57,7 @@ class World {
  private:
   void ChangeLanePolicy(int i);
   void ComputeCommands();
+  void OwnLaneAcceleration();
   void Integrate();
   void HandleCollisions();
   void SortAndIndex();
@@ -72,9 +73,8 @@ class World {
   Traffic traffic_;
   // Derived per frame.
   std::vector<int> order_;  // vehicle indices sorted by (x, index)
-  // Per lane k, the members (|r| <= w/2 + 1) sorted by (x, index): lane_x_[k * n + s] and lane_idx_[k * n + s]
-  // for s < lane_count_[k] (flat, preallocated: no allocation per frame).
-  std::vector<double> lane_x_;
+  // Per lane k, the members (|r| <= w/2 + 1) sorted by (x, index): lane_idx_[k * n + s] for s < lane_count_[k]
+  // (flat, preallocated: no allocation per frame).
   std::vector<int> lane_idx_;
   std::vector<int> lane_count_;
   std::vector<int> own_front_, own_rear_;   // neighbours in the own lane; own_front_ = -2: not known (tie)
@@ -84,9 +84,15 @@ class World {
   std::vector<double> free_road_;           // own IDM free-road term (valid during the act phase only)
   std::vector<double> log_ratio_;           // simd: log(v / v0) of each car (for MOBIL with another delta)
   std::vector<double> sorted_x_;            // x of order_[k]
+  std::vector<int> front_;                  // own-lane leader of each car this frame (-1: none)
+  std::vector<double> own_acc_;             // IDM acceleration behind that leader (valid during the act phase)
   // Scratch.
   std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_;
   std::vector<int> all_idx_, changed_idx_, changing_;
+  std::vector<int> moved_idx_;   // cars whose lane data must be re-evaluated (moved_count_ of them)
+  int moved_count_ = 0;
+  bool moved_only_ = false;      // this frame re-evaluates moved_idx_ only
+  bool lanes_in_range_ = false;  // every car was within [0, length] at the last lane update
   std::vector<std::pair<int, int>> pairs_;
 };
 
