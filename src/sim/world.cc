@@ -1,6 +1,7 @@
 #include "sratrl/sim/world.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -440,32 +441,29 @@ SRATRL_HOT void World::RebuildLanes() {
   lane_count_.assign(lanes, 0);
   own_front_.assign(n, -2);
   own_rear_.assign(n, -1);
-  own_slot_.assign(n, -1);
+  // One pass in x order appends each car to the lists of its lanes; a car's own-lane neighbours are the members
+  // appended just before and just after it. A car off the road's ends is in no list and keeps -2 (the search).
+  std::array<int, 32> tail;  // last member appended to each lane (member masks have 32 bits)
+  tail.fill(-1);
+  const int* __restrict lane = t.lane.data();
   for (std::size_t a = 0; a < n; ++a) {
     const int v = order_[a];
     for (std::uint32_t mask = member_mask_[v]; mask != 0; mask &= mask - 1) {
       const int k = std::countr_zero(mask);
-      const std::size_t slot = static_cast<std::size_t>(k) * n + static_cast<std::size_t>(lane_count_[k]);
-      if (k == t.lane[v]) own_slot_[v] = lane_count_[k];
-      lane_idx_[slot] = v;
-      ++lane_count_[k];
+      lane_idx_[static_cast<std::size_t>(k) * n + static_cast<std::size_t>(lane_count_[k]++)] = v;
+      const int prev = tail[k];
+      if (prev >= 0 && lane[prev] == k) own_front_[prev] = v;
+      if (lane[v] == k) {
+        own_rear_[v] = prev;
+        own_front_[v] = -1;  // until a member follows
+      }
+      tail[k] = v;
     }
   }
-  // Own-lane neighbours of every car: the members next to it. An exact x tie with a neighbour is left to the
-  // general search (its tie rules are subtle and it almost never happens); a car off the road's ends has none.
-  for (std::size_t v = 0; v < n; ++v) {
-    const int s = own_slot_[v];
-    if (s < 0) continue;
-    const std::size_t base = static_cast<std::size_t>(t.lane[v]) * n;
-    const int* idx = lane_idx_.data() + base;
-    const int count = lane_count_[static_cast<std::size_t>(t.lane[v])];
-    const auto xs = [&](int k) { return t.x[idx[k]]; };
-    const bool tie = (s > 0 && xs(s - 1) == xs(s)) || (s + 1 < count && xs(s + 1) == xs(s)) ||
-                     (s + 2 < count && xs(s + 2) == xs(s + 1)) || (s > 1 && xs(s - 2) == xs(s - 1));
-    if (tie) continue;
-    own_front_[v] = s + 1 < count ? idx[s + 1] : -1;
-    own_rear_[v] = s > 0 ? idx[s - 1] : -1;
-  }
+  // An exact x tie is left to the general search (its tie rules are subtle and it almost never happens).
+  bool tie = false;
+  for (std::size_t a = 1; a < n; ++a) tie |= sorted_x_[a - 1] == sorted_x_[a];
+  if (tie) own_front_.assign(n, -2);
 }
 
 SRATRL_HOT void World::HandleCollisions() {

@@ -78,7 +78,6 @@ class World {
   std::vector<int> lane_idx_;
   std::vector<int> lane_count_;
   std::vector<int> own_front_, own_rear_;   // neighbours in the own lane; own_front_ = -2: not known (tie)
-  std::vector<int> own_slot_;               // each car's slot in its own lane's list (-1: not a member)
   std::vector<std::uint32_t> member_mask_;  // bit k: the car is a member of lane k
   std::vector<int> own_lane_;               // lane each car had when the lists were last checked
   std::vector<double> free_road_;           // own IDM free-road term (valid during the act phase only)
