@@ -201,23 +201,23 @@ void World::ChangeLanePolicy(int i) {
   if (t.target_lane[i] != lane) changing_.push_back(i);
 }
 
-void World::OwnLaneAcceleration() {
+SRATRL_HOT void World::OwnLaneAcceleration() {
   const Traffic& t = traffic_;
   const int n = t.size();
-  front_.resize(static_cast<std::size_t>(n));
   own_acc_.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) front_[i] = own_front_[i] != -2 ? own_front_[i] : SearchLane(i, t.lane[i]).front;
-  // IdmAccelerationOf(i, i, front) for every car in one branch-free pass: the divisions of consecutive cars overlap.
+  // IdmAccelerationOf(i, i, own front) for every car in one branch-free pass (cars whose front is not known, -2,
+  // are redone below).
   const double* __restrict x = t.x.data();
   const double* __restrict v = t.speed.data();
   const double* __restrict ch = t.cos_h.data();
   const double* __restrict sh = t.sin_h.data();
   const double* __restrict free_road = free_road_.data();
-  const int* __restrict front = front_.data();
+  const int* __restrict front = own_front_.data();
   double* __restrict out = own_acc_.data();
   const IdmParams& p = params_.idm;
   const double d0 = p.distance_wanted, time_wanted = p.time_wanted, a = p.comfort_acc_max, two_sqrt_ab = two_sqrt_ab_;
   const bool libm_pow = params_.exact_math;
+  bool unknown = false;
   for (int i = 0; i < n; ++i) {
     const int j = front[i] >= 0 ? front[i] : i;  // a free road computes a harmless dummy term
     const double c = ch[i], s = sh[i], vi = v[i];
@@ -226,6 +226,11 @@ void World::OwnLaneAcceleration() {
     const double q = desired / NotZero(x[j] - x[i]);
     const double interaction = a * (libm_pow ? LibmPow(q, 2.0) : q * q);
     out[i] = front[i] >= 0 ? free_road[i] - interaction : free_road[i];
+    unknown |= front[i] == -2;
+  }
+  if (!unknown) return;
+  for (int i = 0; i < n; ++i) {
+    if (front[i] == -2) out[i] = IdmAccelerationOf(i, i, SearchLane(i, t.lane[i]).front);
   }
 }
 
@@ -239,22 +244,28 @@ SRATRL_HOT void World::ComputeCommands() {
   v0_.resize(m);
   free_road_.resize(m);
   log_ratio_.resize(m);
+  changing_.resize(m);
+  deciding_.resize(m);
   act_phase_ = true;
   // Own free-road terms first: they depend only on the pre-frame state and the (already updated) ego target.
-  changing_.clear();
-  for (int i = 0; i < n; ++i) {
-    v0_[i] = IdmClippedTargetSpeed(t.target_speed[i], params_.road.speed_limit);
-    if (t.lane[i] != t.target_lane[i]) changing_.push_back(i);
-  }
+  const double speed_limit = params_.road.speed_limit;
+  for (int i = 0; i < n; ++i) v0_[i] = IdmClippedTargetSpeed(t.target_speed[i], speed_limit);
   BatchFreeRoad(params_.exact_math, params_.idm.comfort_acc_max, n, t.speed.data(), v0_.data(), t.delta.data(),
                 free_road_.data(), log_ratio_.data());
   OwnLaneAcceleration();
+  // The cars changing lane, and the IDM cars that run the lane-change policy (changing, or at a decision point),
+  // listed without a branch per car (most cars are neither).
   const double delay = params_.mobil.lane_change_delay;
-  for (int i = 1; i < n; ++i) {
-    // Most cars are neither changing lane nor at a decision point: skip the call for them.
-    if (t.crashed[i] || (t.lane[i] == t.target_lane[i] && !(delay < t.timer[i]))) continue;
-    ChangeLanePolicy(i);
+  int changing = 0, deciding = 0;
+  for (int i = 0; i < n; ++i) {
+    const bool is_changing = t.lane[i] != t.target_lane[i];
+    changing_[changing] = i;
+    changing += is_changing ? 1 : 0;
+    deciding_[deciding] = i;
+    deciding += (i > 0 && !t.crashed[i] && (is_changing || delay < t.timer[i])) ? 1 : 0;
   }
+  changing_.resize(static_cast<std::size_t>(changing));  // ChangeLanePolicy appends the cars it sends off
+  for (int k = 0; k < deciding; ++k) ChangeLanePolicy(deciding_[k]);
   for (int i = 0; i < n; ++i) r_[i] = LaneLateral(params_.road, t.target_lane[i], t.y[i]);
   steer_.resize(m);
   half_tan_.resize(m);
@@ -263,26 +274,34 @@ SRATRL_HOT void World::ComputeCommands() {
   const IdmParams& idm = params_.idm;
   const BodyParams& body = params_.body;
   const double dt = params_.dt;
-  // Ego: steering + unbounded speed tracking.
-  t.steering[0] = steer_[0];
-  t.acceleration[0] = SpeedControl(params_.control, t.target_speed[0], t.speed[0]);
+  double* __restrict acc = t.acceleration.data();
+  double* __restrict steering = t.steering.data();
+  double* __restrict timer = t.timer.data();
+  const double* __restrict speed = t.speed.data();
+  const double* __restrict own_acc = own_acc_.data();
+  const double* __restrict steer = steer_.data();
+  // IDM cars: own-lane IDM, clipped; the ego: steering + unbounded speed tracking.
+  for (int i = 1; i < n; ++i) {
+    timer[i] += dt;  // IDMVehicle.step; the act phase has read every timer by now
+    acc[i] = Clip(own_acc[i], -idm.acc_max, idm.acc_max);
+  }
+  acc[0] = SpeedControl(params_.control, t.target_speed[0], speed[0]);
+  for (int i = 0; i < n; ++i) steering[i] = steer[i];
+  // A car changing lane also keeps behind the leader in its target lane (the clip commutes with the min).
+  for (const int i : changing_) {
+    if (i == 0 || t.lane[i] == t.target_lane[i]) continue;  // the ego, or a change aborted this frame
+    const double target = IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front);
+    acc[i] = Clip(std::min(own_acc[i], target), -idm.acc_max, idm.acc_max);
+  }
+  // clip_actions: a crashed car steers straight and brakes with a = -v (whatever its last command), and the speed
+  // guard limits every car's acceleration.
+  const std::uint8_t* __restrict crashed = t.crashed.data();
+  double* __restrict half_tan = half_tan_.data();
   for (int i = 0; i < n; ++i) {
-    if (i > 0) t.timer[i] += dt;  // IDMVehicle.step; the act phase has read every timer by now
-    if (t.crashed[i]) {
-      // A crashed IDM car keeps its last command, and clip_actions overrides any car's command when crashed:
-      // steer straight, brake with a = -v.
-      t.steering[i] = 0;
-      half_tan_[i] = 0;
-      t.acceleration[i] = -1.0 * t.speed[i];
-    } else if (i > 0) {
-      t.steering[i] = steer_[i];
-      double acc = own_acc_[i];
-      if (t.lane[i] != t.target_lane[i]) {
-        acc = std::min(acc, IdmAccelerationOf(i, i, FindNeighbours(i, t.target_lane[i]).front));
-      }
-      t.acceleration[i] = Clip(acc, -idm.acc_max, idm.acc_max);
-    }
-    t.acceleration[i] = LimitAcceleration(body, t.speed[i], t.acceleration[i]);  // clip_actions' speed guard
+    const bool c = crashed[i] != 0;
+    steering[i] = c ? 0.0 : steering[i];
+    half_tan[i] = c ? 0.0 : half_tan[i];
+    acc[i] = LimitAcceleration(body, speed[i], c ? -1.0 * speed[i] : acc[i]);
   }
   act_phase_ = false;  // the free-road cache is only valid for this frame's act phase
 }

@@ -83,11 +83,10 @@ class World {
   std::vector<double> free_road_;           // own IDM free-road term (valid during the act phase only)
   std::vector<double> log_ratio_;           // simd: log(v / v0) of each car (for MOBIL with another delta)
   std::vector<double> sorted_x_;            // x of order_[k]
-  std::vector<int> front_;                  // own-lane leader of each car this frame (-1: none)
   std::vector<double> own_acc_;             // IDM acceleration behind that leader (valid during the act phase)
   // Scratch.
   std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_;
-  std::vector<int> all_idx_, changed_idx_, changing_;
+  std::vector<int> all_idx_, changed_idx_, changing_, deciding_;
   std::vector<int> moved_idx_;   // cars whose lane data must be re-evaluated (moved_count_ of them)
   int moved_count_ = 0;
   bool moved_only_ = false;      // this frame re-evaluates moved_idx_ only
