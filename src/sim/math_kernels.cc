@@ -16,6 +16,7 @@ void BicycleRates(double half_length, int n, const BicycleInputs& in, double* vx
 void SinCos(int n, const int* idx, const double* heading, double* c, double* s);
 void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
               double* log_ratio);
+bool OwnLaneIdm(const IdmParams& p, double two_sqrt_ab, int n, const OwnLaneInputs& in, double* out);
 }  // namespace avx2
 
 bool SimdAvailable() {
@@ -78,6 +79,24 @@ void BatchFreeRoad(bool exact, double comfort_acc, int n, const double* speed, c
   IdmParams p;
   p.comfort_acc_max = comfort_acc;
   for (int i = 0; i < n; ++i) out[i] = IdmFreeRoad(p, delta[i], speed[i], v0[i]);
+}
+
+bool BatchOwnLaneIdm(bool exact, const IdmParams& p, double two_sqrt_ab, int n, const OwnLaneInputs& in, double* out) {
+  if (!exact && SimdAvailable()) return avx2::OwnLaneIdm(p, two_sqrt_ab, n, in, out);
+  bool unknown = false;
+  for (int i = 0; i < n; ++i) {
+    const int j = in.front[i];
+    unknown |= j == -2;
+    if (j < 0) {
+      out[i] = in.free_road[i];
+      continue;
+    }
+    const double c = in.cos_h[i], s = in.sin_h[i], v = in.speed[i];
+    const double dvx = v * c - in.speed[j] * in.cos_h[j], dvy = v * s - in.speed[j] * in.sin_h[j];
+    const double desired = (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab;
+    out[i] = in.free_road[i] - IdmInteraction(p, desired, in.x[j] - in.x[i], true);
+  }
+  return unknown;
 }
 
 }  // namespace sratrl::sim

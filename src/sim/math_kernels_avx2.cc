@@ -42,6 +42,12 @@ inline __m256d WrapToPi4(__m256d x) {
   return _mm256_load_pd(v);
 }
 
+// base[idx[k]] for k < 4 (the masked form: GCC 12 warns about the unmasked one's internal source operand).
+inline __m256d Gather4(const double* base, __m128i idx) {
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, idx, all, 8);
+}
+
 // Scratch for packing the non-trivial vehicles into whole vectors of 4 (fixed capacity, no allocation per call).
 struct Pack {
   std::vector<int> idx;
@@ -193,6 +199,51 @@ void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, 
       log_ratio[i + k] = lr[k];
     }
   }
+}
+
+bool OwnLaneIdm(const IdmParams& p, double two_sqrt_ab, int n, const OwnLaneInputs& in, double* out) {
+  // 4 cars at a time, their leaders' state gathered; a car without a leader gathers its own (a harmless dummy term
+  // that the blend discards).
+  const __m256d d0 = _mm256_set1_pd(p.distance_wanted), time_wanted = _mm256_set1_pd(p.time_wanted);
+  const __m256d a = _mm256_set1_pd(p.comfort_acc_max), denom = _mm256_set1_pd(two_sqrt_ab);
+  const __m128i minus_one = _mm_set1_epi32(-1), minus_two = _mm_set1_epi32(-2);
+  __m128i unknown = _mm_setzero_si128();
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const __m128i f = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in.front + i));
+    const __m128i has = _mm_cmpgt_epi32(f, minus_one);
+    unknown = _mm_or_si128(unknown, _mm_cmpeq_epi32(f, minus_two));
+    const __m128i j = _mm_blendv_epi8(_mm_setr_epi32(i, i + 1, i + 2, i + 3), f, has);
+    const __m256d vj = Gather4(in.speed, j), cj = Gather4(in.cos_h, j);
+    const __m256d sj = Gather4(in.sin_h, j), xj = Gather4(in.x, j);
+    const __m256d c = _mm256_loadu_pd(in.cos_h + i), s = _mm256_loadu_pd(in.sin_h + i);
+    const __m256d v = _mm256_loadu_pd(in.speed + i), x = _mm256_loadu_pd(in.x + i);
+    const __m256d dvx = _mm256_sub_pd(_mm256_mul_pd(v, c), _mm256_mul_pd(vj, cj));
+    const __m256d dvy = _mm256_sub_pd(_mm256_mul_pd(v, s), _mm256_mul_pd(vj, sj));
+    const __m256d closing = _mm256_add_pd(_mm256_mul_pd(dvx, c), _mm256_mul_pd(dvy, s));
+    const __m256d desired = _mm256_add_pd(_mm256_add_pd(d0, _mm256_mul_pd(v, time_wanted)),
+                                          _mm256_div_pd(_mm256_mul_pd(v, closing), denom));
+    const __m256d q = _mm256_div_pd(desired, NotZero4(_mm256_sub_pd(xj, x)));
+    const __m256d free_road = _mm256_loadu_pd(in.free_road + i);
+    const __m256d with_leader = _mm256_sub_pd(free_road, _mm256_mul_pd(a, _mm256_mul_pd(q, q)));
+    const __m256d has_pd = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(has));
+    _mm256_storeu_pd(out + i, _mm256_blendv_pd(free_road, with_leader, has_pd));
+  }
+  bool any_unknown = _mm_movemask_epi8(unknown) != 0;
+  for (; i < n; ++i) {  // the last 1-3 cars: the same operations, one at a time
+    const int j = in.front[i];
+    any_unknown |= j == -2;
+    if (j < 0) {
+      out[i] = in.free_road[i];
+      continue;
+    }
+    const double c = in.cos_h[i], s = in.sin_h[i], v = in.speed[i];
+    const double dvx = v * c - in.speed[j] * in.cos_h[j], dvy = v * s - in.speed[j] * in.sin_h[j];
+    const double desired = (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab;
+    const double q = desired / NotZero(in.x[j] - in.x[i]);
+    out[i] = in.free_road[i] - p.comfort_acc_max * (q * q);
+  }
+  return any_unknown;
 }
 
 }  // namespace sratrl::sim::avx2

@@ -201,36 +201,15 @@ void World::ChangeLanePolicy(int i) {
   if (t.target_lane[i] != lane) changing_.push_back(i);
 }
 
-SRATRL_HOT void World::OwnLaneAcceleration() {
+void World::OwnLaneAcceleration() {
   const Traffic& t = traffic_;
   const int n = t.size();
   own_acc_.resize(static_cast<std::size_t>(n));
-  // IdmAccelerationOf(i, i, own front) for every car in one branch-free pass (cars whose front is not known, -2,
-  // are redone below).
-  const double* __restrict x = t.x.data();
-  const double* __restrict v = t.speed.data();
-  const double* __restrict ch = t.cos_h.data();
-  const double* __restrict sh = t.sin_h.data();
-  const double* __restrict free_road = free_road_.data();
-  const int* __restrict front = own_front_.data();
-  double* __restrict out = own_acc_.data();
-  const IdmParams& p = params_.idm;
-  const double d0 = p.distance_wanted, time_wanted = p.time_wanted, a = p.comfort_acc_max, two_sqrt_ab = two_sqrt_ab_;
-  const bool libm_pow = params_.exact_math;
-  bool unknown = false;
-  for (int i = 0; i < n; ++i) {
-    const int j = front[i] >= 0 ? front[i] : i;  // a free road computes a harmless dummy term
-    const double c = ch[i], s = sh[i], vi = v[i];
-    const double dvx = vi * c - v[j] * ch[j], dvy = vi * s - v[j] * sh[j];
-    const double desired = (d0 + vi * time_wanted) + (vi * (dvx * c + dvy * s)) / two_sqrt_ab;
-    const double q = desired / NotZero(x[j] - x[i]);
-    const double interaction = a * (libm_pow ? LibmPow(q, 2.0) : q * q);
-    out[i] = front[i] >= 0 ? free_road[i] - interaction : free_road[i];
-    unknown |= front[i] == -2;
-  }
-  if (!unknown) return;
-  for (int i = 0; i < n; ++i) {
-    if (front[i] == -2) out[i] = IdmAccelerationOf(i, i, SearchLane(i, t.lane[i]).front);
+  const OwnLaneInputs in{own_front_.data(), t.x.data(),      t.speed.data(),
+                         t.cos_h.data(),    t.sin_h.data(), free_road_.data()};
+  if (!BatchOwnLaneIdm(params_.exact_math, params_.idm, two_sqrt_ab_, n, in, own_acc_.data())) return;
+  for (int i = 0; i < n; ++i) {  // leaders not known from the lane lists (an x tie): the general search
+    if (own_front_[i] == -2) own_acc_[i] = IdmAccelerationOf(i, i, SearchLane(i, t.lane[i]).front);
   }
 }
 

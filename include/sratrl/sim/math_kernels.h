@@ -35,6 +35,20 @@ void BatchSinCos(bool exact, int n, const int* idx, const double* heading, doubl
 void BatchFreeRoad(bool exact, double comfort_acc, int n, const double* speed, const double* v0, const double* delta,
                    double* out, double* log_ratio);
 
+/// IDM acceleration of each of n cars behind its own-lane leader front[i] (-1: a free road, out[i] = free_road[i]):
+/// free_road[i] - a (d* / d)^2 with d* from the follower's heading (IdmDesiredGap with 2 sqrt(a b) given), exactly
+/// the expression of World::IdmAccelerationOf. Cars with front[i] = -2 (unknown) are left to the caller; returns
+/// whether there is any. The exact form squares with libm's pow as highway-env does, the simd form with q * q.
+struct OwnLaneInputs {
+  const int* front;
+  const double* x;
+  const double* speed;
+  const double* cos_h;
+  const double* sin_h;
+  const double* free_road;
+};
+bool BatchOwnLaneIdm(bool exact, const IdmParams& p, double two_sqrt_ab, int n, const OwnLaneInputs& in, double* out);
+
 /// Whether this process can run the SIMD kernels (AVX2); otherwise `simd` falls back to `exact`.
 [[nodiscard]] bool SimdAvailable();
 
