@@ -54,6 +54,7 @@ void World::Refresh() {
   order_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) order_[i] = i;
   member_mask_.clear();     // forces a full rebuild of the lane lists
+  lane_pos_valid_ = false;
   lanes_in_range_ = false;  // and a full lane update at the next move
   pending_impacts_ = true;  // the state may carry impacts set from outside
   SortAndIndex();
@@ -100,6 +101,13 @@ Neighbours World::SearchLane(int vehicle, int lane) const {
   const std::size_t n = order_.size();
   const int* idx = lane_idx_.data() + static_cast<std::size_t>(lane) * n;
   const int count = lane_count_[static_cast<std::size_t>(lane)];
+  if (lane_pos_valid_) {
+    // No x ties: the members before the car's place in the list are behind it, the others (but itself) ahead.
+    const auto lanes = static_cast<std::size_t>(params_.road.lanes);
+    const int p = lane_pos_[static_cast<std::size_t>(vehicle) * lanes + static_cast<std::size_t>(lane)];
+    const int ahead = p + static_cast<int>((member_mask_[vehicle] >> lane) & 1U);
+    return {ahead < count ? idx[ahead] : -1, p > 0 ? idx[p - 1] : -1};
+  }
   const double* x = traffic_.x.data();
   const double s = x[vehicle];
   // First member with x >= s.
@@ -444,8 +452,11 @@ SRATRL_HOT void World::RebuildLanes() {
   std::array<int, 32> tail;  // last member appended to each lane (member masks have 32 bits)
   tail.fill(-1);
   const int* __restrict lane = t.lane.data();
+  lane_pos_.resize(lanes * n);
   for (std::size_t a = 0; a < n; ++a) {
     const int v = order_[a];
+    int* pos = lane_pos_.data() + static_cast<std::size_t>(v) * lanes;
+    for (std::size_t k = 0; k < lanes; ++k) pos[k] = lane_count_[k];  // (a few lanes: no memmove call)
     for (std::uint32_t mask = member_mask_[v]; mask != 0; mask &= mask - 1) {
       const int k = std::countr_zero(mask);
       lane_idx_[static_cast<std::size_t>(k) * n + static_cast<std::size_t>(lane_count_[k]++)] = v;
@@ -462,6 +473,7 @@ SRATRL_HOT void World::RebuildLanes() {
   bool tie = false;
   for (std::size_t a = 1; a < n; ++a) tie |= sorted_x_[a - 1] == sorted_x_[a];
   if (tie) own_front_.assign(n, -2);
+  lane_pos_valid_ = !tie;
 }
 
 SRATRL_HOT void World::HandleCollisions() {

@@ -76,6 +76,8 @@ class World {
   // Per lane k, the members (|r| <= w/2 + 1) sorted by (x, index): lane_idx_[k * n + s] for s < lane_count_[k]
   // (flat, preallocated: no allocation per frame).
   std::vector<int> lane_idx_;
+  std::vector<int> lane_pos_;    // lane_pos_[v * lanes + k]: members of lane k before car v in (x, index) order
+  bool lane_pos_valid_ = false;  // lane_pos_ is current and there is no x tie
   std::vector<int> lane_count_;
   std::vector<int> own_front_, own_rear_;   // neighbours in the own lane; own_front_ = -2: not known (tie)
   std::vector<std::uint32_t> member_mask_;  // bit k: the car is a member of lane k
