@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "sratrl/sim/bicycle.h"
 #include "sratrl/sim/collision.h"
@@ -244,12 +245,22 @@ SRATRL_HOT void World::ComputeCommands() {
   // listed without a branch per car (most cars are neither).
   const double delay = params_.mobil.lane_change_delay;
   int changing = 0, deciding = 0;
-  for (int i = 0; i < n; ++i) {
-    const bool is_changing = t.lane[i] != t.target_lane[i];
-    changing_[changing] = i;
-    changing += is_changing ? 1 : 0;
-    deciding_[deciding] = i;
-    deciding += (i > 0 && !t.crashed[i] && (is_changing || delay < t.timer[i])) ? 1 : 0;
+  {
+    const int* __restrict lane = t.lane.data();
+    const int* __restrict target_lane = t.target_lane.data();
+    const double* __restrict timer = t.timer.data();
+    const std::uint8_t* __restrict crashed = t.crashed.data();
+    int* __restrict changing_idx = changing_.data();
+    int* __restrict deciding_idx = deciding_.data();
+    for (int i = 0; i < n; ++i) {
+      // Bitwise, not short-circuit: no branch.
+      const int is_changing = lane[i] != target_lane[i];
+      changing_idx[changing] = i;
+      changing += is_changing;
+      deciding_idx[deciding] = i;
+      deciding += static_cast<int>(i > 0) & static_cast<int>(crashed[i] == 0) &
+                  (is_changing | static_cast<int>(delay < timer[i]));
+    }
   }
   changing_.resize(static_cast<std::size_t>(changing));  // ChangeLanePolicy appends the cars it sends off
   for (int k = 0; k < deciding; ++k) ChangeLanePolicy(deciding_[k]);
@@ -284,11 +295,16 @@ SRATRL_HOT void World::ComputeCommands() {
   // guard limits every car's acceleration.
   const std::uint8_t* __restrict crashed = t.crashed.data();
   double* __restrict half_tan = half_tan_.data();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) {
     const bool c = crashed[i] != 0;
     steering[i] = c ? 0.0 : steering[i];
     half_tan[i] = c ? 0.0 : half_tan[i];
-    acc[i] = LimitAcceleration(body, speed[i], c ? -1.0 * speed[i] : acc[i]);
+    // LimitAcceleration as selects (at most one of the two bounds applies; min/max with an infinity is exact).
+    const double v = speed[i];
+    const double hi = v > body.max_speed ? 1.0 * (body.max_speed - v) : kInf;
+    const double lo = v < body.min_speed ? 1.0 * (body.min_speed - v) : -kInf;
+    acc[i] = std::max(std::min(c ? -1.0 * v : acc[i], hi), lo);
   }
   act_phase_ = false;  // the free-road cache is only valid for this frame's act phase
 }
