@@ -234,6 +234,7 @@ SRATRL_HOT void World::ComputeCommands() {
   log_ratio_.resize(m);
   changing_.resize(m);
   deciding_.resize(m);
+  crashed_.resize(m);
   act_phase_ = true;
   // Own free-road terms first: they depend only on the pre-frame state and the (already updated) ego target.
   const double speed_limit = params_.road.speed_limit;
@@ -244,7 +245,7 @@ SRATRL_HOT void World::ComputeCommands() {
   // The cars changing lane, and the IDM cars that run the lane-change policy (changing, or at a decision point),
   // listed without a branch per car (most cars are neither).
   const double delay = params_.mobil.lane_change_delay;
-  int changing = 0, deciding = 0;
+  int changing = 0, deciding = 0, crashed_count = 0;
   {
     const int* __restrict lane = t.lane.data();
     const int* __restrict target_lane = t.target_lane.data();
@@ -252,14 +253,17 @@ SRATRL_HOT void World::ComputeCommands() {
     const std::uint8_t* __restrict crashed = t.crashed.data();
     int* __restrict changing_idx = changing_.data();
     int* __restrict deciding_idx = deciding_.data();
+    int* __restrict crashed_idx = crashed_.data();
     for (int i = 0; i < n; ++i) {
       // Bitwise, not short-circuit: no branch.
       const int is_changing = lane[i] != target_lane[i];
+      const int is_crashed = crashed[i] != 0;
       changing_idx[changing] = i;
       changing += is_changing;
       deciding_idx[deciding] = i;
-      deciding += static_cast<int>(i > 0) & static_cast<int>(crashed[i] == 0) &
-                  (is_changing | static_cast<int>(delay < timer[i]));
+      deciding += static_cast<int>(i > 0) & (is_crashed ^ 1) & (is_changing | static_cast<int>(delay < timer[i]));
+      crashed_idx[crashed_count] = i;
+      crashed_count += is_crashed;
     }
   }
   changing_.resize(static_cast<std::size_t>(changing));  // ChangeLanePolicy appends the cars it sends off
@@ -292,19 +296,21 @@ SRATRL_HOT void World::ComputeCommands() {
     acc[i] = Clip(std::min(own_acc[i], target), -idm.acc_max, idm.acc_max);
   }
   // clip_actions: a crashed car steers straight and brakes with a = -v (whatever its last command), and the speed
-  // guard limits every car's acceleration.
-  const std::uint8_t* __restrict crashed = t.crashed.data();
-  double* __restrict half_tan = half_tan_.data();
+  // guard limits every car's acceleration (as selects: at most one of the two bounds applies, and min/max with an
+  // infinity is exact, so the loop vectorises).
+  for (int k = 0; k < crashed_count; ++k) {
+    const int i = crashed_[k];
+    steering[i] = 0;
+    half_tan_[i] = 0;
+    acc[i] = -1.0 * speed[i];
+  }
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double max_speed = body.max_speed, min_speed = body.min_speed;
   for (int i = 0; i < n; ++i) {
-    const bool c = crashed[i] != 0;
-    steering[i] = c ? 0.0 : steering[i];
-    half_tan[i] = c ? 0.0 : half_tan[i];
-    // LimitAcceleration as selects (at most one of the two bounds applies; min/max with an infinity is exact).
     const double v = speed[i];
-    const double hi = v > body.max_speed ? 1.0 * (body.max_speed - v) : kInf;
-    const double lo = v < body.min_speed ? 1.0 * (body.min_speed - v) : -kInf;
-    acc[i] = std::max(std::min(c ? -1.0 * v : acc[i], hi), lo);
+    const double hi = v > max_speed ? 1.0 * (max_speed - v) : kInf;
+    const double lo = v < min_speed ? 1.0 * (min_speed - v) : -kInf;
+    acc[i] = std::max(std::min(acc[i], hi), lo);
   }
   act_phase_ = false;  // the free-road cache is only valid for this frame's act phase
 }

@@ -88,7 +88,7 @@ class World {
   std::vector<double> own_acc_;             // IDM acceleration behind that leader (valid during the act phase)
   // Scratch.
   std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_;
-  std::vector<int> all_idx_, changed_idx_, changing_, deciding_;
+  std::vector<int> all_idx_, changed_idx_, changing_, deciding_, crashed_;
   std::vector<int> moved_idx_;   // cars whose lane data must be re-evaluated (moved_count_ of them)
   int moved_count_ = 0;
   bool moved_only_ = false;      // this frame re-evaluates moved_idx_ only
