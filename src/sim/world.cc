@@ -54,11 +54,10 @@ void World::Refresh() {
   BatchSinCos(params_.exact_math, n, all_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
   order_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) order_[i] = i;
-  member_mask_.clear();     // forces a full rebuild of the lane lists
+  member_mask_.clear();  // forces a full rebuild of the lane lists
   lane_pos_valid_ = false;
-  lanes_in_range_ = false;  // and a full lane update at the next move
   pending_impacts_ = true;  // the state may carry impacts set from outside
-  SortAndIndex();
+  SortAndIndex(false);
 }
 
 void World::ApplyEgoAction(MetaAction action) {
@@ -87,7 +86,7 @@ void World::ApplyEgoAction(MetaAction action) {
 void World::Frame() {
   ComputeCommands();
   Integrate();
-  SortAndIndex();
+  SortAndIndex(true);
   HandleCollisions();
 }
 
@@ -315,13 +314,34 @@ SRATRL_HOT void World::ComputeCommands() {
   act_phase_ = false;  // the free-road cache is only valid for this frame's act phase
 }
 
+namespace {
+
+// The Euler step of every car (the accelerations already through clip_actions), and which of its heading (bit 0)
+// and y (bit 1) changed bits. A function of its own so that the restrict qualifiers hold and the loop vectorises.
+SRATRL_HOT void MoveAll(int n, double dt, double* __restrict x, double* __restrict y, double* __restrict heading,
+                        double* __restrict v, const double* __restrict vx, const double* __restrict vy,
+                        const double* __restrict w, const double* __restrict acc, std::int64_t* __restrict flags) {
+  for (int i = 0; i < n; ++i) {
+    x[i] += vx[i] * dt;
+    const double ny = y[i] + vy[i] * dt;
+    const double h = heading[i] + w[i] * dt;
+    const std::int64_t h_changed = std::bit_cast<std::uint64_t>(h) != std::bit_cast<std::uint64_t>(heading[i]);
+    const std::int64_t y_changed = std::bit_cast<std::uint64_t>(ny) != std::bit_cast<std::uint64_t>(y[i]);
+    flags[i] = h_changed | (y_changed << 1);
+    y[i] = ny;
+    heading[i] = h;
+    v[i] += acc[i] * dt;
+  }
+}
+
+}  // namespace
+
 SRATRL_HOT void World::Integrate() {
   Traffic& t = traffic_;
   const int n = t.size();
   const auto m = static_cast<std::size_t>(n);
   const double dt = params_.dt;
   const BodyParams body = params_.body;
-  const double* __restrict acc = t.acceleration.data();  // already through clip_actions (ComputeCommands)
   vx_.resize(m);
   vy_.resize(m);
   w_.resize(m);
@@ -330,35 +350,19 @@ SRATRL_HOT void World::Integrate() {
   BatchBicycleRates(params_.exact_math, body.length / 2, n, in, vx_.data(), vy_.data(), w_.data());
   changed_idx_.resize(m);
   moved_idx_.resize(m);
+  move_flags_.resize(m);
   int changed = 0, moved = 0;
-  double x_min = t.x[0], x_max = t.x[0];
+  MoveAll(n, dt, t.x.data(), t.y.data(), t.heading.data(), t.speed.data(), vx_.data(), vy_.data(), w_.data(),
+          t.acceleration.data(), move_flags_.data());
   {
-    double* __restrict x = t.x.data();
-    double* __restrict y = t.y.data();
-    double* __restrict heading = t.heading.data();
-    double* __restrict v = t.speed.data();
-    const double* __restrict vx = vx_.data();
-    const double* __restrict vy = vy_.data();
-    const double* __restrict w = w_.data();
+    const std::int64_t* __restrict flags = move_flags_.data();
     int* __restrict changed_idx = changed_idx_.data();
     int* __restrict moved_idx = moved_idx_.data();
-    for (int i = 0; i < n; ++i) {
-      x[i] += vx[i] * dt;
-      x_min = std::min(x_min, x[i]);
-      x_max = std::max(x_max, x[i]);
-      const double ny = y[i] + vy[i] * dt;
-      const double h = heading[i] + w[i] * dt;
-      // Same bits, same cos/sin: only changed headings are re-evaluated; only cars whose y or heading changed can
-      // change lane (listed without a branch).
-      const bool h_changed = std::bit_cast<std::uint64_t>(h) != std::bit_cast<std::uint64_t>(heading[i]);
-      const bool y_changed = std::bit_cast<std::uint64_t>(ny) != std::bit_cast<std::uint64_t>(y[i]);
+    for (int i = 0; i < n; ++i) {  // the two lists, without a branch
       changed_idx[changed] = i;
-      changed += h_changed ? 1 : 0;
+      changed += static_cast<int>(flags[i] & 1);
       moved_idx[moved] = i;
-      moved += (h_changed || y_changed) ? 1 : 0;
-      y[i] = ny;
-      heading[i] = h;
-      v[i] += acc[i] * dt;
+      moved += static_cast<int>(flags[i] != 0);
     }
   }
   // A predicted collision of the previous frame: pushed apart (after the move, as Vehicle.step) and crashed.
@@ -367,8 +371,6 @@ SRATRL_HOT void World::Integrate() {
       if (!t.has_impact[i]) continue;
       t.x[i] += t.impact_x[i];
       t.y[i] += t.impact_y[i];
-      x_min = std::min(x_min, t.x[i]);
-      x_max = std::max(x_max, t.x[i]);
       t.crashed[i] = 1;
       t.has_impact[i] = 0;
       moved_idx_[moved++] = i;  // may repeat a car: the lane updates below are idempotent
@@ -376,24 +378,10 @@ SRATRL_HOT void World::Integrate() {
     pending_impacts_ = false;
   }
   BatchSinCos(params_.exact_math, changed, changed_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
-  // on_state_update. While every car stays within [0, length] (before and after this move), a car's closest lane
-  // and lane memberships depend on y and heading only (road.h's fast path, SortAndIndex's bands), so only the cars
-  // whose y or heading changed are re-evaluated.
-  const bool in_range = 0 <= x_min && x_max <= params_.road.length;
-  moved_only_ = in_range && lanes_in_range_;
-  lanes_in_range_ = in_range;
-  if (!moved_only_) {
-    moved = n;
-    for (int i = 0; i < n; ++i) moved_idx_[i] = i;
-  }
-  moved_count_ = moved;
-  for (int k = 0; k < moved; ++k) {
-    const int i = moved_idx_[k];
-    t.lane[i] = ClosestLane(params_.road, t.x[i], t.y[i], t.heading[i]);
-  }
+  moved_count_ = moved;  // on_state_update (the closest lane) follows in SortAndIndex, which knows the x range
 }
 
-SRATRL_HOT void World::SortAndIndex() {
+SRATRL_HOT void World::SortAndIndex(bool after_move) {
   const Traffic& t = traffic_;
   const std::size_t n = order_.size();
   // Global x order: refresh the keys; sort only if they are no longer strictly increasing.
@@ -418,19 +406,33 @@ SRATRL_HOT void World::SortAndIndex() {
       sorted_x_[b] = xv;
     }
   }
-  // Lane membership (centre within lane_width/2 + 1 m; a car between two lanes is in both) as a bit mask per car,
-  // re-evaluated for the cars Integrate listed (all of them after a reset or near the road's ends).
+  // on_state_update: the closest lane. While every car stays within [0, length] (before and after this move), a
+  // car's closest lane and lane memberships depend on its y and heading only (road.h's fast path, the bands below),
+  // so only the cars Integrate listed (y or heading changed, or pushed by an impact) are re-evaluated.
   const RoadParams& road = params_.road;
+  // After Refresh (after_move false) the lanes are the given ones, and the next move re-evaluates every car.
+  const bool in_range = n > 0 && 0 <= sorted_x_[0] && sorted_x_[n - 1] <= road.length;
+  const bool moved_only = after_move && in_range && lanes_in_range_;
+  lanes_in_range_ = after_move && in_range;
+  moved_idx_.resize(n);
+  if (!moved_only) {
+    moved_count_ = static_cast<int>(n);
+    for (std::size_t v = 0; v < n; ++v) moved_idx_[v] = static_cast<int>(v);
+  }
+  if (after_move) {
+    for (int k = 0; k < moved_count_; ++k) {
+      const int i = moved_idx_[k];
+      traffic_.lane[i] = ClosestLane(road, t.x[i], t.y[i], t.heading[i]);
+    }
+  }
+  // Lane membership (centre within lane_width/2 + 1 m; a car between two lanes is in both) as a bit mask per car.
   const double half_band = road.lane_width / 2 + 1.0;
   const double inv_width = 1.0 / road.lane_width;  // only picks the candidate lanes; membership is exact
   const int last_lane = road.lanes - 1;
-  bool rebuild = member_mask_.size() != n || lane_idx_.size() != static_cast<std::size_t>(road.lanes) * n;
+  const bool rebuild = member_mask_.size() != n || lane_idx_.size() != static_cast<std::size_t>(road.lanes) * n;
   if (rebuild) {
     member_mask_.assign(n, 0);
     own_lane_.assign(n, -1);
-    moved_count_ = static_cast<int>(n);
-    moved_idx_.resize(n);
-    for (std::size_t v = 0; v < n; ++v) moved_idx_[v] = static_cast<int>(v);
   }
   const double width = road.lane_width, x_lo = -kLaneVehicleLength, x_hi = road.length + kLaneVehicleLength;
   const double* __restrict xs_all = t.x.data();

@@ -60,7 +60,7 @@ class World {
   void OwnLaneAcceleration();
   void Integrate();
   void HandleCollisions();
-  void SortAndIndex();
+  void SortAndIndex(bool after_move);
   void RebuildLanes();
   [[nodiscard]] double DesiredGap(int follower, int leader) const;
   [[nodiscard]] Neighbours SearchLane(int vehicle, int lane) const;
@@ -89,9 +89,9 @@ class World {
   // Scratch.
   std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_;
   std::vector<int> all_idx_, changed_idx_, changing_, deciding_, crashed_;
+  std::vector<std::int64_t> move_flags_;  // Integrate: which of heading (bit 0) and y (bit 1) changed
   std::vector<int> moved_idx_;   // cars whose lane data must be re-evaluated (moved_count_ of them)
   int moved_count_ = 0;
-  bool moved_only_ = false;      // this frame re-evaluates moved_idx_ only
   bool lanes_in_range_ = false;  // every car was within [0, length] at the last lane update
   std::vector<std::pair<int, int>> pairs_;
 };
