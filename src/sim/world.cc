@@ -502,6 +502,7 @@ SRATRL_HOT void World::RebuildLanes() {
 
 SRATRL_HOT void World::HandleCollisions() {
   Traffic& t = traffic_;
+  const auto Pose = [&t](int i) { return CarPose{t.x[i], t.y[i], t.cos_h[i], t.sin_h[i], t.speed[i]}; };
   const int n = t.size();
   const BodyParams& body = params_.body;
   const double dt = params_.dt;
@@ -517,12 +518,11 @@ SRATRL_HOT void World::HandleCollisions() {
       if (sorted_x_[b] - sorted_x_[a] > bound) break;
       const int i = std::min(order_[a], order_[b]), j = std::max(order_[a], order_[b]);
       if (!(t.check_collisions[i] || t.check_collisions[j])) continue;
-      // Two cars both heading exactly 0 are axis-aligned boxes whose y axis is one of the SAT normals, and they do
-      // not move laterally: more than one car width apart in y, the SAT reports neither overlap nor impact.
-      if (t.heading[i] == 0 && t.heading[j] == 0 && std::abs(t.y[j] - t.y[i]) > body.width + 1e-9) continue;
       // _is_colliding's pre-check, with the lower index's speed.
       const double dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
       if (std::sqrt(dx * dx + dy * dy) > pre_check + t.speed[i] * dt) continue;
+      // Cars side by side in adjacent lanes are settled without polygons.
+      if (SeparatedAlongLateralAxis(Pose(i), Pose(j), body.length, body.width, dt)) continue;
       pairs_.emplace_back(i, j);
     }
   }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "../../support/test_data.h"
 #include "sratrl/sim/world.h"
@@ -28,6 +29,38 @@ TEST(CollisionTest, MatchesHighwayEnvUnitValues) {
       EXPECT_EQ(r.translation.y, e["translation"][1].get<double>());
     }
   }
+}
+
+// The lateral-axis cull may only claim what the SAT confirms: over random pairs (side by side, following, crossing,
+// overlapping; headings up to 0.6 rad), whenever it says separated, the SAT reports neither overlap nor impact, and
+// it does settle most pairs in adjacent lanes.
+TEST(CollisionTest, LateralAxisCullNeverContradictsTheSat) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  int culled = 0, adjacent = 0, adjacent_culled = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double scale = k % 2 == 0 ? 1.0 : 1e-7;  // also nearly straight cars, as after a lane change
+    const double ha = (u(rng) - 0.5) * 1.2 * scale, hb = (u(rng) - 0.5) * 1.2 * scale;
+    const CarPose a{9000 * u(rng), 4.0 * static_cast<int>(4 * u(rng)), std::cos(ha), std::sin(ha), 30 * u(rng)};
+    CarPose b{a.x + (u(rng) - 0.5) * 16, a.y + (u(rng) - 0.5) * 10, std::cos(hb), std::sin(hb), 30 * u(rng)};
+    if (k % 3 == 0) b.y = a.y + (u(rng) < 0.5 ? -4.0 : 4.0);  // the adjacent lane's centre
+    const double dt = 0.1;
+    const bool cull = SeparatedAlongLateralAxis(a, b, 5, 2, dt);
+    const CollisionResult r = ArePolygonsIntersecting(
+        VehiclePolygon(a.x, a.y, a.cos_h, a.sin_h, 5, 2), VehiclePolygon(b.x, b.y, b.cos_h, b.sin_h, 5, 2),
+        {a.speed * a.cos_h * dt, a.speed * a.sin_h * dt}, {b.speed * b.cos_h * dt, b.speed * b.sin_h * dt});
+    if (cull) {
+      ++culled;
+      ASSERT_FALSE(r.intersecting) << k;
+      ASSERT_FALSE(r.will_intersect) << k;
+    }
+    if (std::abs(std::abs(b.y - a.y) - 4.0) < 1e-12 && scale < 1) {
+      ++adjacent;
+      adjacent_culled += cull ? 1 : 0;
+    }
+  }
+  EXPECT_GT(culled, 20000);
+  EXPECT_GT(adjacent_culled, adjacent * 9 / 10);  // nearly straight cars a lane apart: settled by the cull
 }
 
 // The same cases through the simulator's collision pass: impacts and crashed flags of handle_collisions.
