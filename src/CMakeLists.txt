@@ -7,12 +7,13 @@ sratrl_target_options(sratrl_core)
 
 add_library(sratrl_sim
   sim/numeric.cc sim/road.cc sim/traffic.cc sim/collision.cc sim/world.cc sim/spawn.cc
-  sim/math_kernels.cc sim/math_kernels_avx2.cc)
+  sim/math_kernels.cc sim/math_kernels_avx2.cc sim/math_kernels_avx512.cc)
 add_library(sratrl::sim ALIAS sratrl_sim)
 target_link_libraries(sratrl_sim PUBLIC sratrl_core PRIVATE PkgConfig::SLEEF)
 sratrl_target_options(sratrl_sim)
-# Only the SIMD kernels are built for AVX2; they are called after a run-time CPU check.
+# Only the SIMD kernels are built for AVX2 / AVX-512; they are called after a run-time CPU check.
 set_source_files_properties(sim/math_kernels_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2")
+set_source_files_properties(sim/math_kernels_avx512.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mavx512f")
 
 add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batched_env.cc env/episode_json.cc)
 add_library(sratrl::env ALIAS sratrl_env)

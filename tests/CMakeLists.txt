@@ -3,6 +3,7 @@ set(SRATRL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "the read-onl
 sratrl_add_test(core_unit_test SOURCES unit/core/rng_test.cc LIBS sratrl::core nlohmann_json::nlohmann_json)
 sratrl_add_test(sim_unit_test
   SOURCES unit/sim/idm_test.cc unit/sim/bicycle_test.cc unit/sim/mobil_test.cc unit/sim/collision_test.cc
+    unit/sim/math_kernels_test.cc
   LIBS sratrl::sim nlohmann_json::nlohmann_json)
 sratrl_add_test(env_unit_test
   SOURCES unit/env/reward_test.cc unit/env/config_test.cc unit/env/scenario_test.cc

@@ -18,9 +18,18 @@ void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, 
               double* log_ratio);
 bool OwnLaneIdm(const IdmParams& p, double two_sqrt_ab, int n, const OwnLaneInputs& in, double* out);
 }  // namespace avx2
+namespace avx512 {  // math_kernels_avx512.cc
+void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
+              double* log_ratio);
+}  // namespace avx512
 
 bool SimdAvailable() {
   static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+}
+
+bool Avx512Available() {
+  static const bool available = SimdAvailable() && __builtin_cpu_supports("avx512f");
   return available;
 }
 
@@ -75,6 +84,7 @@ void BatchSinCos(bool exact, int n, const int* idx, const double* heading, doubl
 
 void BatchFreeRoad(bool exact, double comfort_acc, int n, const double* speed, const double* v0, const double* delta,
                    double* out, double* log_ratio) {
+  if (!exact && Avx512Available()) return avx512::FreeRoad(comfort_acc, n, speed, v0, delta, out, log_ratio);
   if (!exact && SimdAvailable()) return avx2::FreeRoad(comfort_acc, n, speed, v0, delta, out, log_ratio);
   IdmParams p;
   p.comfort_acc_max = comfort_acc;

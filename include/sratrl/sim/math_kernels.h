@@ -52,4 +52,7 @@ bool BatchOwnLaneIdm(bool exact, const IdmParams& p, double two_sqrt_ab, int n, 
 /// Whether this process can run the SIMD kernels (AVX2); otherwise `simd` falls back to `exact`.
 [[nodiscard]] bool SimdAvailable();
 
+/// Whether the free-road kernel can take its AVX-512 form (identical results to the AVX2 form, 8 cars per exp).
+[[nodiscard]] bool Avx512Available();
+
 }  // namespace sratrl::sim
