@@ -507,8 +507,13 @@ SRATRL_HOT void World::HandleCollisions() {
   const BodyParams& body = params_.body;
   const double dt = params_.dt;
   const double diagonal = std::sqrt(body.length * body.length + body.width * body.width);
-  double max_speed = 0;
-  for (int i = 0; i < n; ++i) max_speed = std::max(max_speed, t.speed[i]);
+  double max_lane[4] = {0, 0, 0, 0};  // four independent maxima: no serial dependency through one register
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    for (int l = 0; l < 4; ++l) max_lane[l] = std::max(max_lane[l], t.speed[k + l]);
+  }
+  for (; k < n; ++k) max_lane[0] = std::max(max_lane[0], t.speed[k]);
+  const double max_speed = std::max(std::max(max_lane[0], max_lane[1]), std::max(max_lane[2], max_lane[3]));
   // Any pair that can pass the pre-check has |dx| <= diagonal + speed * dt <= bound.
   const double bound = diagonal + max_speed * dt;
   pairs_.clear();
@@ -518,11 +523,11 @@ SRATRL_HOT void World::HandleCollisions() {
       if (sorted_x_[b] - sorted_x_[a] > bound) break;
       const int i = std::min(order_[a], order_[b]), j = std::max(order_[a], order_[b]);
       if (!(t.check_collisions[i] || t.check_collisions[j])) continue;
-      // _is_colliding's pre-check, with the lower index's speed.
+      // Cars side by side in adjacent lanes (most candidates) are settled without polygons; the others go through
+      // _is_colliding's pre-check, with the lower index's speed, then the SAT.
+      if (SeparatedAlongLateralAxis(Pose(i), Pose(j), body.length, body.width, dt)) continue;
       const double dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
       if (std::sqrt(dx * dx + dy * dy) > pre_check + t.speed[i] * dt) continue;
-      // Cars side by side in adjacent lanes are settled without polygons.
-      if (SeparatedAlongLateralAxis(Pose(i), Pose(j), body.length, body.width, dt)) continue;
       pairs_.emplace_back(i, j);
     }
   }
