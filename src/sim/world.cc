@@ -419,21 +419,32 @@ SRATRL_HOT void World::SortAndIndex(bool after_move) {
     moved_count_ = static_cast<int>(n);
     for (std::size_t v = 0; v < n; ++v) moved_idx_[v] = static_cast<int>(v);
   }
-  if (after_move) {
-    for (int k = 0; k < moved_count_; ++k) {
-      const int i = moved_idx_[k];
-      traffic_.lane[i] = ClosestLane(road, t.x[i], t.y[i], t.heading[i]);
-    }
-  }
-  // Lane membership (centre within lane_width/2 + 1 m; a car between two lanes is in both) as a bit mask per car.
-  const double half_band = road.lane_width / 2 + 1.0;
-  const double inv_width = 1.0 / road.lane_width;  // only picks the candidate lanes; membership is exact
-  const int last_lane = road.lanes - 1;
   const bool rebuild = member_mask_.size() != n || lane_idx_.size() != static_cast<std::size_t>(road.lanes) * n;
   if (rebuild) {
     member_mask_.assign(n, 0);
     own_lane_.assign(n, -1);
   }
+  if (after_move) {
+    // Most listed cars drift by a few ulp near their lane centre after a lane change: within 0.99 m of it (below
+    // the 1 m where the next lane's band starts and the 0.45 lane widths of ClosestLane's fast path) and in range,
+    // such a car keeps its lane and its one-lane membership. The others are kept on the list and re-evaluated.
+    const double width = road.lane_width;
+    int kept = 0;
+    for (int k = 0; k < moved_count_; ++k) {
+      const int i = moved_idx_[k];
+      const int lane = t.lane[i];
+      const bool settled = moved_only && std::abs(t.y[i] - width * lane) < 0.99 &&
+                           member_mask_[i] == (1U << (lane & 31)) && own_lane_[i] == lane;
+      if (settled) continue;
+      moved_idx_[kept++] = i;
+      traffic_.lane[i] = ClosestLane(road, t.x[i], t.y[i], t.heading[i]);
+    }
+    moved_count_ = kept;
+  }
+  // Lane membership (centre within lane_width/2 + 1 m; a car between two lanes is in both) as a bit mask per car.
+  const double half_band = road.lane_width / 2 + 1.0;
+  const double inv_width = 1.0 / road.lane_width;  // only picks the candidate lanes; membership is exact
+  const int last_lane = road.lanes - 1;
   const double width = road.lane_width, x_lo = -kLaneVehicleLength, x_hi = road.length + kLaneVehicleLength;
   const double* __restrict xs_all = t.x.data();
   const double* __restrict ys_all = t.y.data();
