@@ -5,23 +5,9 @@
 #include "sratrl/sim/bicycle.h"
 #include "sratrl/sim/controller.h"
 #include "sratrl/sim/idm.h"
+#include "sratrl/sim/math_kernels_isa.h"
 
 namespace sratrl::sim {
-
-// Implemented in math_kernels_avx2.cc (compiled with -mavx2) when the build supports it.
-namespace avx2 {
-void Steering(const ControllerParams& c, double half_length, int n, const double* r, const double* heading,
-              const double* speed, double* out, double* half_tan);
-void BicycleRates(double half_length, int n, const BicycleInputs& in, double* vx, double* vy, double* w);
-void SinCos(int n, const int* idx, const double* heading, double* c, double* s);
-void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
-              double* log_ratio);
-bool OwnLaneIdm(const IdmParams& p, double two_sqrt_ab, int n, const OwnLaneInputs& in, double* out);
-}  // namespace avx2
-namespace avx512 {  // math_kernels_avx512.cc
-void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
-              double* log_ratio);
-}  // namespace avx512
 
 bool SimdAvailable() {
   static const bool available = __builtin_cpu_supports("avx2");
@@ -95,16 +81,8 @@ bool BatchOwnLaneIdm(bool exact, const IdmParams& p, double two_sqrt_ab, int n, 
   if (!exact && SimdAvailable()) return avx2::OwnLaneIdm(p, two_sqrt_ab, n, in, out);
   bool unknown = false;
   for (int i = 0; i < n; ++i) {
-    const int j = in.front[i];
-    unknown |= j == -2;
-    if (j < 0) {
-      out[i] = in.free_road[i];
-      continue;
-    }
-    const double c = in.cos_h[i], s = in.sin_h[i], v = in.speed[i];
-    const double dvx = v * c - in.speed[j] * in.cos_h[j], dvy = v * s - in.speed[j] * in.sin_h[j];
-    const double desired = (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab;
-    out[i] = in.free_road[i] - IdmInteraction(p, desired, in.x[j] - in.x[i], true);
+    unknown |= in.front[i] == -2;
+    out[i] = OwnLaneIdmOne(p, two_sqrt_ab, in, i, true);
   }
   return unknown;
 }

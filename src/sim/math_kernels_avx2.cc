@@ -10,6 +10,7 @@
 
 #include "sratrl/sim/controller.h"
 #include "sratrl/sim/math_kernels.h"
+#include "sratrl/sim/math_kernels_isa.h"
 #include "sratrl/sim/numeric.h"
 #include "sratrl/sim/params.h"
 
@@ -231,17 +232,8 @@ bool OwnLaneIdm(const IdmParams& p, double two_sqrt_ab, int n, const OwnLaneInpu
   }
   bool any_unknown = _mm_movemask_epi8(unknown) != 0;
   for (; i < n; ++i) {  // the last 1-3 cars: the same operations, one at a time
-    const int j = in.front[i];
-    any_unknown |= j == -2;
-    if (j < 0) {
-      out[i] = in.free_road[i];
-      continue;
-    }
-    const double c = in.cos_h[i], s = in.sin_h[i], v = in.speed[i];
-    const double dvx = v * c - in.speed[j] * in.cos_h[j], dvy = v * s - in.speed[j] * in.sin_h[j];
-    const double desired = (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab;
-    const double q = desired / NotZero(in.x[j] - in.x[i]);
-    out[i] = in.free_road[i] - p.comfort_acc_max * (q * q);
+    any_unknown |= in.front[i] == -2;
+    out[i] = OwnLaneIdmOne(p, two_sqrt_ab, in, i, false);
   }
   return any_unknown;
 }

@@ -7,13 +7,9 @@
 #include <immintrin.h>
 #include <sleef.h>
 
-namespace sratrl::sim {
-namespace avx2 {
-void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
-              double* log_ratio);
-}  // namespace avx2
+#include "sratrl/sim/math_kernels_isa.h"
 
-namespace avx512 {
+namespace sratrl::sim::avx512 {
 
 void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
               double* log_ratio) {
@@ -39,5 +35,4 @@ void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, 
   if (i < n) avx2::FreeRoad(comfort_acc, n - i, speed + i, v0 + i, delta + i, out + i, log_ratio + i);
 }
 
-}  // namespace avx512
-}  // namespace sratrl::sim
+}  // namespace sratrl::sim::avx512

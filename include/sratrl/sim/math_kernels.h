@@ -3,6 +3,7 @@
 // once with SLEEF AVX2 functions (a few ulp; trajectories differ by ~1e-13, far inside the 1e-9 tolerance).
 #pragma once
 
+#include "sratrl/sim/idm.h"
 #include "sratrl/sim/params.h"
 
 namespace sratrl::sim {
@@ -48,6 +49,17 @@ struct OwnLaneInputs {
   const double* free_road;
 };
 bool BatchOwnLaneIdm(bool exact, const IdmParams& p, double two_sqrt_ab, int n, const OwnLaneInputs& in, double* out);
+
+/// BatchOwnLaneIdm for car i alone (front[i] = -2 is treated as a free road); libm_pow as in IdmInteraction.
+[[nodiscard]] inline double OwnLaneIdmOne(const IdmParams& p, double two_sqrt_ab, const OwnLaneInputs& in, int i,
+                                          bool libm_pow) {
+  const int j = in.front[i];
+  if (j < 0) return in.free_road[i];
+  const double c = in.cos_h[i], s = in.sin_h[i], v = in.speed[i];
+  const double dvx = v * c - in.speed[j] * in.cos_h[j], dvy = v * s - in.speed[j] * in.sin_h[j];
+  const double desired = (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab;
+  return in.free_road[i] - IdmInteraction(p, desired, in.x[j] - in.x[i], libm_pow);
+}
 
 /// Whether this process can run the SIMD kernels (AVX2); otherwise `simd` falls back to `exact`.
 [[nodiscard]] bool SimdAvailable();

@@ -1,6 +1,7 @@
 // The batched math kernels against each other: the AVX-512 free-road form must give the AVX2 form's bits, and the
 // SIMD forms must stay within a few ulp of glibc (the exact form).
 #include "sratrl/sim/math_kernels.h"
+#include "sratrl/sim/math_kernels_isa.h"
 
 #include <gtest/gtest.h>
 
@@ -11,16 +12,6 @@
 #include <vector>
 
 namespace sratrl::sim {
-// The per-ISA kernels behind BatchFreeRoad (external linkage in math_kernels_avx2.cc / math_kernels_avx512.cc).
-namespace avx2 {
-void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
-              double* log_ratio);
-}  // namespace avx2
-namespace avx512 {
-void FreeRoad(double comfort_acc, int n, const double* speed, const double* v0, const double* delta, double* out,
-              double* log_ratio);
-}  // namespace avx512
-
 namespace {
 
 struct FreeRoadInputs {
