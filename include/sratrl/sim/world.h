@@ -85,7 +85,7 @@ class World {
   std::vector<double> free_road_;           // own IDM free-road term (valid during the act phase only)
   std::vector<double> log_ratio_;           // simd: log(v / v0) of each car (for MOBIL with another delta)
   std::vector<double> sorted_x_;            // x of order_[k]
-  std::vector<double> own_acc_;             // IDM acceleration behind that leader (valid during the act phase)
+  std::vector<double> own_acc_;             // IDM acceleration behind the own-lane leader (act phase only)
   // Scratch.
   std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_;
   std::vector<int> all_idx_, changed_idx_, changing_, deciding_, crashed_;
