@@ -22,7 +22,7 @@ namespace sratrl::sim {
 
 World::World(const SimParams& params)
     : params_(params),
-      two_sqrt_ab_(2 * std::sqrt(-params.idm.comfort_acc_max * params.idm.comfort_acc_min)),
+      two_sqrt_ab_(IdmTwoSqrtAb(params.idm)),
       simd_(SimdAvailable()) {}
 
 void World::Reset(std::span<const VehicleInit> vehicles, int ego_speed_index) {
@@ -136,9 +136,7 @@ double World::DesiredGap(int follower, int leader) const {
   const double c = t.cos_h[follower], s = t.sin_h[follower], v = t.speed[follower];
   const double dvx = v * c - t.speed[leader] * t.cos_h[leader];
   const double dvy = v * s - t.speed[leader] * t.sin_h[leader];
-  // IdmDesiredGap with 2 sqrt(a b) precomputed (the sqrt per call costs ~5 % of a frame).
-  const IdmParams& p = params_.idm;
-  return (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab_;
+  return IdmDesiredGap(params_.idm, two_sqrt_ab_, v, dvx * c + dvy * s);
 }
 
 double World::IdmAccelerationOf(int params_of, int follower, int leader) const {
@@ -268,10 +266,9 @@ SRATRL_HOT void World::ComputeCommands() {
   changing_.resize(static_cast<std::size_t>(changing));  // ChangeLanePolicy appends the cars it sends off
   for (int k = 0; k < deciding; ++k) ChangeLanePolicy(deciding_[k]);
   for (int i = 0; i < n; ++i) r_[i] = LaneLateral(params_.road, t.target_lane[i], t.y[i]);
-  steer_.resize(m);
   half_tan_.resize(m);
   BatchSteering(params_.exact_math, params_.control, params_.body.length / 2, n, r_.data(), t.heading.data(),
-                t.speed.data(), steer_.data(), half_tan_.data());
+                t.speed.data(), t.steering.data(), half_tan_.data());
   const IdmParams& idm = params_.idm;
   const BodyParams& body = params_.body;
   const double dt = params_.dt;
@@ -280,14 +277,12 @@ SRATRL_HOT void World::ComputeCommands() {
   double* __restrict timer = t.timer.data();
   const double* __restrict speed = t.speed.data();
   const double* __restrict own_acc = own_acc_.data();
-  const double* __restrict steer = steer_.data();
   // IDM cars: own-lane IDM, clipped; the ego: steering + unbounded speed tracking.
   for (int i = 1; i < n; ++i) {
     timer[i] += dt;  // IDMVehicle.step; the act phase has read every timer by now
     acc[i] = Clip(own_acc[i], -idm.acc_max, idm.acc_max);
   }
   acc[0] = SpeedControl(params_.control, t.target_speed[0], speed[0]);
-  for (int i = 0; i < n; ++i) steering[i] = steer[i];
   // A car changing lane also keeps behind the leader in its target lane (the clip commutes with the min).
   for (const int i : changing_) {
     if (i == 0 || t.lane[i] == t.target_lane[i]) continue;  // the ego, or a change aborted this frame
@@ -410,6 +405,7 @@ SRATRL_HOT void World::SortAndIndex(bool after_move) {
   // car's closest lane and lane memberships depend on its y and heading only (road.h's fast path, the bands below),
   // so only the cars Integrate listed (y or heading changed, or pushed by an impact) are re-evaluated.
   const RoadParams& road = params_.road;
+  const double width = road.lane_width;
   // After Refresh (after_move false) the lanes are the given ones, and the next move re-evaluates every car.
   const bool in_range = n > 0 && 0 <= sorted_x_[0] && sorted_x_[n - 1] <= road.length;
   const bool moved_only = after_move && in_range && lanes_in_range_;
@@ -428,7 +424,6 @@ SRATRL_HOT void World::SortAndIndex(bool after_move) {
     // Most listed cars drift by a few ulp near their lane centre after a lane change: within 0.99 m of it (below
     // the 1 m where the next lane's band starts and the 0.45 lane widths of ClosestLane's fast path) and in range,
     // such a car keeps its lane and its one-lane membership. The others are kept on the list and re-evaluated.
-    const double width = road.lane_width;
     int kept = 0;
     for (int k = 0; k < moved_count_; ++k) {
       const int i = moved_idx_[k];
@@ -445,7 +440,7 @@ SRATRL_HOT void World::SortAndIndex(bool after_move) {
   const double half_band = road.lane_width / 2 + 1.0;
   const double inv_width = 1.0 / road.lane_width;  // only picks the candidate lanes; membership is exact
   const int last_lane = road.lanes - 1;
-  const double width = road.lane_width, x_lo = -kLaneVehicleLength, x_hi = road.length + kLaneVehicleLength;
+  const double x_lo = -kLaneVehicleLength, x_hi = road.length + kLaneVehicleLength;
   const double* __restrict xs_all = t.x.data();
   const double* __restrict ys_all = t.y.data();
   const int* __restrict lane = t.lane.data();

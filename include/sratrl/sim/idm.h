@@ -9,10 +9,19 @@
 
 namespace sratrl::sim {
 
+/// 2 sqrt(a b) of the desired gap (hot paths compute it once: a sqrt per call costs ~5 % of a frame).
+[[nodiscard]] inline double IdmTwoSqrtAb(const IdmParams& p) {
+  return 2 * std::sqrt(-p.comfort_acc_max * p.comfort_acc_min);
+}
+
+/// IdmDesiredGap with two_sqrt_ab = IdmTwoSqrtAb(p) given.
+[[nodiscard]] inline double IdmDesiredGap(const IdmParams& p, double two_sqrt_ab, double speed, double closing_speed) {
+  return (p.distance_wanted + speed * p.time_wanted) + (speed * closing_speed) / two_sqrt_ab;
+}
+
 /// Desired gap d* = d0 + v T + v dv / (2 sqrt(a b)), with dv the closing speed projected on the follower's heading.
 [[nodiscard]] inline double IdmDesiredGap(const IdmParams& p, double speed, double closing_speed) {
-  const double ab = -p.comfort_acc_max * p.comfort_acc_min;
-  return (p.distance_wanted + speed * p.time_wanted) + (speed * closing_speed) / (2 * std::sqrt(ab));
+  return IdmDesiredGap(p, IdmTwoSqrtAb(p), speed, closing_speed);
 }
 
 /// The IDM target speed after the lane speed-limit clip.

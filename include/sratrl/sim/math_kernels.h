@@ -57,8 +57,8 @@ bool BatchOwnLaneIdm(bool exact, const IdmParams& p, double two_sqrt_ab, int n, 
   if (j < 0) return in.free_road[i];
   const double c = in.cos_h[i], s = in.sin_h[i], v = in.speed[i];
   const double dvx = v * c - in.speed[j] * in.cos_h[j], dvy = v * s - in.speed[j] * in.sin_h[j];
-  const double desired = (p.distance_wanted + v * p.time_wanted) + (v * (dvx * c + dvy * s)) / two_sqrt_ab;
-  return in.free_road[i] - IdmInteraction(p, desired, in.x[j] - in.x[i], libm_pow);
+  return in.free_road[i] -
+         IdmInteraction(p, IdmDesiredGap(p, two_sqrt_ab, v, dvx * c + dvy * s), in.x[j] - in.x[i], libm_pow);
 }
 
 /// Whether this process can run the SIMD kernels (AVX2); otherwise `simd` falls back to `exact`.

@@ -87,7 +87,7 @@ class World {
   std::vector<double> sorted_x_;            // x of order_[k]
   std::vector<double> own_acc_;             // IDM acceleration behind the own-lane leader (act phase only)
   // Scratch.
-  std::vector<double> r_, v0_, steer_, half_tan_, vx_, vy_, w_;
+  std::vector<double> r_, v0_, half_tan_, vx_, vy_, w_;
   std::vector<int> all_idx_, changed_idx_, changing_, deciding_, crashed_;
   std::vector<std::int64_t> move_flags_;  // Integrate: which of heading (bit 0) and y (bit 1) changed
   std::vector<int> moved_idx_;   // cars whose lane data must be re-evaluated (moved_count_ of them)
