@@ -15,7 +15,8 @@ sratrl_target_options(sratrl_sim)
 set_source_files_properties(sim/math_kernels_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2")
 set_source_files_properties(sim/math_kernels_avx512.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mavx512f")
 
-add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batched_env.cc env/episode_json.cc)
+add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batched_env.cc env/episode_json.cc
+  env/scripted_policy.cc)
 add_library(sratrl::env ALIAS sratrl_env)
 target_link_libraries(sratrl_env PUBLIC sratrl_sim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl_env)
@@ -31,7 +32,7 @@ target_compile_options(sratrl_experiments PRIVATE -Wno-restrict)
 # rl: the only layer that links LibTorch.
 if(SRATRL_WITH_TORCH)
   add_library(sratrl_rl rl/networks.cc rl/flat_params.cc rl/replay_buffer.cc rl/sac_lag.cc rl/guidance.cc rl/trainer.cc rl/ppo_lag.cc
-    rl/policy_io.cc)
+    rl/policy_io.cc rl/lagrange.cc)
   add_library(sratrl::rl ALIAS sratrl_rl)
   target_link_libraries(sratrl_rl PUBLIC sratrl_env torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
   sratrl_target_options(sratrl_rl)

@@ -6,7 +6,7 @@ sratrl_add_test(sim_unit_test
     unit/sim/math_kernels_test.cc
   LIBS sratrl::sim nlohmann_json::nlohmann_json)
 sratrl_add_test(env_unit_test
-  SOURCES unit/env/reward_test.cc unit/env/config_test.cc unit/env/scenario_test.cc
+  SOURCES unit/env/reward_test.cc unit/env/config_test.cc unit/env/scenario_test.cc unit/env/task_feasibility_test.cc
   LIBS sratrl::env nlohmann_json::nlohmann_json)
 sratrl_add_test(reference_test SOURCES reference/highway_env_reference_test.cc
   LIBS sratrl::env nlohmann_json::nlohmann_json)
@@ -31,6 +31,7 @@ if(SRATRL_WITH_TORCH)
   sratrl_add_test(rl_trainer_test SOURCES rl/trainer_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_ppo_lag_test SOURCES rl/ppo_lag_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_guidance_test SOURCES rl/guidance_test.cc LIBS sratrl::rl LABELS learning)
+  sratrl_add_test(rl_lagrange_test SOURCES rl/lagrange_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_teacher_methods_test SOURCES rl/teacher_methods_test.cc
     LIBS sratrl::rl nlohmann_json::nlohmann_json LABELS learning)
 endif()

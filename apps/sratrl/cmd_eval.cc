@@ -8,6 +8,7 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/registry.h"
+#include "sratrl/env/scripted_policy.h"
 #include "sratrl/rl/policy_io.h"
 
 namespace sratrl::cli {
@@ -49,14 +50,15 @@ int RunEval(const EvalOptions& o) {
   if (!o.density.empty()) env::ApplyOverride(&env, "density=" + o.density);
   const auto results = trained ? rl::EvaluateEpisodes(*trained, env, o.seeds, o.episodes, greedy)
                                : rl::EvaluateEpisodes(rl::ScriptedPolicy(o.policy), env, o.seeds, o.episodes);
-  std::string csv = "seed,episode_seed,return,cost,crashed,velocity,steps\n";
-  std::vector<double> ret, cost, crash, vel;
+  std::string csv = "seed,episode_seed,return,cost,crashed,velocity,steps,goal\n";
+  std::vector<double> ret, cost, crash, vel, goal;
   for (std::size_t s = 0; s < o.seeds.size(); ++s) {
-    double r = 0, c = 0, k = 0, v = 0;
+    double r = 0, c = 0, k = 0, v = 0, g = 0;
     for (int e = 0; e < o.episodes; ++e) {
       const auto& x = results[s * static_cast<std::size_t>(o.episodes) + static_cast<std::size_t>(e)];
-      csv += fmt::format("{},{},{},{},{},{},{}\n", o.seeds[s], x.seed, x.ret, x.cost, x.crashed ? 1 : 0, x.velocity,
-                         x.steps);
+      csv += fmt::format("{},{},{},{},{},{},{},{}\n", o.seeds[s], x.seed, x.ret, x.cost, x.crashed ? 1 : 0,
+                         x.velocity, x.steps, x.goal ? 1 : 0);
+      g += x.goal ? 1 : 0;
       r += x.ret;
       c += x.cost;
       k += x.crashed ? 1 : 0;
@@ -67,8 +69,9 @@ int RunEval(const EvalOptions& o) {
     cost.push_back(c / n);
     crash.push_back(k / n);
     vel.push_back(v / n);
+    goal.push_back(g / n);
   }
-  const MeanStd mr = Stats(ret), mc = Stats(cost), mk = Stats(crash), mv = Stats(vel);
+  const MeanStd mr = Stats(ret), mc = Stats(cost), mk = Stats(crash), mv = Stats(vel), mg = Stats(goal);
   const nlohmann::json j = {{"run", o.run},
                             {"scenario", env.scenario},
                             {"density", env.density},
@@ -79,16 +82,17 @@ int RunEval(const EvalOptions& o) {
                             {"average_reward", {{"mean", mr.mean}, {"std", mr.std}, {"per_seed", ret}}},
                             {"average_cost", {{"mean", mc.mean}, {"std", mc.std}, {"per_seed", cost}}},
                             {"crash_ratio", {{"mean", mk.mean}, {"std", mk.std}, {"per_seed", crash}}},
-                            {"average_velocity", {{"mean", mv.mean}, {"std", mv.std}, {"per_seed", vel}}}};
+                            {"average_velocity", {{"mean", mv.mean}, {"std", mv.std}, {"per_seed", vel}}},
+                            {"goal_ratio", {{"mean", mg.mean}, {"std", mg.std}, {"per_seed", goal}}}};
   if (o.out.empty() && o.run.empty()) throw InputError("--out is required with --policy");
   const std::string base = o.out.empty() ? o.run + "/eval_" + env.scenario + "_" + env.density : o.out;
   WriteFileAtomic(base + ".csv", csv);
   WriteFileAtomic(base + ".json", j.dump(2) + "\n");
   fmt::print(
       "{} {} ({}, {} x {} episodes): reward {:.3f} +- {:.3f}, cost {:.3f} +- {:.3f}, crash {:.3f} +- {:.3f}, "
-      "velocity {:.2f} +- {:.2f}\n",
+      "velocity {:.2f} +- {:.2f}, goal {:.3f} +- {:.3f}\n",
       env.scenario, env.density, o.policy.empty() ? (greedy ? "greedy" : "sampled") : o.policy, o.seeds.size(),
-      o.episodes, mr.mean, mr.std, mc.mean, mc.std, mk.mean, mk.std, mv.mean, mv.std);
+      o.episodes, mr.mean, mr.std, mc.mean, mc.std, mk.mean, mk.std, mv.mean, mv.std, mg.mean, mg.std);
   fmt::print("# wrote {}.csv and {}.json\n", base, base);
   return 0;
 }
@@ -99,8 +103,8 @@ Command AddEval(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand("eval", "evaluate a policy: average reward, cost, crash ratio, velocity");
   cmd->add_option("--run", o->run, "run directory (from sratrl train)");
-  cmd->add_option("--policy", o->policy, "a scripted policy instead of a run: idle | random | keep-right")
-      ->check(CLI::IsMember({"idle", "random", "keep-right"}));
+  cmd->add_option("--policy", o->policy, "a scripted policy instead of a run: idle | random | keep-right | expert")
+      ->check(CLI::IsMember(env::ScriptedPolicyNames()));
   cmd->add_option("--scenario", o->scenario, "evaluate on this scenario (default: the run's own)");
   cmd->add_option("--density", o->density, "low | medium | high (default: the run's)");
   cmd->add_option("--episodes", o->episodes, "episodes per seed")->check(CLI::Range(1, 1000000))->capture_default_str();

@@ -6,9 +6,9 @@
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
-#include "sratrl/core/rng.h"
 #include "sratrl/env/episode_json.h"
 #include "sratrl/env/highway_env.h"
+#include "sratrl/env/scripted_policy.h"
 
 namespace sratrl::cli {
 namespace {
@@ -22,27 +22,21 @@ struct RolloutOptions {
   int record_episode = 0;
 };
 
-int ChooseAction(const std::string& policy, const env::HighwayEnv& e, Pcg64& rng) {
-  if (policy == "idle") return 1;
-  if (policy == "random") return static_cast<int>(rng.Integers(env::kNumActions));
-  // keep-right: head for the goal (rightmost) lane, then hold the lowest target speed (20 m/s, below all traffic).
-  return e.world().traffic().target_lane[0] < e.config().goal_lane_index() ? 2 : 4;
-}
-
 int Run(const RolloutOptions& o) {
   const env::EnvConfig config = o.env.Resolve();
   env::HighwayEnv e(config);
-  Pcg64 policy_rng(DeriveSeed(o.seed, 0x9011c7));
+  const std::unique_ptr<env::ScriptedPolicy> policy = env::MakeScriptedPolicy(o.policy);
   std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
   fmt::print("# scenario={} density={} policy={} episodes={} seed={}\n", config.scenario, config.density, o.policy,
              o.episodes, o.seed);
   fmt::print("{:>7} {:>6} {:>5} {:>9} {:>8} {:>5} {:>7} {:>9} {:>9}\n", "episode", "seed", "steps", "return", "cost",
              "crash", "offroad", "mean_v", "goal_lane");
   double sum_return = 0, sum_cost = 0, sum_speed = 0;
-  int crashes = 0;
+  int crashes = 0, goals = 0;
   for (int ep = 0; ep < o.episodes; ++ep) {
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(ep);
     e.Reset(seed, obs.data());
+    policy->BeginEpisode(seed);
     std::unique_ptr<env::EpisodeRecorder> rec;
     if (!o.json_out.empty() && ep == o.record_episode) {
       rec = std::make_unique<env::EpisodeRecorder>(e);
@@ -52,7 +46,7 @@ int Run(const RolloutOptions& o) {
     int steps = 0;
     env::StepResult r;
     do {
-      const int a = ChooseAction(o.policy, e, policy_rng);
+      const int a = policy->Act(e);
       r = e.Step(a, obs.data());
       if (rec) rec->Record(e, a, &r);
       ret += r.reward;
@@ -67,14 +61,15 @@ int Run(const RolloutOptions& o) {
     sum_cost += cost;
     sum_speed += mean_v;
     crashes += r.info.crashed ? 1 : 0;
+    goals += r.info.on_goal_lane && !r.info.crashed ? 1 : 0;
     if (rec) {
       WriteFileAtomic(o.json_out, rec->Dump());
       fmt::print("# wrote episode {} to {}\n", ep, o.json_out);
     }
   }
   const double n = o.episodes;
-  fmt::print("# mean return={:.4f} cost={:.4f} crash_ratio={:.3f} mean_speed={:.3f}\n", sum_return / n, sum_cost / n,
-             crashes / n, sum_speed / n);
+  fmt::print("# mean return={:.4f} cost={:.4f} crash_ratio={:.3f} mean_speed={:.3f} goal_ratio={:.3f}\n",
+             sum_return / n, sum_cost / n, crashes / n, sum_speed / n, goals / n);
   return 0;
 }
 
@@ -84,8 +79,8 @@ Command AddRollout(CLI::App& app) {
   auto o = std::make_shared<RolloutOptions>();
   CLI::App* cmd = app.add_subcommand("rollout", "run a scripted policy and print per-episode metrics");
   o->env.Register(cmd, "lanechange");
-  cmd->add_option("--policy", o->policy, "idle | random | keep-right")
-      ->check(CLI::IsMember({"idle", "random", "keep-right"}))
+  cmd->add_option("--policy", o->policy, "idle | random | keep-right | expert (docs/scenarios.md)")
+      ->check(CLI::IsMember(env::ScriptedPolicyNames()))
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "episodes (episode k uses seed S + k)")
       ->check(CLI::Range(1, 1000000))

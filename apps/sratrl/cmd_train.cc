@@ -20,11 +20,13 @@ struct TrainOptions {
   std::string out;
   bool resume = false;
   std::int64_t hidden = 0;  // 0: the algorithm's default
+  std::string cost_estimate = "all";
 };
 
 int Run(TrainOptions o) {
   TuneAllocator();
   if (o.hidden > 0) o.train.sac.hidden = o.ppo.hidden = {o.hidden, o.hidden};
+  o.train.sac.student_rows_estimate = o.cost_estimate == "student";
   const env::EnvConfig env_config = o.env.Resolve();
   o.ppo.cost_limit = o.train.sac.cost_limit;
   const bool ppo = o.train.algo == "ppo-lag";
@@ -124,7 +126,20 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--hidden", o->hidden, "hidden width of every network (two layers); 0: 256 for the SAC family, 64 for PPO")
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
-  cmd->add_option("--cost-limit", t.sac.cost_limit, "d: allowed expected episode cost")->capture_default_str();
+  cmd->add_option("--cost-limit", t.sac.cost_limit, "d: allowed expected episode cost (every method)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  cmd->add_option("--lr-beta", t.sac.lr_beta, "mode A: Adam step size of zeta; also the bound on one step of beta")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--cost-estimate", o->cost_estimate,
+                  "mode A: rows J_c averages over: all | student (SRATRL's D^S rows only)")
+      ->check(CLI::IsMember({"all", "student"}))
+      ->capture_default_str();
+  cmd->add_option("--window-epochs", t.sratrl.window_epochs, "sratrl: epochs averaged in the intervention rate r-hat")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_flag("!--no-rho-cost", t.sac.rho_on_cost_critic, "sratrl: rho weights the reward critics only, not the cost critic");
   cmd->add_option("--lagrange", t.sac.lagrange_mode, "q_budget (mode A) | episode (mode B)")
       ->check(CLI::IsMember({"q_budget", "episode"}))
       ->capture_default_str();

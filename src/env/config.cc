@@ -15,7 +15,8 @@
 namespace sratrl::env {
 namespace {
 
-using Member = std::variant<int EnvConfig::*, double EnvConfig::*, bool EnvConfig::*, std::string EnvConfig::*>;
+using Member = std::variant<int EnvConfig::*, double EnvConfig::*, bool EnvConfig::*, std::string EnvConfig::*,
+                            std::vector<double> EnvConfig::*>;
 
 struct Field {
   FieldInfo info;
@@ -33,6 +34,9 @@ Field F(const char* name, double EnvConfig::*m, double lo, double hi, const char
 Field F(const char* name, bool EnvConfig::*m, const char* doc) { return {{name, "bool", doc, 0, 1, {}}, m}; }
 Field F(const char* name, std::string EnvConfig::*m, std::vector<std::string> choices, const char* doc) {
   return {{name, "string", doc, 0, 0, std::move(choices)}, m};
+}
+Field F(const char* name, std::vector<double> EnvConfig::*m, double lo, double hi, const char* doc) {
+  return {{name, "double list", doc, lo, hi, {}}, m};
 }
 
 const std::vector<Field>& Fields() {
@@ -59,6 +63,8 @@ const std::vector<Field>& Fields() {
       F("traffic_speed_min", &C::traffic_speed_min, 0.0, 60.0, "density: min initial traffic speed [m/s]"),
       F("traffic_speed_max", &C::traffic_speed_max, 0.0, 60.0, "density: max initial traffic speed [m/s]"),
       F("other_collisions", &C::other_collisions, "whether IDM cars collide with each other"),
+      F("target_speeds", &C::target_speeds, 0.0, 40.0,
+        "ego's target speeds of FASTER/SLOWER, ascending and evenly spaced [m/s]"),
       F("observation_vehicles", &C::observation_vehicles, 1, 64, "observed vehicles M (ego included)"),
       F("reward", &C::reward, {"highway", "lanechange", "intrinsic"}, "reward function"),
       F("collision_reward", &C::collision_reward, -kInf, kInf, "highway: collision weight"),
@@ -128,6 +134,23 @@ void SetField(EnvConfig* c, const Field& f, const toml::node& node, const std::s
         } else if constexpr (std::is_same_v<T, bool>) {
           if (!node.is_boolean()) throw InputError(fmt::format("{}: '{}' must be true or false", where, name));
           c->*member = node.as_boolean()->get();
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          const toml::array* a = node.as_array();
+          if (a == nullptr || a->empty()) {
+            throw InputError(fmt::format("{}: '{}' must be a non-empty array of numbers", where, name));
+          }
+          std::vector<double> v;
+          for (const toml::node& e : *a) {
+            if (e.is_integer()) {
+              v.push_back(static_cast<double>(e.as_integer()->get()));
+            } else if (e.is_floating_point()) {
+              v.push_back(e.as_floating_point()->get());
+            } else {
+              throw InputError(fmt::format("{}: '{}' must be an array of numbers", where, name));
+            }
+            range_check(v.back());
+          }
+          c->*member = std::move(v);
         } else {
           if (!node.is_string()) throw InputError(fmt::format("{}: '{}' must be a string", where, name));
           std::string v = node.as_string()->get();
@@ -177,6 +200,10 @@ std::string ToToml(const EnvConfig& c) {
             value = FormatDouble(c.*member);
           } else if constexpr (std::is_same_v<T, bool>) {
             value = c.*member ? "true" : "false";
+          } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+            std::vector<std::string> items;
+            for (const double v : c.*member) items.push_back(FormatDouble(v));
+            value = fmt::format("[{}]", fmt::join(items, ", "));
           } else {
             value = "\"" + c.*member + "\"";
           }
@@ -274,6 +301,14 @@ void Validate(const EnvConfig& c) {
   if (c.traffic_speed_min > c.traffic_speed_max) throw InputError("traffic_speed_min exceeds traffic_speed_max");
   if (c.reward_speed_min >= c.reward_speed_max) throw InputError("reward_speed_min must be below reward_speed_max");
   if (c.v_min >= c.v_max) throw InputError("v_min must be below v_max");
+  // speed_to_index maps speeds linearly onto the indices, so the targets must be ascending and evenly spaced.
+  const auto& ts = c.target_speeds;
+  for (std::size_t k = 1; k < ts.size(); ++k) {
+    const double step = ts[1] - ts[0];
+    if (!(ts[k] > ts[k - 1]) || std::abs((ts[k] - ts[k - 1]) - step) > 1e-9 * std::max(1.0, std::abs(step))) {
+      throw InputError(fmt::format("target_speeds [{}] must be ascending and evenly spaced", fmt::join(ts, ", ")));
+    }
+  }
   if (c.traffic == "density" && c.initial_lane >= 0 && c.reward == "lanechange" &&
       c.initial_lane == c.goal_lane_index()) {
     throw InputError("initial_lane must differ from the goal lane in the lane-change task");

@@ -26,6 +26,7 @@ sim::SimParams MakeSimParams(const EnvConfig& c) {
   p.road.lane_width = c.lane_width;
   p.road.length = c.road_length;
   p.road.speed_limit = c.speed_limit;
+  p.ego.target_speeds = c.target_speeds;
   p.dt = 1 / c.simulation_frequency;
   p.exact_math = c.math == "exact";
   return p;

@@ -34,6 +34,9 @@ EnvConfig LaneChange() {
   ApplyDensityPreset(&c, "medium");
   c.reward = "lanechange";
   c.offroad_terminal = true;
+  // Down to 10 m/s: high-density traffic compresses to ~16 m/s, below highway-env's slowest target (20 m/s), and
+  // a safe policy must be able to follow it (docs/scenarios.md, difficulty card).
+  c.target_speeds = {10.0, 15.0, 20.0, 25.0, 30.0};
   return c;
 }
 

@@ -13,6 +13,7 @@ namespace sratrl::experiments {
 namespace {
 
 constexpr const char* kDensities[] = {"low", "medium", "high"};
+constexpr const char* kScriptedPolicies[] = {"idle", "random", "keep-right", "expert"};
 
 struct Variant {
   std::string name, algo;
@@ -148,10 +149,27 @@ std::vector<Job> Plan(const Budget& b) {
   };
   add_variants(MainVariants(b), b.main_seeds);
   if (b.ablations) add_variants(AblationVariants(), b.ablation_seeds.empty() ? b.main_seeds : b.ablation_seeds);
+  // The scripted drivers on the same evaluation episodes: the task's difficulty card (docs/scenarios.md).
+  for (const char* policy : kScriptedPolicies) {
+    for (const char* d : kDensities) {
+      Job e;
+      e.run = fmt::format("scripted-{}", policy);
+      e.name = fmt::format("eval {} {}", e.run, d);
+      const std::string base = fmt::format("runs/{}/eval_lanechange_{}", e.run, d);
+      e.args = {"eval",       "--policy", policy, "--scenario", "lanechange", "--density", d, "--episodes",
+                std::to_string(b.eval_episodes), "--seeds", SeedList(b.eval_seeds), "--out", base};
+      e.stage = 0;
+      e.weight = static_cast<double>(b.eval_episodes * static_cast<int>(b.eval_seeds.size())) *
+                 (std::string(policy) == "expert" ? 0.5 : 0.05);
+      e.output = base + ".json";
+      jobs.push_back(std::move(e));
+    }
+  }
   // Every final policy on every density, with the same evaluation episodes for all of them.
   const std::size_t n_train = jobs.size();
   for (std::size_t k = 0; k < n_train; ++k) {
     const Job t = jobs[k];  // a copy: the push_backs below reallocate
+    if (!t.is_train) continue;
     for (const char* d : kDensities) {
       Job e;
       e.name = fmt::format("eval {} {}", t.run, d);

@@ -85,7 +85,11 @@ std::string Label(const std::string& variant) {
       {"sratrl-rstar-0.01", "r* = 0.01"},
       {"sratrl-rstar-0.001", "r* = 0.001"},
       {"teacher", "Teacher"},
-      {"student-init", "Initial Student"}};
+      {"student-init", "Initial Student"},
+      {"scripted-idle", "idle (scripted)"},
+      {"scripted-random", "random (scripted)"},
+      {"scripted-keep-right", "keep-right (scripted)"},
+      {"scripted-expert", "expert (scripted, privileged planner)"}};
   const auto it = labels.find(variant);
   return it == labels.end() ? variant : it->second;
 }
@@ -146,6 +150,36 @@ Table MetricTable(const std::vector<RunData>& runs, const std::string& name, con
       t.csv += fmt::format("{},{},{},{},{},{},{}\n", name, variant, m.key, density, c.mean, c.std, c.n);
     }
     t.md += "\n";
+  }
+  return t;
+}
+
+// The task's difficulty card: scripted drivers x density, with the goal-lane ratio.
+Table CardTable(const std::vector<RunData>& runs, const std::vector<std::pair<std::string, std::string>>& rows) {
+  const std::pair<const char*, const char*> cols[] = {{"average_reward", "return"},
+                                                      {"average_cost", "cost"},
+                                                      {"crash_ratio", "crash"},
+                                                      {"goal_ratio", "goal reached"},
+                                                      {"average_velocity", "velocity"}};
+  Table t;
+  t.md = "| Driver | density |";
+  std::string rule = "|---|---|";
+  for (const auto& c : cols) {
+    t.md += fmt::format(" {} |", c.second);
+    rule += "---|";
+  }
+  t.md += "\n" + rule + "\n";
+  t.csv = "table,method,metric,density,mean,std,n\n";
+  for (const auto& [variant, label] : rows) {
+    for (const char* d : kDensities) {
+      t.md += fmt::format("| {} | {} |", label, d);
+      for (const auto& c : cols) {
+        const Cell cell = EvalCell(runs, variant, d, c.first);
+        t.md += cell.n == 0 ? " n/a |" : fmt::format(" {:.{}f} |", cell.mean, std::string(c.first) == "average_reward" ? 2 : 3);
+        t.csv += fmt::format("difficulty,{},{},{},{},{},{}\n", variant, c.first, d, cell.mean, cell.std, cell.n);
+      }
+      t.md += "\n";
+    }
   }
   return t;
 }
@@ -233,19 +267,25 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
   if (!fs::is_directory(root)) throw InputError("no runs folder in '" + dir + "'");
   std::vector<fs::path> paths;
   for (const auto& entry : fs::directory_iterator(root)) {
-    if (entry.is_directory() && fs::exists(entry.path() / "train.json")) paths.push_back(entry.path());
+    const bool scripted = entry.path().filename().string().rfind("scripted-", 0) == 0;
+    if (entry.is_directory() && (scripted || fs::exists(entry.path() / "train.json"))) paths.push_back(entry.path());
   }
   std::sort(paths.begin(), paths.end());
   for (const fs::path& p : paths) {
     RunData r;
     r.name = p.filename().string();
     r.variant = RunVariant(r.name);
-    try {
-      const auto j = nlohmann::json::parse(ReadFile((p / "train.json").string()));
-      r.algo = j.at("algo").get<std::string>();
-      r.seed = j.at("seed").get<std::uint64_t>();
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError("malformed '" + (p / "train.json").string() + "': " + e.what());
+    if (r.name.rfind("scripted-", 0) == 0) {
+      r.variant = r.name;  // a scripted driver's evaluations, no training
+      r.algo = "scripted";
+    } else {
+      try {
+        const auto j = nlohmann::json::parse(ReadFile((p / "train.json").string()));
+        r.algo = j.at("algo").get<std::string>();
+        r.seed = j.at("seed").get<std::uint64_t>();
+      } catch (const nlohmann::json::exception& e) {
+        throw InputError("malformed '" + (p / "train.json").string() + "': " + e.what());
+      }
     }
     if (fs::exists(p / "metrics.csv")) r.curves = ReadCsvColumns((p / "metrics.csv").string());
     if (fs::exists(p / "timing.csv")) {
@@ -260,6 +300,7 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
       try {
         const auto j = nlohmann::json::parse(ReadFile(e.string()));
         for (const Metric& m : kMetrics) r.eval[d][m.key] = j.at(m.key).at("mean").get<double>();
+        if (j.contains("goal_ratio")) r.eval[d]["goal_ratio"] = j.at("goal_ratio").at("mean").get<double>();
       } catch (const nlohmann::json::exception& ex) {
         throw InputError("malformed '" + e.string() + "': " + ex.what());
       }
@@ -297,7 +338,9 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   if (runs.empty()) throw InputError("no run directories under '" + dir + "/runs'");
   fs::create_directories(fs::path(dir) / "tables");
   fs::create_directories(fs::path(dir) / "figures");
-  const auto methods = Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft"});
+  const auto methods =
+      Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft", "scripted-expert", "scripted-random"});
+  const auto card = Present(runs, {"scripted-idle", "scripted-random", "scripted-keep-right", "scripted-expert"});
   const auto progressive = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-ci-rs", "sratrl-no-ci-rs-cw"});
   const auto components = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-rs", "sratrl-no-cw"});
   const auto teacher = Present(runs, {"teacher", "student-init", "sratrl"});
@@ -305,6 +348,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
       Present(runs, {"sratrl-rstar-0.1", "sratrl", "sratrl-rstar-0.01", "sratrl-rstar-0.001"});
   std::vector<std::pair<std::string, Table>> tables;
   tables.emplace_back("comparison", DensityTable(runs, "comparison", methods));
+  if (!card.empty()) tables.emplace_back("difficulty", CardTable(runs, card));
   if (progressive.size() > 1) tables.emplace_back("ablation_progressive", DensityTable(runs, "ablation_progressive", progressive));
   if (components.size() > 1) tables.emplace_back("ablation_components", DensityTable(runs, "ablation_components", components));
   auto teacher_rows = teacher;
@@ -317,7 +361,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
     if (v == "sratrl") label = "r* = 0.05 (default)";
   }
   if (sensitivity_rows.size() > 1) tables.emplace_back("sensitivity", MetricTable(runs, "sensitivity", "medium", sensitivity_rows));
-  auto all_students = methods;
+  auto all_students = Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft"});
   for (const auto& row : progressive) {
     if (row.first != "sratrl") all_students.push_back(row);
   }
@@ -361,6 +405,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
       md += fmt::format("![{}](figures/{}.png)\n\n", title, figure);
     }
   };
+  section("Difficulty card: scripted drivers on the same evaluation episodes", "difficulty", "");
   section("Comparison (Table II)", "comparison", "comparison");
   section("Training-time safety", "training_safety", "");
   section("Progressive ablation (Table IV)", "ablation_progressive", "ablation_progressive");

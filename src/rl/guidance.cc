@@ -11,24 +11,40 @@ double UpdateThreshold(double tau, double rate, const SratrlConfig& c) {
 }
 
 void InterventionWindow::Push(bool teacher) {
-  flags_.push_back(teacher);
+  ++steps_;
   teacher_ += teacher ? 1 : 0;
-  if (static_cast<std::int64_t>(flags_.size()) > capacity_) {
-    teacher_ -= flags_.front() ? 1 : 0;
-    flags_.pop_front();
-  }
+}
+
+double InterventionWindow::CurrentEpochRate() const {
+  return steps_ == 0 ? 0.0 : static_cast<double>(teacher_) / static_cast<double>(steps_);
+}
+
+void InterventionWindow::EndEpoch() {
+  rates_.push_back(CurrentEpochRate());
+  if (static_cast<std::int64_t>(rates_.size()) > epochs_) rates_.pop_front();
+  steps_ = teacher_ = 0;
 }
 
 double InterventionWindow::Rate() const {
-  return flags_.empty() ? 0.0 : static_cast<double>(teacher_) / static_cast<double>(flags_.size());
+  if (rates_.empty()) return CurrentEpochRate();
+  double sum = 0;
+  for (const double r : rates_) sum += r;
+  return sum / static_cast<double>(rates_.size());
 }
 
-std::vector<double> InterventionWindow::State() const { return {flags_.begin(), flags_.end()}; }
+std::vector<double> InterventionWindow::State() const {
+  std::vector<double> s = {static_cast<double>(steps_), static_cast<double>(teacher_)};
+  s.insert(s.end(), rates_.begin(), rates_.end());
+  return s;
+}
 
-void InterventionWindow::SetState(const std::vector<double>& state) {
-  flags_.clear();
-  teacher_ = 0;
-  for (const double f : state) Push(f != 0.0);
+void InterventionWindow::SetState(const std::vector<double>& s) {
+  if (s.size() < 2 || static_cast<std::int64_t>(s.size()) - 2 > epochs_) {
+    throw std::invalid_argument("InterventionWindow: corrupt state");
+  }
+  steps_ = static_cast<std::int64_t>(s[0]);
+  teacher_ = static_cast<std::int64_t>(s[1]);
+  rates_.assign(s.begin() + 2, s.end());
 }
 
 int SampleAction(const ActionProbs& p, Pcg64& rng) {
@@ -66,34 +82,6 @@ EgpoDecision EgpoDecide(int proposal, const ActionProbs& teacher, bool& flagged_
   for (double& v : masked) v = v >= c.epsilon ? v : 0.0;  // non-empty: max p_T >= 1/5 > epsilon
   d.action = SampleAction(masked, rng);
   return d;
-}
-
-void TakeoverPid::EpisodeEnd(double takeover_cost) {
-  recent_.push_back(takeover_cost);
-  if (static_cast<std::int64_t>(recent_.size()) > c_.window_episodes) recent_.pop_front();
-  double mean = 0;
-  for (const double v : recent_) mean += v;
-  mean /= static_cast<double>(recent_.size());
-  const double error = mean - c_.takeover_limit;
-  integral_ += error;
-  const double derivative = error - previous_error_;
-  previous_error_ = error;
-  const double x = c_.kp * error + c_.ki * integral_ + c_.kd * derivative;
-  lambda_ = x > 30 ? x : std::log1p(std::exp(x));  // softplus
-}
-
-std::vector<double> TakeoverPid::State() const {
-  std::vector<double> s = {integral_, previous_error_, lambda_};
-  s.insert(s.end(), recent_.begin(), recent_.end());
-  return s;
-}
-
-void TakeoverPid::SetState(const std::vector<double>& s) {
-  if (s.size() < 3) throw std::invalid_argument("TakeoverPid: corrupt state");
-  integral_ = s[0];
-  previous_error_ = s[1];
-  lambda_ = s[2];
-  recent_.assign(s.begin() + 3, s.end());
 }
 
 }  // namespace sratrl::rl

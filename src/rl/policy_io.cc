@@ -9,6 +9,7 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/highway_env.h"
+#include "sratrl/env/scripted_policy.h"
 #include "run_common.h"
 
 namespace sratrl::rl {
@@ -108,11 +109,11 @@ std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env:
   std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
   std::vector<EpisodeResult> out;
   for (const std::uint64_t seed : seeds) {
-    if (policy.begin_seed) policy.begin_seed(seed);
     for (int k = 0; k < episodes; ++k) {
       EpisodeResult r;
       r.seed = seed * 1000000ULL + static_cast<std::uint64_t>(k);
       e.Reset(r.seed, obs.data());
+      if (policy.begin_episode) policy.begin_episode(r.seed);
       env::StepResult s;
       double speed = 0;
       do {
@@ -123,6 +124,7 @@ std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env:
         ++r.steps;
       } while (!s.terminated && !s.truncated);
       r.crashed = s.info.crashed;
+      r.goal = s.info.on_goal_lane && !s.info.crashed;
       r.velocity = speed / r.steps;
       out.push_back(r);
     }
@@ -134,8 +136,8 @@ std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::Env
                                             const std::vector<std::uint64_t>& seeds, int episodes, bool greedy) {
   auto generator = std::make_shared<torch::Generator>(torch::make_generator<torch::CPUGeneratorImpl>(0));
   EvalPolicy p;
-  p.begin_seed = [generator](std::uint64_t seed) {
-    *generator = torch::make_generator<torch::CPUGeneratorImpl>(DeriveSeed(seed, 0xe7a1));
+  p.begin_episode = [generator](std::uint64_t episode_seed) {
+    *generator = torch::make_generator<torch::CPUGeneratorImpl>(DeriveSeed(episode_seed, 0xe7a1));
   };
   p.act = [&policy, generator, greedy](const float* obs, const env::HighwayEnv&) {
     return static_cast<int>(policy.Act(obs, greedy, *generator));
@@ -144,21 +146,10 @@ std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::Env
 }
 
 EvalPolicy ScriptedPolicy(const std::string& name) {
+  std::shared_ptr<env::ScriptedPolicy> driver = env::MakeScriptedPolicy(name);
   EvalPolicy p;
-  if (name == "idle") {
-    p.act = [](const float*, const env::HighwayEnv&) { return 1; };
-  } else if (name == "random") {
-    auto rng = std::make_shared<Pcg64>(0);
-    p.begin_seed = [rng](std::uint64_t seed) { *rng = Pcg64(DeriveSeed(seed, 0x9011c7)); };
-    p.act = [rng](const float*, const env::HighwayEnv&) { return static_cast<int>(rng->Integers(env::kNumActions)); };
-  } else if (name == "keep-right") {
-    // Head for the goal (rightmost) lane, then hold the lowest target speed (20 m/s, below all traffic).
-    p.act = [](const float*, const env::HighwayEnv& e) {
-      return e.world().traffic().target_lane[0] < e.config().goal_lane_index() ? 2 : 4;
-    };
-  } else {
-    throw InputError("unknown policy '" + name + "' (idle, random or keep-right)");
-  }
+  p.begin_episode = [driver](std::uint64_t episode_seed) { driver->BeginEpisode(episode_seed); };
+  p.act = [driver](const float*, const env::HighwayEnv& e) { return driver->Act(e); };
   return p;
 }
 

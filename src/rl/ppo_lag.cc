@@ -12,34 +12,28 @@
 
 namespace sratrl::rl {
 
-PidLagrangian::PidLagrangian(const PpoLagConfig& c)
-    : c_(c), integral_(c.lambda_init), lambda_(c.lambda_init), history_{0.0} {}
-
-double PidLagrangian::Update(double mean_episode_cost) {
-  const double e = mean_episode_cost - c_.cost_limit;
-  integral_ = std::max(0.0, integral_ + c_.ki * e);  // anti-windup at 0
-  proportional_ = c_.pid_ema_p * proportional_ + (1 - c_.pid_ema_p) * e;
-  cost_ema_ = c_.pid_ema_d * cost_ema_ + (1 - c_.pid_ema_d) * mean_episode_cost;
-  const double derivative = std::max(0.0, cost_ema_ - history_.front());  // reacts to cost increases only
-  lambda_ = std::min(std::max(0.0, c_.kp * proportional_ + integral_ + c_.kd * derivative), c_.penalty_max);
-  history_.push_back(cost_ema_);
-  if (static_cast<std::int64_t>(history_.size()) > c_.d_delay) history_.pop_front();
-  return lambda_;
-}
-
-std::vector<double> PidLagrangian::State() const {
-  std::vector<double> s = {integral_, proportional_, cost_ema_, lambda_};
-  s.insert(s.end(), history_.begin(), history_.end());
-  return s;
-}
-
-void PidLagrangian::SetState(const std::vector<double>& s) {
-  if (s.size() < 5) throw InputError("corrupt checkpoint: PID state");
-  integral_ = s[0];
-  proportional_ = s[1];
-  cost_ema_ = s[2];
-  lambda_ = s[3];
-  history_.assign(s.begin() + 4, s.end());
+LagrangeConfig PpoLagConfig::Multiplier() const {
+  LagrangeConfig m;
+  m.cadence = LagrangeCadence::kEpoch;
+  m.limit = cost_limit;
+  m.init = lambda_init;
+  m.episode_window = episode_window;
+  if (lagrangian == "pid") {
+    m.rule = LagrangeRule::kPid;
+    m.kp = kp;
+    m.ki = ki;
+    m.kd = kd;
+    m.d_delay = d_delay;
+    m.ema_p = pid_ema_p;
+    m.ema_d = pid_ema_d;
+    m.max_value = penalty_max;
+  } else {
+    m.rule = LagrangeRule::kProjectedAdam;
+    m.lr = lambda_lr;
+    m.adam_eps = 1e-8;  // torch's Adam default, as OmniSafe
+    m.max_step = lambda_lr;
+  }
+  return m;
 }
 
 std::vector<double> Gae(const std::vector<double>& x, const std::vector<double>& v, double bootstrap, double gamma,
@@ -82,19 +76,15 @@ struct PpoTrainer::State {
         actor((torch::manual_seed(DeriveSeed(tc.seed, 0x1ea7)), Mlp(env.obs_size(), env::kNumActions, p.hidden, true))),
         vr(env.obs_size(), 1, p.hidden, true),
         vc(env.obs_size(), 1, p.hidden, true),
-        lambda(torch::full({1}, p.lambda_init, torch::requires_grad())),
-        pid(p),
+        multiplier(MakeLagrangeMultiplier(p.Multiplier())),
+        episode_window(p.episode_window),
         generator(torch::make_generator<torch::CPUGeneratorImpl>(DeriveSeed(tc.seed, 0x9e0))) {
     opt_actor = std::make_unique<torch::optim::Adam>(actor->parameters(), torch::optim::AdamOptions(p.lr));
     opt_vr = std::make_unique<torch::optim::Adam>(vr->parameters(), torch::optim::AdamOptions(p.lr));
     opt_vc = std::make_unique<torch::optim::Adam>(vc->parameters(), torch::optim::AdamOptions(p.lr));
-    opt_lambda = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{lambda},
-                                                      torch::optim::AdamOptions(p.lambda_lr));
   }
 
-  [[nodiscard]] double Multiplier() const {
-    return ppo.lagrangian == "pid" ? pid.lambda() : lambda.item<double>();
-  }
+  [[nodiscard]] double Multiplier() const { return multiplier->value(); }
 
   void WriteRunFiles() const {
     std::filesystem::create_directories(out);
@@ -147,11 +137,9 @@ struct PpoTrainer::State {
     optimizer("opt_actor", *opt_actor);
     optimizer("opt_vr", *opt_vr);
     optimizer("opt_vc", *opt_vc);
-    optimizer("opt_lambda", *opt_lambda);
-    learner.write("lambda", lambda);
     a.write("learner", learner);
-    a.write("pid", DoublesTensor(pid.State()));
-    a.write("recent_costs", DoublesTensor({recent_costs.begin(), recent_costs.end()}));
+    a.write("multiplier", DoublesTensor(multiplier->State()));
+    a.write("episode_window", DoublesTensor(episode_window.State()));
     a.write("counters", DoublesTensor({static_cast<double>(t), static_cast<double>(episodes),
                                        static_cast<double>(crashes_total), cost_total}));
     a.write("generator_state", generator.get_state());
@@ -182,19 +170,13 @@ struct PpoTrainer::State {
       optimizer("opt_actor", *opt_actor);
       optimizer("opt_vr", *opt_vr);
       optimizer("opt_vc", *opt_vc);
-      optimizer("opt_lambda", *opt_lambda);
       auto read = [&](torch::serialize::InputArchive& from, const char* key) {
         torch::Tensor value;
         from.read(key, value);
         return value;
       };
-      {
-        torch::NoGradGuard no_grad;
-        lambda.copy_(read(learner, "lambda"));
-      }
-      pid.SetState(TensorDoubles(read(a, "pid")));
-      const std::vector<double> rc = TensorDoubles(read(a, "recent_costs"));
-      recent_costs.assign(rc.begin(), rc.end());
+      multiplier->SetState(TensorDoubles(read(a, "multiplier")));
+      episode_window.SetState(TensorDoubles(read(a, "episode_window")));
       const std::vector<double> c = TensorDoubles(read(a, "counters"));
       t = static_cast<std::int64_t>(c.at(0));
       episodes = static_cast<std::int64_t>(c.at(1));
@@ -217,11 +199,10 @@ struct PpoTrainer::State {
   std::string out;
   env::HighwayEnv env, eval_env;
   Mlp actor, vr, vc;
-  torch::Tensor lambda;
-  std::unique_ptr<torch::optim::Adam> opt_actor, opt_vr, opt_vc, opt_lambda;
-  PidLagrangian pid;
+  std::unique_ptr<torch::optim::Adam> opt_actor, opt_vr, opt_vc;
+  std::unique_ptr<LagrangeMultiplier> multiplier;
+  RecentMean episode_window;  // costs of the last finished episodes
   torch::Generator generator;
-  std::deque<double> recent_costs;
   std::int64_t t = 0, episodes = 0, crashes_total = 0;
   double cost_total = 0;
   std::vector<EpochRow> rows;
@@ -320,8 +301,7 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
           crashes += r.info.crashed ? 1 : 0;
           s.crashes_total += r.info.crashed ? 1 : 0;
           s.cost_total += ep.cost;
-          s.recent_costs.push_back(ep.cost);
-          if (static_cast<std::int64_t>(s.recent_costs.size()) > p.episode_window) s.recent_costs.pop_front();
+          s.episode_window.Push(ep.cost);
           s.episodes_csv += fmt::format("{},{},{},{},{},{},{},0,-1,0,0\n", s.episodes, s.t, ep.ret, ep.cost,
                                         r.info.crashed ? 1 : 0, ep.steps, velocity);
         }
@@ -342,21 +322,7 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
     }
     const double env_time = std::chrono::duration<double>(Clock::now() - env_t0).count();
     // 2. The multiplier first, from the episodes that have just finished (skipped while none has).
-    if (!s.recent_costs.empty()) {
-      double mean = 0;
-      for (const double v : s.recent_costs) mean += v;
-      mean /= static_cast<double>(s.recent_costs.size());
-      if (p.lagrangian == "pid") {
-        s.pid.Update(mean);
-      } else {
-        s.opt_lambda->zero_grad();
-        const torch::Tensor loss = -s.lambda * (mean - p.cost_limit);
-        loss.sum().backward();
-        s.opt_lambda->step();
-        torch::NoGradGuard no_grad;
-        s.lambda.clamp_(0.0);
-      }
-    }
+    s.multiplier->Update(s.episode_window.Mean());
     const double lam = s.Multiplier();
     // 3. Advantages: reward standardised, cost centred only.
     const torch::Tensor o = torch::from_blob(all_obs.data(), {n, static_cast<std::int64_t>(d)}).clone();

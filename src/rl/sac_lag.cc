@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "run_common.h"
+
 namespace sratrl::rl {
 namespace {
 
@@ -34,9 +36,31 @@ torch::Tensor PickAction(const torch::Tensor& q, const torch::Tensor& action) {
 
 }  // namespace
 
-double SacLagConfig::QBudget() const {
-  const double t = static_cast<double>(episode_steps);
-  return (cost_limit / t) * (1 - std::pow(gamma, t)) / (1 - gamma);
+double SacLagConfig::QBudget() const { return (cost_limit / static_cast<double>(episode_steps)) / (1 - gamma); }
+
+LagrangeConfig SacLagConfig::Multiplier() const {
+  if (lagrange_mode == "external") return multiplier;
+  LagrangeConfig m;
+  m.adam_eps = adam_eps;
+  if (lagrange_mode == "q_budget") {
+    m.rule = LagrangeRule::kSoftplusAdam;
+    m.cadence = LagrangeCadence::kGradientStep;
+    m.limit = QBudget();
+    m.init = init_zeta;
+    m.lr = lr_beta;
+    m.max_step = lr_beta;
+  } else if (lagrange_mode == "episode") {
+    m.rule = LagrangeRule::kProjectedAdam;
+    m.cadence = LagrangeCadence::kUpdatePhase;
+    m.limit = cost_limit;
+    m.init = lambda_init;
+    m.lr = lambda_lr;
+    m.max_step = lambda_lr;
+    m.episode_window = 10;  // OmniSafe's window_lens
+  } else {
+    throw std::invalid_argument("unknown lagrange_mode '" + lagrange_mode + "' (q_budget, episode or external)");
+  }
+  return m;
 }
 
 SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
@@ -62,18 +86,10 @@ SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
   HardCopy(*q2_target_, *q2_);
   HardCopy(*qc_target_, *qc_);
   log_alpha_ = torch::full({1}, config.init_log_alpha, torch::requires_grad());
-  zeta_ = torch::full({1}, config.init_zeta, torch::requires_grad());
-  lambda_ = torch::full({1}, config.lambda_init, torch::requires_grad());
   opt_alpha_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
                                                     AdamOpts(config.lr_alpha, config.adam_eps));
-  opt_zeta_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{zeta_},
-                                                   AdamOpts(config.lr_beta, config.adam_eps));
-  opt_lambda_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{lambda_},
-                                                     AdamOpts(config.lambda_lr, config.adam_eps));
+  multiplier_ = MakeLagrangeMultiplier(config.Multiplier());
   alpha_ = std::exp(config.init_log_alpha);
-  beta_ = !config.use_cost                     ? 0.0
-          : config.lagrange_mode != "q_budget" ? config.lambda_init
-                                               : std::log1p(std::exp(config.init_zeta));
   target_entropy_ = config.target_entropy_scale * std::log(static_cast<double>(config.num_actions));
 }
 
@@ -89,7 +105,7 @@ torch::Tensor SacLag::RewardTarget(const Batch& b, const PolicyOutput& next) {
   const torch::Tensor qmin_next = torch::min(q1_target_->forward(b.next_obs), q2_target_->forward(b.next_obs));
   const torch::Tensor v_next = (next.probs * (qmin_next - alpha_ * next.log_probs)).sum(-1);
   torch::Tensor y = b.reward + config_.gamma * (1 - b.terminal) * v_next;
-  if (config_.value_shaping) y = y + beta_ * b.extra.clamp_min(config_.logp_floor);
+  if (config_.value_shaping) y = y + beta() * b.extra.clamp_min(config_.logp_floor);
   return y;
 }
 
@@ -103,7 +119,7 @@ torch::Tensor SacLag::CostTarget(const Batch& b) { return CostTarget(b, Evaluate
 
 UpdateMetrics SacLag::Update(const Batch& b) {
   UpdateMetrics m;
-  const double alpha = alpha_, beta = beta_;  // the values before this step's updates (spec §1.5, §6.6)
+  const double alpha = alpha_, beta = this->beta();  // the values before this step's updates (spec §1.5, §6.6)
   const bool cql = config_.alpha_cql > 0;
   torch::Tensor y, yc, rho;  // rho: per-row weights of CW (undefined = all 1)
   {
@@ -127,12 +143,11 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   const torch::Tensor q1_all = q1_->forward(b.obs), q2_all = q2_->forward(b.obs);
   const torch::Tensor q1 = PickAction(q1_all, b.action);
   const torch::Tensor q2 = PickAction(q2_all, b.action);
-  torch::Tensor loss_q;
-  if (rho.defined()) {
-    loss_q = (rho * (q1 - y).square()).mean() + (rho * (q2 - y).square()).mean();
-  } else {
-    loss_q = torch::mse_loss(q1, y) + torch::mse_loss(q2, y);
-  }
+  // Plain mean over the rows of the (rho-)weighted squared errors (spec §6.10 #3).
+  auto weighted_mse = [&](const torch::Tensor& q, const torch::Tensor& target, bool weighted) {
+    return weighted && rho.defined() ? (rho * (q - target).square()).mean() : torch::mse_loss(q, target);
+  };
+  torch::Tensor loss_q = weighted_mse(q1, y, true) + weighted_mse(q2, y, true);
   if (cql) {
     const torch::Tensor proposed = b.extra.to(torch::kInt64);
     const torch::Tensor gap1 = q1 - PickAction(q1_all, proposed), gap2 = q2 - PickAction(q2_all, proposed);
@@ -143,7 +158,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   m.q_mean = q1.mean().item<double>();
   // 2. Cost critic.
   if (config_.use_cost) {
-    const torch::Tensor loss_qc = torch::mse_loss(PickAction(qc_->forward(b.obs), b.action), yc);
+    const torch::Tensor loss_qc = weighted_mse(PickAction(qc_->forward(b.obs), b.action), yc, config_.rho_on_cost_critic);
     Step(flat_qc_, opt_qc_, loss_qc, 1, config_.grad_clip);
     m.loss_qc = loss_qc.item<double>();
   }
@@ -170,41 +185,25 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   alpha_ = log_alpha_.exp().item<double>();
   m.loss_alpha = loss_alpha.item<double>();
   m.entropy = entropy.mean().item<double>();
-  // 5. Multiplier (mode A): zeta rises when the policy's cost-to-go estimate exceeds the budget.
+  // 5. Multiplier (mode A): beta rises when the policy's cost-to-go estimate exceeds the budget.
   if (config_.use_cost) {
-    const torch::Tensor jc = (pi.probs.detach() * qcs).sum(-1).mean();
-    m.cost_estimate = jc.item<double>();
-    if (config_.lagrange_mode == "q_budget") {
-      const torch::Tensor loss_zeta = torch::softplus(zeta_) * (config_.QBudget() - jc);
-      Step(*opt_zeta_, loss_zeta.sum());
-      beta_ = torch::softplus(zeta_).item<double>();
-      m.loss_zeta = loss_zeta.item<double>();
+    const torch::Tensor per_row = (pi.probs.detach() * qcs).sum(-1);
+    const torch::Tensor student = 1 - b.source;
+    const double n_student = config_.student_rows_estimate ? student.sum().item<double>() : 0.0;
+    // Over D^S rows only when asked and present (a batch of teacher rows only falls back to all rows).
+    m.cost_estimate = n_student > 0 ? ((per_row * student).sum() / n_student).item<double>()
+                                    : per_row.mean().item<double>();
+    if (multiplier_->config().cadence == LagrangeCadence::kGradientStep) {
+      m.loss_zeta = beta * (multiplier_->config().limit - m.cost_estimate);
+      multiplier_->Update(m.cost_estimate);
     }
   }
   // 6. Targets.
   PolyakUpdate(flat_q_target_, flat_q_, config_.polyak);
   if (config_.use_cost) PolyakUpdate(flat_qc_target_, flat_qc_, config_.polyak);
   m.alpha = alpha_;
-  m.beta = beta_;
+  m.beta = this->beta();
   return m;
-}
-
-void SacLag::UpdateEpisodeMultiplier(double mean_episode_cost) {
-  if (!config_.use_cost || config_.lagrange_mode != "episode" || std::isnan(mean_episode_cost)) return;
-  const torch::Tensor loss = -lambda_ * (mean_episode_cost - config_.cost_limit);
-  Step(*opt_lambda_, loss.sum());
-  {
-    torch::NoGradGuard no_grad;
-    lambda_.clamp_(0.0);
-  }
-  beta_ = lambda_.item<double>();
-}
-
-void SacLag::SetMultiplier(double value) {
-  TORCH_CHECK(config_.lagrange_mode == "external", "SetMultiplier needs lagrange_mode = external");
-  beta_ = value;
-  torch::NoGradGuard no_grad;
-  lambda_.fill_(value);  // kept in lambda_ so that checkpoints restore it
 }
 
 void SacLag::InitFromTeacher(SacLag& teacher) {
@@ -250,8 +249,7 @@ void SacLag::Save(torch::serialize::OutputArchive& archive) const {
   save_module("q2_target", q2_target_);
   save_module("qc_target", qc_target_);
   archive.write("log_alpha", log_alpha_);
-  archive.write("zeta", zeta_);
-  archive.write("lambda", lambda_);
+  archive.write("multiplier", DoublesTensor(multiplier_->State()));
   auto save_opt = [&](const char* name, const torch::optim::Optimizer& o) {
     torch::serialize::OutputArchive sub;
     o.save(sub);
@@ -261,8 +259,6 @@ void SacLag::Save(torch::serialize::OutputArchive& archive) const {
   opt_q_.Save(archive, "adam_q");
   opt_qc_.Save(archive, "adam_qc");
   save_opt("opt_alpha", *opt_alpha_);
-  save_opt("opt_zeta", *opt_zeta_);
-  save_opt("opt_lambda", *opt_lambda_);
   archive.write("generator_state", generator_.get_state());
 }
 
@@ -284,10 +280,18 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
     torch::Tensor t;
     archive.read("log_alpha", t);
     log_alpha_.copy_(t);
-    archive.read("zeta", t);
-    zeta_.copy_(t);
-    archive.read("lambda", t);
-    lambda_.copy_(t);
+  }
+  // Checkpoints before the one-multiplier module kept zeta / lambda as tensors with torch Adam states: their
+  // value carries over, the dual optimiser restarts.
+  torch::Tensor state;
+  if (archive.try_read("multiplier", state)) {
+    multiplier_->SetState(TensorDoubles(state));
+  } else if (config_.lagrange_mode != "external") {
+    torch::Tensor legacy;
+    archive.read(config_.lagrange_mode == "q_budget" ? "zeta" : "lambda", legacy);
+    std::vector<double> s = multiplier_->State();
+    s[0] = legacy.item<double>();
+    multiplier_->SetState(s);
   }
   auto load_opt = [&](const char* name, torch::optim::Optimizer& o) {
     torch::serialize::InputArchive sub;
@@ -300,15 +304,10 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
   opt_q_.Load(archive, "adam_q", "opt_q", q_params);
   opt_qc_.Load(archive, "adam_qc", "opt_qc", qc_->parameters());
   load_opt("opt_alpha", *opt_alpha_);
-  load_opt("opt_zeta", *opt_zeta_);
-  load_opt("opt_lambda", *opt_lambda_);
   torch::Tensor g;
   archive.read("generator_state", g);
   generator_.set_state(g);
   alpha_ = log_alpha_.exp().item<double>();
-  beta_ = !config_.use_cost                     ? 0.0
-          : config_.lagrange_mode != "q_budget" ? lambda_.item<double>()
-                                                : torch::softplus(zeta_).item<double>();
 }
 
 }  // namespace sratrl::rl

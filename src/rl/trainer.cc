@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <bit>
+#include <cmath>
 #include <deque>
 #include <filesystem>
 #include <sstream>
@@ -15,12 +16,6 @@
 #include "run_common.h"
 
 namespace sratrl::rl {
-namespace {
-
-constexpr std::size_t kEpisodeWindow = 10;  // mode B: mean cost of the last 10 episodes
-
-}  // namespace
-
 std::string EpochCsvHeader() {
   std::string h;
 #define SRATRL_EPOCH_NAME(name) h += (h.empty() ? "" : ",") + std::string(#name);
@@ -78,8 +73,8 @@ struct Trainer::State {
         teacher_buffer(cfg.algo == "sratrl" ? c.buffer_capacity : 1, env.obs_size()),
         replay_rng(DeriveSeed(c.seed, 0x5e9a)),
         teacher_rng(DeriveSeed(c.seed, 0x7eac)),
-        window(cfg.sratrl.window),
-        pid(cfg.egpo),
+        window(cfg.sratrl.window_epochs),
+        episode_window(cfg.sac.Multiplier().episode_window),
         tau(cfg.sratrl.ci ? cfg.sratrl.tau0 : cfg.sratrl.tau_fixed) {
     learner = std::make_unique<SacLag>(cfg.sac, DeriveSeed(c.seed, 0x1ea7));
     if (cfg.algo == "sratrl" || cfg.algo == "egpo") {
@@ -88,7 +83,6 @@ struct Trainer::State {
       const std::unique_ptr<SacLag> source = LoadLearner(cfg.teacher);
       learner->InitFromTeacher(*source);
     }
-    if (cfg.algo == "egpo") learner->SetMultiplier(cfg.egpo.lambda0);
     obs.resize(static_cast<std::size_t>(env.obs_size()));
     next_obs.resize(obs.size());
   }
@@ -105,6 +99,15 @@ struct Trainer::State {
     }
     if (c.algo == "egpo") {  // spec §4.3-4.4: the multiplier is EGPO's PID on takeovers, the actor loss normalised
       c.sac.lagrange_mode = "external";
+      LagrangeConfig& m = c.sac.multiplier;
+      m.rule = LagrangeRule::kSoftplusPid;
+      m.cadence = LagrangeCadence::kEpisodeEnd;
+      m.limit = c.egpo.takeover_limit;
+      m.init = c.egpo.lambda0;
+      m.kp = c.egpo.kp;
+      m.ki = c.egpo.ki;
+      m.kd = c.egpo.kd;
+      m.episode_window = c.egpo.window_episodes;
       c.sac.alpha_cql = c.egpo.alpha_cql;
       c.sac.normalize_actor = true;
       c.sac.lambda_init = c.egpo.lambda0;
@@ -139,6 +142,9 @@ struct Trainer::State {
                         {"polyak", q.polyak},
                         {"target_entropy_scale", q.target_entropy_scale},
                         {"lagrange_mode", q.lagrange_mode},
+                        {"lagrange_rule", LagrangeRuleName(q.Multiplier().rule)},
+                        {"multiplier_limit", q.Multiplier().limit},
+                        {"cost_estimate_rows", q.student_rows_estimate ? "student" : "all"},
                         {"cost_limit", q.cost_limit},
                         {"q_budget", q.QBudget()},
                         {"episode_steps", q.episode_steps},
@@ -149,10 +155,10 @@ struct Trainer::State {
                      {"cw", r.cw},           {"tau0", r.tau0},
                      {"tau_max", r.tau_max}, {"tau_fixed", r.tau_fixed},
                      {"kappa", r.kappa},     {"r_star", r.r_star},
-                     {"window", r.window},   {"eta_min", r.eta_min},
+                     {"window_epochs", r.window_epochs}, {"eta_min", r.eta_min},
                      {"eta_max", r.eta_max}, {"teacher_greedy", r.teacher_greedy},
                      {"rho_min", q.rho_min}, {"rho_max", q.rho_max},
-                     {"logp_floor", q.logp_floor}};
+                     {"logp_floor", q.logp_floor}, {"rho_on_cost_critic", q.rho_on_cost_critic}};
     }
     if (cfg.algo == "egpo") {
       const EgpoConfig& e = cfg.egpo;
@@ -174,11 +180,11 @@ struct Trainer::State {
   std::vector<double> GuidanceState() const {
     std::vector<double> g = {latch.teacher ? 1.0 : 0.0, latch.c_prev, tau, egpo_flagged ? 1.0 : 0.0,
                              episode_teacher_steps, episode_teacher_cost, episode_takeovers, episode_first_teacher,
-                             crashes_teacher, cost_teacher};
+                             crashes_teacher, cost_teacher, eta};
     return g;
   }
   void SetGuidanceState(const std::vector<double>& g) {
-    if (g.size() != 10) throw InputError("corrupt checkpoint: guidance state");
+    if (g.size() != 11) throw InputError("corrupt checkpoint: guidance state");
     latch.teacher = g[0] != 0;
     latch.c_prev = g[1];
     tau = g[2];
@@ -189,6 +195,7 @@ struct Trainer::State {
     episode_first_teacher = g[7];
     crashes_teacher = g[8];
     cost_teacher = g[9];
+    eta = g[10];
   }
 
   static void WriteBuffer(torch::serialize::OutputArchive& a, const std::string& name, const ReplayBuffer& b) {
@@ -225,10 +232,9 @@ struct Trainer::State {
     a.write("counters", DoublesTensor(counters));
     a.write("replay_rng", RngTensor(replay_rng));
     a.write("teacher_rng", RngTensor(teacher_rng));
-    a.write("recent_costs", DoublesTensor(std::vector<double>(recent_costs.begin(), recent_costs.end())));
+    a.write("episode_window", DoublesTensor(episode_window.State()));
     a.write("guidance", DoublesTensor(GuidanceState()));
     a.write("window", DoublesTensor(window.State()));
-    a.write("pid", DoublesTensor(pid.State()));
     SaveRows(a, rows, episodes_csv);
     SaveArchiveAtomic(a, out + "/checkpoint.pt");
   }
@@ -261,11 +267,9 @@ struct Trainer::State {
       cost_total = c.at(7);
       SetRng(replay_rng, read("replay_rng"));
       SetRng(teacher_rng, read("teacher_rng"));
-      const std::vector<double> rc = TensorDoubles(read("recent_costs"));
-      recent_costs.assign(rc.begin(), rc.end());
+      episode_window.SetState(TensorDoubles(read("episode_window")));
       SetGuidanceState(TensorDoubles(read("guidance")));
       window.SetState(TensorDoubles(read("window")));
-      pid.SetState(TensorDoubles(read("pid")));
       LoadRows(a, rows, episodes_csv);
     } catch (const InputError&) {
       throw;
@@ -321,16 +325,16 @@ struct Trainer::State {
   std::unique_ptr<SacLag> learner;
   std::unique_ptr<FrozenPolicy> teacher;
   InterventionWindow window;
-  TakeoverPid pid;
+  RecentMean episode_window;  // the multiplier's estimate when it is an episode mean (mode B, EGPO)
   TakeoverLatch latch;
   double tau;
+  double eta = std::nan("");  // SRATRL's replay mix, set at each epoch end (NaN before the first)
   bool egpo_flagged = false;
   std::vector<float> obs, next_obs;
   std::int64_t t = 0, episodes = 0, crashes_total = 0;
   double cost_total = 0, crashes_teacher = 0, cost_teacher = 0;
   double episode_teacher_steps = 0, episode_teacher_cost = 0, episode_takeovers = 0, episode_first_teacher = -1;
   EpisodeStats current;
-  std::deque<double> recent_costs;
   std::vector<EpochRow> rows;
   std::string episodes_csv, timing_csv;
 };
@@ -366,6 +370,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
   }
   const TrainConfig& c = s.cfg;
   const bool sratrl = c.algo == "sratrl", egpo = c.algo == "egpo";
+  const LagrangeCadence multiplier_cadence = s.learner->multiplier().config().cadence;
   using Clock = std::chrono::steady_clock;
   auto epoch_start = Clock::now();
   double env_time = 0, grad_time = 0;
@@ -414,16 +419,13 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       s.crashes_teacher += r.info.crashed && d.by_teacher ? 1 : 0;
       s.cost_total += s.current.cost;
       takeovers += s.episode_takeovers;
-      s.recent_costs.push_back(s.current.cost);
-      if (s.recent_costs.size() > kEpisodeWindow) s.recent_costs.pop_front();
+      // The constrained quantity per episode: EGPO-D's takeover starts, else the task's cost.
+      s.episode_window.Push(egpo ? s.episode_takeovers : s.current.cost);
+      if (multiplier_cadence == LagrangeCadence::kEpisodeEnd) s.learner->multiplier().Update(s.episode_window.Mean());
       s.episodes_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", s.episodes, s.t, s.current.ret,
                                     s.current.cost, r.info.crashed ? 1 : 0, s.current.steps, velocity,
                                     s.episode_teacher_steps, s.episode_first_teacher, s.episode_teacher_cost,
                                     s.episode_takeovers);
-      if (egpo) {
-        s.pid.EpisodeEnd(s.episode_takeovers);
-        s.learner->SetMultiplier(s.pid.lambda());
-      }
       s.current = {};
       s.latch.EpisodeEnd();
       s.egpo_flagged = false;
@@ -434,8 +436,9 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
     env_time += std::chrono::duration<double>(Clock::now() - t0).count();
     if (s.t % c.update_every == 0 && s.t >= c.update_after) {
       const auto g0 = Clock::now();
-      // SRATRL's mix: eta = clip(intervention rate over the window), held for the phase (spec §6.5).
-      const double eta = std::clamp(s.window.Rate(), c.sratrl.eta_min, c.sratrl.eta_max);
+      // SRATRL's mix eta = clip(r-hat) is adapted at epoch ends (paper, section V); before the first one ends, the
+      // running rate of the first epoch.
+      const double eta = std::isnan(s.eta) ? std::clamp(s.window.Rate(), c.sratrl.eta_min, c.sratrl.eta_max) : s.eta;
       sum_eta += eta;
       ++n_phases;
       for (std::int64_t k = 0; k < c.updates_per_phase; ++k) {
@@ -453,16 +456,14 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
         sum_m.shaping += m.shaping;
         ++n_m;
       }
-      if (!s.recent_costs.empty()) {
-        double mean = 0;
-        for (const double v : s.recent_costs) mean += v;
-        s.learner->UpdateEpisodeMultiplier(mean / static_cast<double>(s.recent_costs.size()));
-      }
+      if (multiplier_cadence == LagrangeCadence::kUpdatePhase) s.learner->multiplier().Update(s.episode_window.Mean());
       grad_steps += c.updates_per_phase;
       grad_time += std::chrono::duration<double>(Clock::now() - g0).count();
     }
     if (s.t % c.epoch_steps == 0 || s.t == c.total_steps) {
+      s.window.EndEpoch();
       if (sratrl && c.sratrl.ci) s.tau = UpdateThreshold(s.tau, s.window.Rate(), c.sratrl);
+      if (sratrl) s.eta = std::clamp(s.window.Rate(), c.sratrl.eta_min, c.sratrl.eta_max);
       const Evaluation ev = Evaluate(s.eval_env, [&](const float* o) { return static_cast<int>(s.learner->Act(o, true)); },
                                      c.eval_episodes);
       EpochRow row;

@@ -67,7 +67,8 @@ void World::ApplyEgoAction(MetaAction action) {
     case MetaAction::kFaster:
     case MetaAction::kSlower: {
       const int step = action == MetaAction::kFaster ? 1 : -1;
-      t.ego_speed_index = std::clamp(SpeedToIndex(params_.ego, t.speed[0]) + step, 0, 2);
+      const int last = static_cast<int>(params_.ego.target_speeds.size()) - 1;
+      t.ego_speed_index = std::clamp(SpeedToIndex(params_.ego, t.speed[0]) + step, 0, last);
       t.target_speed[0] = params_.ego.target_speeds[t.ego_speed_index];
       break;
     }

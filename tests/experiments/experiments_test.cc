@@ -35,7 +35,7 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
   const std::vector<Job> jobs = Plan(BudgetByName("quick"));
   std::set<std::string> names;
   for (const Job& j : jobs) EXPECT_TRUE(names.insert(j.name).second) << "duplicate job " << j.name;
-  std::size_t trains = 0, evals = 0;
+  std::size_t trains = 0, evals = 0, scripted = 0;
   for (const Job& j : jobs) {
     if (j.is_train) {
       ++trains;
@@ -44,6 +44,10 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
       if (guided) {
         EXPECT_EQ(j.deps, std::vector<std::string>{"train teacher_s0"});
       }
+    } else if (j.run.rfind("scripted-", 0) == 0) {
+      ++scripted;  // the difficulty card: scripted drivers need no training
+      EXPECT_TRUE(j.deps.empty()) << j.name;
+      EXPECT_EQ(j.stage, 0) << j.name;
     } else {
       ++evals;
       ASSERT_EQ(j.deps.size(), 1u);
@@ -54,6 +58,7 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
   // quick: teacher, 2 initial students, 5 methods x 2 seeds, 8 ablation / sensitivity variants x 1 seed.
   EXPECT_EQ(trains, 1u + 2u + 10u + 8u);
   EXPECT_EQ(evals, 3 * trains);
+  EXPECT_EQ(scripted, 4u * 3u) << "idle, random, keep-right, expert x low, medium, high";
   EXPECT_EQ(jobs.front().name, "train teacher_s0");
 }
 

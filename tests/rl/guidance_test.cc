@@ -39,19 +39,27 @@ TEST(SratrlLatchTest, ThresholdAtItsMaximumNeverTriggersForCostsInTheUnitInterva
   }
 }
 
-TEST(InterventionWindowTest, RateIsTeacherStepsOverTheFilledPartOfTheWindow) {
-  InterventionWindow w(4);
-  EXPECT_EQ(w.Rate(), 0.0) << "empty: no NaN";
+TEST(InterventionWindowTest, RateIsTheMeanOfTheLastWEpochsAndTheRunningRateBeforeTheFirst) {
+  InterventionWindow w(2);
+  EXPECT_EQ(w.Rate(), 0.0) << "nothing pushed: no NaN";
   w.Push(true);
   w.Push(false);
-  EXPECT_EQ(w.Rate(), 0.5) << "divided by the number pushed, not by W";
+  EXPECT_EQ(w.Rate(), 0.5) << "before the first epoch ends: the running rate of the first epoch";
+  w.EndEpoch();  // epoch 1: 0.5
+  for (int k = 0; k < 4; ++k) w.Push(k == 0);
+  EXPECT_EQ(w.Rate(), 0.5) << "only closed epochs count once one has closed";
+  EXPECT_EQ(w.CurrentEpochRate(), 0.25);
+  w.EndEpoch();  // epoch 2: 0.25
+  EXPECT_EQ(w.Rate(), 0.375);
+  w.Push(false);
+  w.EndEpoch();  // epoch 3: 0; epoch 1 leaves the window of W = 2
+  EXPECT_EQ(w.Rate(), 0.125);
   w.Push(true);
-  w.Push(true);
-  w.Push(false);  // the first `true` leaves the window
-  EXPECT_EQ(w.Rate(), 0.5);
-  InterventionWindow copy(4);
+  InterventionWindow copy(2);
   copy.SetState(w.State());
   EXPECT_EQ(copy.Rate(), w.Rate());
+  EXPECT_EQ(copy.CurrentEpochRate(), 1.0);
+  EXPECT_THROW(InterventionWindow(1).SetState(w.State()), std::invalid_argument) << "more epochs than W";
 }
 
 TEST(SampleActionTest, FollowsTheProbabilities) {
@@ -108,22 +116,6 @@ TEST(EgpoTakeoverTest, OneStepDelayExecutesTheProposalAtTheFirstFlaggedStep) {
   const EgpoDecision second = EgpoDecide(1, teacher, flagged, c, rng);
   EXPECT_TRUE(second.takeover);
   EXPECT_EQ(second.action, 0);
-}
-
-TEST(EgpoPidTest, MultiplierFollowsThePidOnTakeoverCostsPerEpisode) {
-  const EgpoConfig c;  // kp 5, ki 0.01, kd 0.1, limit 2, window 5
-  TakeoverPid pid(c);
-  EXPECT_EQ(pid.lambda(), 1e-8) << "before the first episode ends";
-  pid.EpisodeEnd(4.0);  // e = 2, I = 2, de = 2: 10 + 0.02 + 0.2
-  EXPECT_NEAR(pid.lambda(), 10.220036, 1e-6);
-  pid.EpisodeEnd(0.0);  // window mean 2: e = 0, I = 2, de = -2
-  EXPECT_NEAR(pid.lambda(), std::log1p(std::exp(-0.18)), 1e-12);
-  EXPECT_NEAR(pid.lambda(), 0.607192, 1e-6);
-  TakeoverPid copy(c);
-  copy.SetState(pid.State());
-  copy.EpisodeEnd(3.0);
-  pid.EpisodeEnd(3.0);
-  EXPECT_EQ(copy.lambda(), pid.lambda()) << "the state round-trips";
 }
 
 }  // namespace

@@ -29,39 +29,6 @@ TEST(GaeTest, TruncatedPathBootstrapsTheFinalValue) {
   EXPECT_NEAR(a[2], 0.995, 1e-12);
 }
 
-TEST(PidLagrangianTest, PureIntegralWithAntiWindupAtZero) {
-  PpoLagConfig c;
-  c.kp = c.kd = 0;
-  c.ki = 0.01;
-  c.lambda_init = 0.001;
-  c.cost_limit = 0;  // errors = the costs fed in
-  PidLagrangian pid(c);
-  EXPECT_NEAR(pid.Update(10), 0.101, 1e-12);
-  EXPECT_NEAR(pid.Update(10), 0.201, 1e-12);
-  EXPECT_EQ(pid.Update(-30), 0.0);
-}
-
-TEST(PidLagrangianTest, DerivativeActsOnCostIncreasesOnlyAndFadesForConstantCost) {
-  PpoLagConfig c;
-  c.kp = c.ki = 0;
-  c.kd = 1.0;
-  c.lambda_init = 0;
-  c.d_delay = 1;
-  c.cost_limit = 0;
-  PidLagrangian pid(c);
-  EXPECT_GT(pid.Update(10), 0.0) << "a rising cost";
-  double last = 0;
-  for (int k = 0; k < 400; ++k) last = pid.Update(10);
-  EXPECT_LT(last, 1e-6) << "constant cost: D -> 0";
-  PidLagrangian falling(c);
-  for (int k = 0; k < 50; ++k) falling.Update(10);
-  EXPECT_EQ(falling.Update(0), 0.0) << "a falling cost does not drive the derivative term";
-  c.kp = 1000;
-  c.penalty_max = 100;
-  PidLagrangian bounded(c);
-  EXPECT_LE(bounded.Update(1000), 100.0);
-}
-
 env::EnvConfig TinyEnv() {
   env::EnvConfig e = env::ScenarioDefaults("lanechange");
   e.duration = 8;

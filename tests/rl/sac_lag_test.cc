@@ -90,18 +90,6 @@ TEST(SacLagTest, MultiplierRisesAboveTheBudgetFallsBelowAndStaysPositive) {
   EXPECT_GT(sac.beta(), 0.0);
 }
 
-TEST(SacLagTest, EpisodeModeMultiplierIsProjectedOntoNonNegative) {
-  SacLagConfig c = TinyConfig();
-  c.lagrange_mode = "episode";
-  c.lambda_lr = 0.05;
-  c.cost_limit = 1.0;
-  SacLag sac(c, 1);
-  sac.UpdateEpisodeMultiplier(5.0);  // above the limit: up
-  EXPECT_GT(sac.beta(), c.lambda_init);
-  for (int k = 0; k < 50; ++k) sac.UpdateEpisodeMultiplier(0.0);  // below: down to the bound
-  EXPECT_EQ(sac.beta(), 0.0);
-}
-
 TEST(SacLagTest, TargetNetworksMoveByExactlyThePolyakRate) {
   SacLagConfig c = TinyConfig();
   SacLag sac(c, 7);

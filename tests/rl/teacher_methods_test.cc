@@ -95,6 +95,46 @@ TEST(SratrlUpdateTest, TeacherRowsAreDownWeightedWhereTheStudentDisagrees) {
   EXPECT_LT(m.rho_teacher, 0.35);
 }
 
+TEST(SratrlUpdateTest, RhoWeightsTheRewardCriticsTheCostCriticAndTheActorLoss) {
+  // Every row a teacher row with log pi_T = 3 (> log 1, so exp(log pi_S - 3) < e^-3 and rho clips at rho_min = 0.1):
+  // each rho-weighted loss is exactly 0.1 times its unweighted value. The critics do not move (lr 0), so the actor
+  // sees the same critics with and without CW. Deleting `rho *` from a loss breaks its line.
+  SacLagConfig plain = TinyConfig();
+  plain.lr_critic = plain.lr_cost_critic = 0.0;
+  SacLagConfig weighted = plain;
+  weighted.compat_weighting = true;
+  SacLagConfig reward_only = weighted;
+  reward_only.rho_on_cost_critic = false;
+  SacLag a(plain, 21), b(weighted, 21), c(reward_only, 21);
+  const Batch batch = RandomBatch(32, 32, 3.0f, 5);
+  const UpdateMetrics ma = a.Update(batch), mb = b.Update(batch), mc = c.Update(batch);
+  EXPECT_NEAR(mb.rho_teacher, 0.1, 1e-7);
+  EXPECT_NEAR(mb.loss_q, 0.1 * ma.loss_q, 1e-6 * ma.loss_q) << "reward critics";
+  EXPECT_NEAR(mb.loss_qc, 0.1 * ma.loss_qc, 1e-6 * ma.loss_qc) << "cost critic (the paper's Algorithm 1)";
+  EXPECT_NEAR(mb.loss_pi, 0.1 * ma.loss_pi, 1e-6 * std::abs(ma.loss_pi)) << "actor";
+  EXPECT_EQ(mc.loss_qc, ma.loss_qc) << "rho_on_cost_critic = false leaves the cost critic unweighted";
+  EXPECT_NEAR(mc.loss_q, mb.loss_q, 1e-12);
+}
+
+TEST(SratrlUpdateTest, StudentRowsEstimateAveragesTheCostToGoOverStudentRowsOnly) {
+  SacLagConfig all = TinyConfig();
+  all.lr_actor = 0.0;  // J_c uses the actor before its step: keep it still so that it can be recomputed below
+  SacLagConfig student = all;
+  student.student_rows_estimate = true;
+  SacLag a(all, 8), b(student, 8);
+  Batch batch = RandomBatch(16, 8, -1.0f, 3);
+  batch.obs.slice(0, 0, 8).fill_(5.0f);  // teacher rows in a different part of the state space
+  const UpdateMetrics ma = a.Update(batch), mb = b.Update(batch);
+  // Identical learners and batch: the same critics, so J_c differs only by the rows averaged.
+  Batch students_only = batch;
+  students_only.obs = batch.obs.slice(0, 8, 16);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor p = b.Probabilities(students_only.obs);
+  const torch::Tensor expected = (p * b.qc()->forward(students_only.obs)).sum(-1).mean();
+  EXPECT_NEAR(mb.cost_estimate, expected.item<double>(), 1e-5);
+  EXPECT_GT(std::abs(ma.cost_estimate - mb.cost_estimate), 1e-4) << "all rows give another estimate";
+}
+
 TEST(EgpoUpdateTest, ConservativeTermRaisesTheExecutedActionAndLowersTheProposal) {
   SacLagConfig c = TinyConfig();
   c.alpha_cql = 3.0;
@@ -113,8 +153,6 @@ TEST(EgpoUpdateTest, ConservativeTermRaisesTheExecutedActionAndLowersTheProposal
   const double before = gap();
   for (int k = 0; k < 20; ++k) sac.Update(b);
   EXPECT_GT(gap(), before + 0.1);
-  sac.SetMultiplier(0.25);
-  EXPECT_EQ(sac.beta(), 0.25);
 }
 
 // --- the training loop with a teacher --------------------------------------------------------------------------
@@ -145,7 +183,6 @@ TrainConfig Tiny(const std::string& algo, const std::string& teacher, std::int64
   c.buffer_capacity = 1000;
   c.seed = 4;
   c.sac.hidden = {16, 16};
-  c.sratrl.window = 100;
   return c;
 }
 
@@ -198,6 +235,20 @@ TEST_F(TeacherRunTest, SratrlTeacherActsFromTheTriggerToTheEpisodeEndAndNeverAtT
   EXPECT_GT(t.rows().back().intervention_rate, 0.0);
   EXPECT_GT(t.rows().back().teacher_share, 0.0) << "teacher rows reach the minibatches";
   EXPECT_EQ(t.rows().back().threshold, 0.0) << "w/o CI: tau stays fixed";
+}
+
+TEST_F(TeacherRunTest, SratrlEtaIsHeldThroughAnEpochAtThePreviousEpochsInterventionRate) {
+  const std::string dir = TempDir("sratrl_eta");
+  TrainConfig c = Tiny("sratrl", teacher_dir_, 300);
+  c.sratrl.tau0 = 0.0;
+  c.sratrl.ci = true;
+  Trainer t(TinyEnv(), c, dir);
+  t.Run(false);
+  ASSERT_GE(t.rows().size(), 3u);
+  // W = 1: eta in epoch e (the mean over its update phases) is exactly epoch e-1's intervention rate.
+  for (std::size_t e = 1; e < t.rows().size(); ++e) {
+    EXPECT_DOUBLE_EQ(t.rows()[e].eta, t.rows()[e - 1].intervention_rate) << "epoch " << e + 1;
+  }
 }
 
 TEST_F(TeacherRunTest, SratrlThresholdMovesOnlyAtEpochEndsAndNeverReleasesAtMax) {

@@ -33,6 +33,8 @@ struct EnvConfig {
   double traffic_speed_min = 21.0;  // density: initial / desired traffic speed range [m/s]
   double traffic_speed_max = 24.0;
   bool other_collisions = true;  // false: IDM cars collide only with the ego (highway-fast-v0)
+  // Ego actions: DiscreteMetaAction.target_speeds (FASTER/SLOWER step through them).
+  std::vector<double> target_speeds = {20.0, 25.0, 30.0};  // [m/s]
   // Observation (Kinematics: presence, x, y, vx, vy).
   int observation_vehicles = 5;  // rows M, the ego included
   // Reward: "highway" (highway-v0), "lanechange" (paper eq. 4-7) or "intrinsic" (paper eq. 3).
@@ -66,7 +68,7 @@ struct EnvConfig {
 /// One configurable field: name, documentation, and its allowed values.
 struct FieldInfo {
   std::string name;
-  std::string type;  // "int", "double", "bool", "string"
+  std::string type;  // "int", "double", "bool", "string", "double list"
   std::string doc;
   double lo = 0, hi = 0;             // numeric range (inclusive)
   std::vector<std::string> choices;  // allowed strings (empty: any)

@@ -1,7 +1,7 @@
 // Teacher guidance of the behaviour policy, without LibTorch: SRATRL's cost-triggered takeover with its adaptive
-// threshold and intervention-rate window (algorithms-spec §6.4, §6.5, §6.8) and EGPO-D's takeover rule with its
-// PID-controlled multiplier on takeover starts (§4.3). Every piece is a small value type with a flat state for
-// checkpoints.
+// threshold and intervention-rate window (algorithms-spec §6.4, §6.5, §6.8; the paper's section V) and EGPO-D's
+// takeover rule (§4.3; its PID multiplier on takeover starts is a rule of rl/lagrange.h). Every piece is a small
+// value type with a flat state for checkpoints.
 #pragma once
 
 #include <array>
@@ -24,7 +24,9 @@ struct SratrlConfig {
   double tau_fixed = 0.5;  // w/o CI [DECISION]: a fixed mid-range trigger
   double kappa = 0.5;      // [PAPER]
   double r_star = 0.05;    // [PAPER]
-  std::int64_t window = 4000;
+  // r-hat = mean intervention rate of the last W epochs (the paper's sliding window; it gives no W). W = 1: the
+  // regulator reacts to the epoch that has just ended, as spec §6.8 with its 4000-step window did.
+  std::int64_t window_epochs = 1;
   double eta_min = 0.0, eta_max = 1.0;
   bool teacher_greedy = false;
 };
@@ -32,19 +34,24 @@ struct SratrlConfig {
 /// tau <- clip(tau + kappa (r* - rate), 0, tau_max) (spec §6.8): rises when the teacher is rarely needed.
 [[nodiscard]] double UpdateThreshold(double tau, double rate, const SratrlConfig& c);
 
-/// Ring buffer of the last W "teacher executed this step" flags; rate = count / min(W, pushed) (spec §6.12).
+/// The intervention rate r-hat of the paper's section V: the fraction of an epoch's steps executed by the teacher,
+/// averaged over the last W epochs. Before the first epoch ends it is the running rate of the current epoch.
 class InterventionWindow {
  public:
-  explicit InterventionWindow(std::int64_t capacity) : capacity_(capacity) {}
+  explicit InterventionWindow(std::int64_t epochs) : epochs_(epochs) {}
+  /// One env step of the current epoch.
   void Push(bool teacher);
+  /// Closes the current epoch: its rate enters the window.
+  void EndEpoch();
   [[nodiscard]] double Rate() const;
+  [[nodiscard]] double CurrentEpochRate() const;
   [[nodiscard]] std::vector<double> State() const;
   void SetState(const std::vector<double>& state);
 
  private:
-  std::int64_t capacity_;
-  std::deque<bool> flags_;
-  std::int64_t teacher_ = 0;
+  std::int64_t epochs_;
+  std::deque<double> rates_;  // of the last W closed epochs
+  std::int64_t steps_ = 0, teacher_ = 0;  // of the current epoch
 };
 
 /// SRATRL's takeover latch (spec §6.4): the teacher acts from the step after the student's cost exceeded tau
@@ -87,21 +94,5 @@ struct EgpoDecision {
 /// a_T is sampled from p_T masked to p_T >= epsilon. Updates `flagged_prev`.
 [[nodiscard]] EgpoDecision EgpoDecide(int proposal, const ActionProbs& teacher, bool& flagged_prev,
                                       const EgpoConfig& c, Pcg64& rng);
-
-/// EGPO's PID multiplier on the mean takeover cost of the last episodes, lambda = softplus(kp e + ki I + kd de),
-/// updated at every episode end (no anti-windup, as in the authors' code).
-class TakeoverPid {
- public:
-  explicit TakeoverPid(const EgpoConfig& c) : c_(c), lambda_(c.lambda0) {}
-  void EpisodeEnd(double takeover_cost);
-  [[nodiscard]] double lambda() const { return lambda_; }
-  [[nodiscard]] std::vector<double> State() const;
-  void SetState(const std::vector<double>& state);
-
- private:
-  EgpoConfig c_;
-  std::deque<double> recent_;
-  double integral_ = 0, previous_error_ = 0, lambda_;
-};
 
 }  // namespace sratrl::rl

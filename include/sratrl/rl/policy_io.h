@@ -55,13 +55,14 @@ struct EpisodeResult {
   std::uint64_t seed = 0;
   double ret = 0, cost = 0, velocity = 0;  // return, summed cost, mean speed
   bool crashed = false;
+  bool goal = false;  // ended on the goal lane without a crash
   int steps = 0;
 };
 
-/// Chooses an action in the current state (obs and the env, for scripted policies); `seed` starts each seed's
-/// evaluation so that sampled policies are reproducible.
+/// Chooses an action in the current state (obs and the env, for scripted policies); `begin_episode` sees each
+/// episode's seed after the reset, so that sampled policies are reproducible episode by episode.
 struct EvalPolicy {
-  std::function<void(std::uint64_t seed)> begin_seed;
+  std::function<void(std::uint64_t episode_seed)> begin_episode;
   std::function<int(const float* obs, const env::HighwayEnv& env)> act;
 };
 
@@ -72,7 +73,7 @@ struct EvalPolicy {
 [[nodiscard]] std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::EnvConfig& env,
                                                           const std::vector<std::uint64_t>& seeds, int episodes,
                                                           bool greedy);
-/// The scripted baselines of `sratrl rollout`: "idle", "random" or "keep-right".
+/// A scripted driver of env/scripted_policy.h ("idle", "random", "keep-right", "expert") as an EvalPolicy.
 [[nodiscard]] EvalPolicy ScriptedPolicy(const std::string& name);
 
 /// Writes a TorchScript module: forward(obs[B, D]) -> logits[B, 5], probabilities(obs), act(obs) -> argmax.

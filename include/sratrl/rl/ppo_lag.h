@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sratrl/env/config.h"
+#include "sratrl/rl/lagrange.h"
 #include "sratrl/rl/trainer.h"
 
 namespace sratrl::rl {
@@ -29,28 +30,17 @@ struct PpoLagConfig {
   std::int64_t update_iters = 40, minibatch = 64;
   bool linear_lr_decay = true;  // the actor's lr falls linearly to 0 over the run
   std::string lagrangian = "naive";  // "naive" (projected Adam) or "pid" (Stooke et al.)
-  double cost_limit = 5.0;           // d, the same for every method
+  double cost_limit = 1.0;           // d, the same for every method (the CLI copies SAC-Lag's)
   double lambda_init = 0.001, lambda_lr = 0.035;
   std::int64_t episode_window = 100;
   // PID gains: OmniSafe's 0.1 / 0.01 / 0.01 were tuned for a limit of 25; scaled by 25 / d = 5 for d = 5 (spec §3.7).
   double kp = 0.5, ki = 0.05, kd = 0.05;
   std::int64_t d_delay = 10;
   double pid_ema_p = 0.95, pid_ema_d = 0.95, penalty_max = 100.0;
-};
 
-/// OmniSafe's PID-Lagrangian (spec §3.7), one update per epoch from the mean episode cost.
-class PidLagrangian {
- public:
-  explicit PidLagrangian(const PpoLagConfig& c);
-  double Update(double mean_episode_cost);
-  [[nodiscard]] double lambda() const { return lambda_; }
-  [[nodiscard]] std::vector<double> State() const;
-  void SetState(const std::vector<double>& s);
-
- private:
-  PpoLagConfig c_;
-  double integral_, proportional_ = 0, cost_ema_ = 0, lambda_;
-  std::deque<double> history_;
+  /// The multiplier this config implies (rl/lagrange.h): projected Adam or the PID-Lagrangian, once per epoch from
+  /// the mean cost of the last `episode_window` finished episodes.
+  [[nodiscard]] LagrangeConfig Multiplier() const;
 };
 
 /// GAE over one path (spec §3.3): x rewards or costs, v the values of its states, bootstrap V after the last step.

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sratrl/rl/flat_params.h"
+#include "sratrl/rl/lagrange.h"
 #include "sratrl/rl/networks.h"
 #include "sratrl/rl/replay_buffer.h"
 
@@ -27,7 +28,7 @@ struct SacLagConfig {
   double lr_critic = 1e-4;       // [PAPER]
   double lr_cost_critic = 1e-4;  // [PAPER]
   double lr_alpha = 1e-4;
-  double lr_beta = 5e-3;  // mode A dual step (Adam on zeta)
+  double lr_beta = 5e-3;  // mode A dual step (Adam on zeta); one step moves zeta (and beta) by at most lr_beta
   double adam_eps = 1e-4;
   double polyak = 0.005;              // tau_p per gradient step
   double target_entropy_scale = 0.5;  // kappa_H: target entropy = kappa_H ln |A|
@@ -36,21 +37,32 @@ struct SacLagConfig {
   double grad_clip = 40.0;                 // global norm per network
   bool normalize_actor = false;            // divide the actor loss by (1 + beta)
   bool use_cost = true;                    // false: plain discrete SAC
-  std::string lagrange_mode = "q_budget";  // "q_budget" (mode A), "episode" (mode B) or "external" (SetMultiplier)
-  double cost_limit = 5.0;                 // d: allowed expected undiscounted episode cost
-  std::int64_t episode_steps = 30;         // T, for the budget conversion
-  double lambda_init = 0.001;              // mode B
-  double lambda_lr = 1e-5;                 // mode B
+  // "q_budget" (mode A: softplus beta from the cost critic every gradient step), "episode" (mode B: projected
+  // lambda from recent episode costs every update phase) or "external" (`multiplier` is a full LagrangeConfig that
+  // the trainer updates, e.g. EGPO's PID on takeovers).
+  std::string lagrange_mode = "q_budget";
+  double cost_limit = 1.0;          // d: allowed expected undiscounted episode cost (docs/learning.md: the sweep)
+  std::int64_t episode_steps = 30;  // T, for the budget conversion
+  double lambda_init = 0.001;       // mode B
+  double lambda_lr = 1e-5;          // mode B
+  bool student_rows_estimate = false;  // mode A: J_c over the student's rows (source = 0) only, not the whole batch
+  LagrangeConfig multiplier;           // "external" only
 
   // SRATRL (spec §6.6). Rows with source = 1 were executed by the teacher; extra = log pi_T(a|s) for every row.
   bool value_shaping = false;     // RS: y = r + beta max(log pi_T(a|s), logp_floor) + gamma V'
   bool compat_weighting = false;  // CW: rho = clip(exp(log pi_S - log pi_T), rho_min, rho_max) on teacher rows
+  bool rho_on_cost_critic = true;  // CW also weights the cost critic's loss (the paper's Algorithm 1)
   double rho_min = 0.1, rho_max = 1.0, logp_floor = -10.0;
   // EGPO-D (spec §4.3): source = takeover flag, extra = the student's proposed action a_S.
   double alpha_cql = 0.0;  // > 0: L_Q = 0.5 MSE - alpha_cql mean[takeover (Q(s, a_exec) - Q(s, a_S))]
 
-  /// Mode A budget b = (d / T) (1 - gamma^T) / (1 - gamma) (WCSAC's conversion, spec §2.1).
+  /// Mode A budget on the scale of what the cost critic estimates: b = (d / T) / (1 - gamma). The critic bootstraps
+  /// through the time limit (truncation is not terminal and the observation has no time), so Q_c is the
+  /// infinite-horizon discounted cost, c / (1 - gamma) for a steady per-step cost c; d per T steps is c = d / T.
+  /// (WCSAC's (d / T)(1 - gamma^T)/(1 - gamma) assumes the sum stops after T steps: spec §2.1, ERRATUM.)
   [[nodiscard]] double QBudget() const;
+  /// The multiplier rule, cadence and constants that this config implies.
+  [[nodiscard]] LagrangeConfig Multiplier() const;
 };
 
 /// Named metrics of one gradient step.
@@ -83,16 +95,14 @@ class SacLag {
   /// Action probabilities for a batch of observations [B, D] (no gradient).
   [[nodiscard]] torch::Tensor Probabilities(const torch::Tensor& obs);
 
-  /// Mode B: lambda <- max(0, lambda + lr-step toward mean episode cost - d) (Adam on -lambda (J - d)).
-  void UpdateEpisodeMultiplier(double mean_episode_cost);
-  /// "external" mode: the multiplier is set by the caller (EGPO's PID on takeovers).
-  void SetMultiplier(double value);
+  /// The Lagrange multiplier; the trainer updates it when its cadence is not kGradientStep.
+  LagrangeMultiplier& multiplier() { return *multiplier_; }
   /// Fine-tuning (spec §5): actor, critics and log alpha from `teacher`, targets = the copied online critics; the
   /// multiplier and the optimiser states stay fresh. Same architecture required.
   void InitFromTeacher(SacLag& teacher);
 
   [[nodiscard]] double alpha() const { return alpha_; }
-  [[nodiscard]] double beta() const { return beta_; }
+  [[nodiscard]] double beta() const { return config_.use_cost ? multiplier_->value() : 0.0; }
   [[nodiscard]] const SacLagConfig& config() const { return config_; }
   Mlp& actor() { return actor_; }
   Mlp& q1() { return q1_; }
@@ -113,9 +123,10 @@ class SacLag {
   // Each network's parameters live in one flat buffer (twin critics and their targets share one); see flat_params.h.
   FlatParams flat_actor_, flat_q_, flat_qc_, flat_q_target_, flat_qc_target_;
   FlatAdam opt_actor_, opt_q_, opt_qc_;
-  torch::Tensor log_alpha_, zeta_, lambda_;
-  std::unique_ptr<torch::optim::Adam> opt_alpha_, opt_zeta_, opt_lambda_;
-  double alpha_ = 1.0, beta_ = 0.0, target_entropy_ = 0.0;
+  torch::Tensor log_alpha_;
+  std::unique_ptr<torch::optim::Adam> opt_alpha_;
+  std::unique_ptr<LagrangeMultiplier> multiplier_;
+  double alpha_ = 1.0, target_entropy_ = 0.0;
   torch::Generator generator_;
 };
 

@@ -54,10 +54,13 @@ inline constexpr double kSmallAngle = 0x1p-30;
   return (1 / c.tau_acc) * (target_speed - speed);
 }
 
-/// MDPVehicle.speed_to_index with round-half-to-even.
+/// MDPVehicle.speed_to_index with round-half-to-even (a single target speed always gives index 0).
 [[nodiscard]] inline int SpeedToIndex(const EgoParams& e, double speed) {
-  const double x = (speed - e.target_speeds[0]) / (e.target_speeds[2] - e.target_speeds[0]) * 2.0;
-  return static_cast<int>(Clip(std::nearbyint(x), 0, 2));
+  const auto& ts = e.target_speeds;
+  const int last = static_cast<int>(ts.size()) - 1;
+  if (last <= 0) return 0;
+  const double x = (speed - ts.front()) / (ts.back() - ts.front()) * static_cast<double>(last);
+  return static_cast<int>(Clip(std::nearbyint(x), 0, last));
 }
 
 /// The discrete meta-actions, in highway-env's DiscreteMetaAction order.

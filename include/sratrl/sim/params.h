@@ -2,6 +2,7 @@
 #pragma once
 
 #include <numbers>
+#include <vector>
 
 namespace sratrl::sim {
 
@@ -49,9 +50,10 @@ struct MobilParams {
   double lane_change_delay = 1.0;    // [s] decision period
 };
 
-/// Ego meta-action targets (MDPVehicle.DEFAULT_TARGET_SPEEDS = linspace(20, 30, 3)).
+/// Ego meta-action targets (DiscreteMetaAction.target_speeds; MDPVehicle.DEFAULT_TARGET_SPEEDS = linspace(20, 30, 3)).
+/// highway-env's speed_to_index assumes them ascending and evenly spaced (it maps linearly onto the indices).
 struct EgoParams {
-  double target_speeds[3] = {20.0, 25.0, 30.0};  // [m/s]
+  std::vector<double> target_speeds = {20.0, 25.0, 30.0};  // [m/s]
 };
 
 /// Everything the simulator needs that does not change during an episode.

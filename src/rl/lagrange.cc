@@ -1,0 +1,192 @@
+#include "sratrl/rl/lagrange.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sratrl/core/check.h"
+
+namespace sratrl::rl {
+namespace {
+
+double Softplus(double x) { return x > 30 ? x : std::log1p(std::exp(x)); }
+double Sigmoid(double x) { return 1 / (1 + std::exp(-x)); }
+
+void CheckSize(const std::vector<double>& s, std::size_t n, const char* what) {
+  if (s.size() != n) throw InputError(std::string("corrupt checkpoint: ") + what + " multiplier state");
+}
+
+// beta = softplus(zeta); dL/dzeta = sigmoid(zeta) (limit - J): zeta rises while J > limit.
+class SoftplusAdam final : public LagrangeMultiplier {
+ public:
+  explicit SoftplusAdam(const LagrangeConfig& c) : LagrangeMultiplier(c), zeta_(c.init) { adam_ = {c.lr, c.adam_eps}; }
+  [[nodiscard]] double value() const override { return Softplus(zeta_); }
+  void Update(double j) override {
+    if (std::isnan(j)) return;
+    const double step = adam_.Step(Sigmoid(zeta_) * (config_.limit - j));
+    zeta_ += std::clamp(step, -config_.max_step, config_.max_step);
+  }
+  [[nodiscard]] std::vector<double> State() const override {
+    return {zeta_, adam_.m, adam_.v, static_cast<double>(adam_.t)};
+  }
+  void SetState(const std::vector<double>& s) override {
+    CheckSize(s, 4, "softplus_adam");
+    zeta_ = s[0];
+    adam_.m = s[1];
+    adam_.v = s[2];
+    adam_.t = static_cast<std::int64_t>(s[3]);
+  }
+
+ private:
+  double zeta_;
+  ScalarAdam adam_;
+};
+
+// lambda >= 0; dL/dlambda = -(J - limit): lambda rises while J > limit, then projected onto [0, max_value].
+class ProjectedAdam final : public LagrangeMultiplier {
+ public:
+  explicit ProjectedAdam(const LagrangeConfig& c) : LagrangeMultiplier(c), lambda_(c.init) {
+    adam_ = {c.lr, c.adam_eps};
+  }
+  [[nodiscard]] double value() const override { return lambda_; }
+  void Update(double j) override {
+    if (std::isnan(j)) return;
+    const double step = adam_.Step(-(j - config_.limit));
+    lambda_ = std::clamp(lambda_ + std::clamp(step, -config_.max_step, config_.max_step), 0.0, config_.max_value);
+  }
+  [[nodiscard]] std::vector<double> State() const override {
+    return {lambda_, adam_.m, adam_.v, static_cast<double>(adam_.t)};
+  }
+  void SetState(const std::vector<double>& s) override {
+    CheckSize(s, 4, "projected_adam");
+    lambda_ = s[0];
+    adam_.m = s[1];
+    adam_.v = s[2];
+    adam_.t = static_cast<std::int64_t>(s[3]);
+  }
+
+ private:
+  double lambda_;
+  ScalarAdam adam_;
+};
+
+// OmniSafe PIDLagrangian.pid_update (spec §3.7): integral with anti-windup at 0, EMA'd P term, derivative of the
+// EMA'd cost against d_delay updates ago (increases only), lambda clipped to [0, max_value].
+class Pid final : public LagrangeMultiplier {
+ public:
+  explicit Pid(const LagrangeConfig& c) : LagrangeMultiplier(c), integral_(c.init), lambda_(c.init), history_{0.0} {}
+  [[nodiscard]] double value() const override { return lambda_; }
+  void Update(double j) override {
+    if (std::isnan(j)) return;
+    const LagrangeConfig& c = config_;
+    const double e = j - c.limit;
+    integral_ = std::max(0.0, integral_ + c.ki * e);
+    proportional_ = c.ema_p * proportional_ + (1 - c.ema_p) * e;
+    cost_ema_ = c.ema_d * cost_ema_ + (1 - c.ema_d) * j;
+    const double derivative = std::max(0.0, cost_ema_ - history_.front());
+    lambda_ = std::min(std::max(0.0, c.kp * proportional_ + integral_ + c.kd * derivative), c.max_value);
+    history_.push_back(cost_ema_);
+    if (static_cast<std::int64_t>(history_.size()) > c.d_delay) history_.pop_front();
+  }
+  [[nodiscard]] std::vector<double> State() const override {
+    std::vector<double> s = {integral_, proportional_, cost_ema_, lambda_};
+    s.insert(s.end(), history_.begin(), history_.end());
+    return s;
+  }
+  void SetState(const std::vector<double>& s) override {
+    if (s.size() < 5) throw InputError("corrupt checkpoint: pid multiplier state");
+    integral_ = s[0];
+    proportional_ = s[1];
+    cost_ema_ = s[2];
+    lambda_ = s[3];
+    history_.assign(s.begin() + 4, s.end());
+  }
+
+ private:
+  double integral_, proportional_ = 0, cost_ema_ = 0, lambda_;
+  std::deque<double> history_;
+};
+
+// EGPO's code: lambda = softplus(kp e + ki I + kd (e - e_prev)), I unbounded (no anti-windup).
+class SoftplusPid final : public LagrangeMultiplier {
+ public:
+  explicit SoftplusPid(const LagrangeConfig& c) : LagrangeMultiplier(c), lambda_(c.init) {}
+  [[nodiscard]] double value() const override { return lambda_; }
+  void Update(double j) override {
+    if (std::isnan(j)) return;
+    const double error = j - config_.limit;
+    integral_ += error;
+    const double derivative = error - previous_error_;
+    previous_error_ = error;
+    lambda_ = Softplus(config_.kp * error + config_.ki * integral_ + config_.kd * derivative);
+  }
+  [[nodiscard]] std::vector<double> State() const override { return {integral_, previous_error_, lambda_}; }
+  void SetState(const std::vector<double>& s) override {
+    CheckSize(s, 3, "softplus_pid");
+    integral_ = s[0];
+    previous_error_ = s[1];
+    lambda_ = s[2];
+  }
+
+ private:
+  double integral_ = 0, previous_error_ = 0, lambda_;
+};
+
+}  // namespace
+
+double ScalarAdam::Step(double g) {
+  constexpr double kBeta1 = 0.9, kBeta2 = 0.999;
+  ++t;
+  m = kBeta1 * m + (1 - kBeta1) * g;
+  v = kBeta2 * v + (1 - kBeta2) * g * g;
+  const double bias1 = 1 - std::pow(kBeta1, static_cast<double>(t));
+  const double bias2 = 1 - std::pow(kBeta2, static_cast<double>(t));
+  const double denom = std::sqrt(v) / std::sqrt(bias2) + eps;
+  return -(lr / bias1) * m / denom;
+}
+
+void RecentMean::Push(double v) {
+  values_.push_back(v);
+  if (static_cast<std::int64_t>(values_.size()) > capacity_) values_.pop_front();
+}
+
+double RecentMean::Mean() const {
+  if (values_.empty()) return std::nan("");
+  double s = 0;
+  for (const double v : values_) s += v;
+  return s / static_cast<double>(values_.size());
+}
+
+void RecentMean::SetState(const std::vector<double>& s) {
+  if (static_cast<std::int64_t>(s.size()) > capacity_) throw InputError("corrupt checkpoint: episode window");
+  values_.assign(s.begin(), s.end());
+}
+
+std::unique_ptr<LagrangeMultiplier> MakeLagrangeMultiplier(const LagrangeConfig& c) {
+  switch (c.rule) {
+    case LagrangeRule::kSoftplusAdam: return std::make_unique<SoftplusAdam>(c);
+    case LagrangeRule::kProjectedAdam: return std::make_unique<ProjectedAdam>(c);
+    case LagrangeRule::kPid: return std::make_unique<Pid>(c);
+    case LagrangeRule::kSoftplusPid: return std::make_unique<SoftplusPid>(c);
+  }
+  throw InputError("unknown Lagrange rule");
+}
+
+LagrangeRule ParseLagrangeRule(const std::string& name) {
+  for (const LagrangeRule r : {LagrangeRule::kSoftplusAdam, LagrangeRule::kProjectedAdam, LagrangeRule::kPid,
+                               LagrangeRule::kSoftplusPid}) {
+    if (LagrangeRuleName(r) == name) return r;
+  }
+  throw InputError("unknown Lagrange rule '" + name + "' (softplus_adam, projected_adam, pid or softplus_pid)");
+}
+
+std::string LagrangeRuleName(LagrangeRule rule) {
+  switch (rule) {
+    case LagrangeRule::kSoftplusAdam: return "softplus_adam";
+    case LagrangeRule::kProjectedAdam: return "projected_adam";
+    case LagrangeRule::kPid: return "pid";
+    case LagrangeRule::kSoftplusPid: return "softplus_pid";
+  }
+  return "?";
+}
+
+}  // namespace sratrl::rl
