@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""Per-epoch curves of run directories, one panel per metrics.csv column and one line per run, with each run's
+limit drawn where one applies (avg_cost: d; cost_estimate: the Q-budget b, both from train.json).
+Usage: plot_runs.py OUT.png COLUMN[,COLUMN...] RUN_DIR [RUN_DIR...]. Needs Debian's python3-matplotlib only."""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+LIMITS = {"avg_cost": "cost_limit", "cost_estimate": "q_budget"}
+TITLES = {"avg_cost": "training episode cost (limit d dashed)", "cost_estimate": "cost estimate J_c (budget b dashed)",
+          "multiplier": "multiplier beta", "temperature": "temperature alpha", "intervention_rate": "intervention rate",
+          "threshold": "threshold tau", "shaping": "mean shaping beta log pi_T", "eta": "replay mix eta",
+          "avg_return": "training episode return", "crash_ratio": "training crash ratio",
+          "eval_return": "greedy evaluation return", "eval_cost": "greedy evaluation cost"}
+
+
+def read_run(path):
+    with open(os.path.join(path, "metrics.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    with open(os.path.join(path, "train.json")) as f:
+        train = json.load(f)
+    return rows, train
+
+
+def main():
+    if len(sys.argv) < 4:
+        sys.exit(__doc__)
+    out, columns, runs = sys.argv[1], sys.argv[2].split(","), sys.argv[3:]
+    fig, axes = plt.subplots(1, len(columns), figsize=(4.2 * len(columns), 3.4), squeeze=False)
+    for run in runs:
+        rows, train = read_run(run)
+        steps = [float(r["env_steps"]) for r in rows]
+        label = os.path.basename(os.path.normpath(run))
+        for ax, col in zip(axes[0], columns):
+            line, = ax.plot(steps, [float(r[col]) for r in rows], marker=".", label=label)
+            if col in LIMITS and LIMITS[col] in train:
+                ax.axhline(float(train[LIMITS[col]]), color=line.get_color(), linestyle="--", linewidth=0.8)
+    for ax, col in zip(axes[0], columns):
+        ax.set_title(TITLES.get(col, col), fontsize=9)
+        ax.set_xlabel("env steps")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+
+
+if __name__ == "__main__":
+    main()
