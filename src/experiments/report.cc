@@ -154,6 +154,19 @@ Table MetricTable(const std::vector<RunData>& runs, const std::string& name, con
   return t;
 }
 
+// "| first | c1 | c2 |" and its rule row, for tables whose columns are (key, title) pairs; `first` may itself hold
+// several cells ("Driver | density").
+template <std::size_t N>
+std::string HeaderRows(const std::string& first, const std::pair<const char*, const char*> (&cols)[N]) {
+  std::string head = "| " + first + " |", rule = "|---|";
+  for (const char ch : first) rule += ch == '|' ? "---|" : "";
+  for (const auto& c : cols) {
+    head += fmt::format(" {} |", c.second);
+    rule += "---|";
+  }
+  return head + "\n" + rule + "\n";
+}
+
 // The task's difficulty card: scripted drivers x density, with the goal-lane ratio.
 Table CardTable(const std::vector<RunData>& runs, const std::vector<std::pair<std::string, std::string>>& rows) {
   const std::pair<const char*, const char*> cols[] = {{"average_reward", "return"},
@@ -162,13 +175,7 @@ Table CardTable(const std::vector<RunData>& runs, const std::vector<std::pair<st
                                                       {"goal_ratio", "goal reached"},
                                                       {"average_velocity", "velocity"}};
   Table t;
-  t.md = "| Driver | density |";
-  std::string rule = "|---|---|";
-  for (const auto& c : cols) {
-    t.md += fmt::format(" {} |", c.second);
-    rule += "---|";
-  }
-  t.md += "\n" + rule + "\n";
+  t.md = HeaderRows("Driver | density", cols);
   t.csv = "table,method,metric,density,mean,std,n\n";
   for (const auto& [variant, label] : rows) {
     for (const char* d : kDensities) {
@@ -191,13 +198,7 @@ Table SafetyTable(const std::vector<RunData>& runs, const std::vector<std::pair<
                                                       {"train_cost_teacher", "cost under the teacher"},
                                                       {"episodes", "Training episodes"}};
   Table t;
-  t.md = "| Method |";
-  std::string rule = "|---|";
-  for (const auto& c : cols) {
-    t.md += fmt::format(" {} |", c.second);
-    rule += "---|";
-  }
-  t.md += "\n" + rule + "\n";
+  t.md = HeaderRows("Method", cols);
   t.csv = "table,method,metric,density,mean,std,n\n";
   for (const auto& [variant, label] : rows) {
     t.md += "| " + label + " |";

@@ -15,57 +15,36 @@ void CheckSize(const std::vector<double>& s, std::size_t n, const char* what) {
   if (s.size() != n) throw InputError(std::string("corrupt checkpoint: ") + what + " multiplier state");
 }
 
-// beta = softplus(zeta); dL/dzeta = sigmoid(zeta) (limit - J): zeta rises while J > limit.
-class SoftplusAdam final : public LagrangeMultiplier {
+// Adam on the dual variable x, in one of two parameterisations:
+//   softplus (WCSAC):  beta = softplus(x), L = beta (limit - J), dL/dx = sigmoid(x) (limit - J);
+//   projected (OmniSafe): lambda = x >= 0, L = -x (J - limit), then x is projected onto [0, max_value].
+// Either way x rises while J > limit; one step moves x by at most max_step.
+class AdamDual final : public LagrangeMultiplier {
  public:
-  explicit SoftplusAdam(const LagrangeConfig& c) : LagrangeMultiplier(c), zeta_(c.init) { adam_ = {c.lr, c.adam_eps}; }
-  [[nodiscard]] double value() const override { return Softplus(zeta_); }
-  void Update(double j) override {
-    if (std::isnan(j)) return;
-    const double step = adam_.Step(Sigmoid(zeta_) * (config_.limit - j));
-    zeta_ += std::clamp(step, -config_.max_step, config_.max_step);
-  }
-  [[nodiscard]] std::vector<double> State() const override {
-    return {zeta_, adam_.m, adam_.v, static_cast<double>(adam_.t)};
-  }
-  void SetState(const std::vector<double>& s) override {
-    CheckSize(s, 4, "softplus_adam");
-    zeta_ = s[0];
-    adam_.m = s[1];
-    adam_.v = s[2];
-    adam_.t = static_cast<std::int64_t>(s[3]);
-  }
-
- private:
-  double zeta_;
-  ScalarAdam adam_;
-};
-
-// lambda >= 0; dL/dlambda = -(J - limit): lambda rises while J > limit, then projected onto [0, max_value].
-class ProjectedAdam final : public LagrangeMultiplier {
- public:
-  explicit ProjectedAdam(const LagrangeConfig& c) : LagrangeMultiplier(c), lambda_(c.init) {
+  AdamDual(const LagrangeConfig& c, bool softplus) : LagrangeMultiplier(c), softplus_(softplus), x_(c.init) {
     adam_ = {c.lr, c.adam_eps};
   }
-  [[nodiscard]] double value() const override { return lambda_; }
+  [[nodiscard]] double value() const override { return softplus_ ? Softplus(x_) : x_; }
   void Update(double j) override {
     if (std::isnan(j)) return;
-    const double step = adam_.Step(-(j - config_.limit));
-    lambda_ = std::clamp(lambda_ + std::clamp(step, -config_.max_step, config_.max_step), 0.0, config_.max_value);
+    const double grad = softplus_ ? Sigmoid(x_) * (config_.limit - j) : -(j - config_.limit);
+    x_ += std::clamp(adam_.Step(grad), -config_.max_step, config_.max_step);
+    if (!softplus_) x_ = std::clamp(x_, 0.0, config_.max_value);
   }
   [[nodiscard]] std::vector<double> State() const override {
-    return {lambda_, adam_.m, adam_.v, static_cast<double>(adam_.t)};
+    return {x_, adam_.m, adam_.v, static_cast<double>(adam_.t)};
   }
   void SetState(const std::vector<double>& s) override {
-    CheckSize(s, 4, "projected_adam");
-    lambda_ = s[0];
+    CheckSize(s, 4, softplus_ ? "softplus_adam" : "projected_adam");
+    x_ = s[0];
     adam_.m = s[1];
     adam_.v = s[2];
     adam_.t = static_cast<std::int64_t>(s[3]);
   }
 
  private:
-  double lambda_;
+  bool softplus_;
+  double x_;
   ScalarAdam adam_;
 };
 
@@ -163,8 +142,8 @@ void RecentMean::SetState(const std::vector<double>& s) {
 
 std::unique_ptr<LagrangeMultiplier> MakeLagrangeMultiplier(const LagrangeConfig& c) {
   switch (c.rule) {
-    case LagrangeRule::kSoftplusAdam: return std::make_unique<SoftplusAdam>(c);
-    case LagrangeRule::kProjectedAdam: return std::make_unique<ProjectedAdam>(c);
+    case LagrangeRule::kSoftplusAdam: return std::make_unique<AdamDual>(c, true);
+    case LagrangeRule::kProjectedAdam: return std::make_unique<AdamDual>(c, false);
     case LagrangeRule::kPid: return std::make_unique<Pid>(c);
     case LagrangeRule::kSoftplusPid: return std::make_unique<SoftplusPid>(c);
   }
