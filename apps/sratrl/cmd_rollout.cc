@@ -9,6 +9,7 @@
 #include "sratrl/env/episode_json.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/scripted_policy.h"
+#include "sratrl/rl/guidance.h"
 
 namespace sratrl::cli {
 namespace {
@@ -20,6 +21,7 @@ struct RolloutOptions {
   std::uint64_t seed = 0;
   std::string json_out;
   int record_episode = 0;
+  bool latch_curve = false;
 };
 
 int Run(const RolloutOptions& o) {
@@ -33,6 +35,7 @@ int Run(const RolloutOptions& o) {
              "crash", "offroad", "mean_v", "goal_lane");
   double sum_return = 0, sum_cost = 0, sum_speed = 0;
   int crashes = 0, goals = 0;
+  std::vector<std::vector<double>> episode_costs;
   for (int ep = 0; ep < o.episodes; ++ep) {
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(ep);
     e.Reset(seed, obs.data());
@@ -45,12 +48,14 @@ int Run(const RolloutOptions& o) {
     double ret = 0, cost = 0, speed = 0;
     int steps = 0;
     env::StepResult r;
+    episode_costs.emplace_back();
     do {
       const int a = policy->Act(e);
       r = e.Step(a, obs.data());
       if (rec) rec->Record(e, a, &r);
       ret += r.reward;
       cost += r.cost;
+      episode_costs.back().push_back(r.cost);
       speed += r.info.speed;
       ++steps;
     } while (!r.terminated && !r.truncated);
@@ -70,6 +75,12 @@ int Run(const RolloutOptions& o) {
   const double n = o.episodes;
   fmt::print("# mean return={:.4f} cost={:.4f} crash_ratio={:.3f} mean_speed={:.3f} goal_ratio={:.3f}\n",
              sum_return / n, sum_cost / n, crashes / n, sum_speed / n, goals / n);
+  if (o.latch_curve) {
+    // What SRATRL's regulator would see from a student that drives like this policy (docs/learning.md).
+    for (const double tau : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9}) {
+      fmt::print("# latch tau={:.1f} intervention_rate={:.4f}\n", tau, rl::LatchInterventionRate(episode_costs, tau));
+    }
+  }
   return 0;
 }
 
@@ -88,6 +99,8 @@ Command AddRollout(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "base seed")->capture_default_str();
   cmd->add_option("--json-out", o->json_out, "write one episode (all vehicles, every step) as JSON");
   cmd->add_option("--record-episode", o->record_episode, "which episode --json-out records")->capture_default_str();
+  cmd->add_flag("--latch-curve", o->latch_curve,
+                "also print the intervention rate SRATRL's latch would give this driver at tau = 0, 0.1, ..., 0.9");
   return {cmd, [o] { return Run(*o); }};
 }
 

@@ -62,6 +62,16 @@ TEST(InterventionWindowTest, RateIsTheMeanOfTheLastWEpochsAndTheRunningRateBefor
   EXPECT_THROW(InterventionWindow(1).SetState(w.State()), std::invalid_argument) << "more epochs than W";
 }
 
+TEST(LatchInterventionRateTest, TeacherStepsFollowTheFirstCostAboveTauUntilTheEpisodeEnds) {
+  const std::vector<std::vector<double>> episodes = {{0.0, 0.3, 0.0, 0.0},  // 0.3 > 0.2 at step 1: steps 2, 3
+                                                     {0.1, 0.1},            // never above 0.2
+                                                     {0.5, 0.0, 0.0, 0.0}};  // steps 1, 2, 3
+  EXPECT_DOUBLE_EQ(LatchInterventionRate(episodes, 0.2), 5.0 / 10.0);
+  EXPECT_DOUBLE_EQ(LatchInterventionRate(episodes, 0.0), (2 + 1 + 3) / 10.0) << "any positive cost triggers at 0";
+  EXPECT_DOUBLE_EQ(LatchInterventionRate(episodes, 0.5), 0.0) << "strict >";
+  EXPECT_EQ(LatchInterventionRate({}, 0.0), 0.0);
+}
+
 TEST(SampleActionTest, FollowsTheProbabilities) {
   Pcg64 rng(1);
   const ActionProbs p = {0.1, 0.0, 0.6, 0.3, 0.0};

@@ -68,6 +68,11 @@ struct TakeoverLatch {
   void EpisodeEnd() { *this = {}; }
 };
 
+/// The intervention rate SRATRL's latch would produce for a driver whose per-step costs are `episodes`: the teacher
+/// acts from the step after the first cost > tau to the episode end (the driver's own later steps are not replaced
+/// in the data, so this is the rate for a student that drives like it). Teacher steps / all steps; 0 for no steps.
+[[nodiscard]] double LatchInterventionRate(const std::vector<std::vector<double>>& episodes, double tau);
+
 /// Samples an action from probabilities with one uniform draw (inverse CDF).
 [[nodiscard]] int SampleAction(const ActionProbs& p, Pcg64& rng);
 [[nodiscard]] int Argmax(const ActionProbs& p);
