@@ -139,7 +139,8 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--window-epochs", t.sratrl.window_epochs, "sratrl: epochs averaged in the intervention rate r-hat")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  cmd->add_flag("!--no-rho-cost", t.sac.rho_on_cost_critic, "sratrl: rho weights the reward critics only, not the cost critic");
+  cmd->add_flag("!--no-rho-cost", t.sac.rho_on_cost_critic,
+                "sratrl: rho weights the reward critics only, not the cost critic");
   cmd->add_option("--lagrange", t.sac.lagrange_mode, "q_budget (mode A) | episode (mode B)")
       ->check(CLI::IsMember({"q_budget", "episode"}))
       ->capture_default_str();

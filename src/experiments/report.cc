@@ -182,7 +182,8 @@ Table CardTable(const std::vector<RunData>& runs, const std::vector<std::pair<st
       t.md += fmt::format("| {} | {} |", label, d);
       for (const auto& c : cols) {
         const Cell cell = EvalCell(runs, variant, d, c.first);
-        t.md += cell.n == 0 ? " n/a |" : fmt::format(" {:.{}f} |", cell.mean, std::string(c.first) == "average_reward" ? 2 : 3);
+        const int digits = std::string(c.first) == "average_reward" ? 2 : 3;
+        t.md += cell.n == 0 ? " n/a |" : fmt::format(" {:.{}f} |", cell.mean, digits);
         t.csv += fmt::format("difficulty,{},{},{},{},{},{}\n", variant, c.first, d, cell.mean, cell.std, cell.n);
       }
       t.md += "\n";

@@ -142,17 +142,21 @@ void RecentMean::SetState(const std::vector<double>& s) {
 
 std::unique_ptr<LagrangeMultiplier> MakeLagrangeMultiplier(const LagrangeConfig& c) {
   switch (c.rule) {
-    case LagrangeRule::kSoftplusAdam: return std::make_unique<AdamDual>(c, true);
-    case LagrangeRule::kProjectedAdam: return std::make_unique<AdamDual>(c, false);
-    case LagrangeRule::kPid: return std::make_unique<Pid>(c);
-    case LagrangeRule::kSoftplusPid: return std::make_unique<SoftplusPid>(c);
+    case LagrangeRule::kSoftplusAdam:
+      return std::make_unique<AdamDual>(c, true);
+    case LagrangeRule::kProjectedAdam:
+      return std::make_unique<AdamDual>(c, false);
+    case LagrangeRule::kPid:
+      return std::make_unique<Pid>(c);
+    case LagrangeRule::kSoftplusPid:
+      return std::make_unique<SoftplusPid>(c);
   }
   throw InputError("unknown Lagrange rule");
 }
 
 LagrangeRule ParseLagrangeRule(const std::string& name) {
-  for (const LagrangeRule r : {LagrangeRule::kSoftplusAdam, LagrangeRule::kProjectedAdam, LagrangeRule::kPid,
-                               LagrangeRule::kSoftplusPid}) {
+  for (const LagrangeRule r :
+       {LagrangeRule::kSoftplusAdam, LagrangeRule::kProjectedAdam, LagrangeRule::kPid, LagrangeRule::kSoftplusPid}) {
     if (LagrangeRuleName(r) == name) return r;
   }
   throw InputError("unknown Lagrange rule '" + name + "' (softplus_adam, projected_adam, pid or softplus_pid)");
@@ -160,10 +164,14 @@ LagrangeRule ParseLagrangeRule(const std::string& name) {
 
 std::string LagrangeRuleName(LagrangeRule rule) {
   switch (rule) {
-    case LagrangeRule::kSoftplusAdam: return "softplus_adam";
-    case LagrangeRule::kProjectedAdam: return "projected_adam";
-    case LagrangeRule::kPid: return "pid";
-    case LagrangeRule::kSoftplusPid: return "softplus_pid";
+    case LagrangeRule::kSoftplusAdam:
+      return "softplus_adam";
+    case LagrangeRule::kProjectedAdam:
+      return "projected_adam";
+    case LagrangeRule::kPid:
+      return "pid";
+    case LagrangeRule::kSoftplusPid:
+      return "softplus_pid";
   }
   return "?";
 }

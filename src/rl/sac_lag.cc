@@ -158,7 +158,8 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   m.q_mean = q1.mean().item<double>();
   // 2. Cost critic.
   if (config_.use_cost) {
-    const torch::Tensor loss_qc = weighted_mse(PickAction(qc_->forward(b.obs), b.action), yc, config_.rho_on_cost_critic);
+    const torch::Tensor loss_qc =
+        weighted_mse(PickAction(qc_->forward(b.obs), b.action), yc, config_.rho_on_cost_critic);
     Step(flat_qc_, opt_qc_, loss_qc, 1, config_.grad_clip);
     m.loss_qc = loss_qc.item<double>();
   }

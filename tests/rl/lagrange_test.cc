@@ -150,8 +150,8 @@ TEST(SoftplusPidTest, EgpoMultiplierFollowsThePidOnTheWindowMeanOfTakeovers) {
 }
 
 TEST(LagrangeStateTest, EveryRuleContinuesIdenticallyFromItsState) {
-  for (const LagrangeRule rule : {LagrangeRule::kSoftplusAdam, LagrangeRule::kProjectedAdam, LagrangeRule::kPid,
-                                  LagrangeRule::kSoftplusPid}) {
+  for (const LagrangeRule rule :
+       {LagrangeRule::kSoftplusAdam, LagrangeRule::kProjectedAdam, LagrangeRule::kPid, LagrangeRule::kSoftplusPid}) {
     LagrangeConfig c;
     c.rule = rule;
     c.limit = 1.0;

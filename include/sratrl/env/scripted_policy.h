@@ -27,7 +27,7 @@ class ScriptedPolicy {
 /// of the best sequence. Score: sum of discount^k (reward + goal_weight r_g - cost_weight cost), -crash_penalty on
 /// a crash, and past the horizon the last step's reward + goal term held until the episode ends.
 struct ExpertConfig {
-  int horizon = 6;             // decisions simulated per sequence
+  int horizon = 6;  // decisions simulated per sequence
   double discount = 0.9;
   double cost_weight = 4.0;    // THW cost weighs four units of reward
   double goal_weight = 2.0;    // r_g = 1 - |lane - goal| / lanes, weighted again: reaching the goal is its task
@@ -41,7 +41,7 @@ struct ExpertConfig {
 
 /// "idle", "random", "keep-right" or "expert"; InputError for another name.
 [[nodiscard]] std::unique_ptr<ScriptedPolicy> MakeScriptedPolicy(const std::string& name,
-                                                                const ExpertConfig& expert = {});
+                                                                 const ExpertConfig& expert = {});
 [[nodiscard]] const std::vector<std::string>& ScriptedPolicyNames();
 
 }  // namespace sratrl::env

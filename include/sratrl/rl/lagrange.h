@@ -41,9 +41,9 @@ struct LagrangeConfig {
   double max_value = std::numeric_limits<double>::infinity();  // projected and PID rules: lambda <= max_value
   // PID rules.
   double kp = 0, ki = 0, kd = 0;
-  std::int64_t d_delay = 10;              // kPid: derivative against the EMA d_delay updates ago
-  double ema_p = 0.95, ema_d = 0.95;      // kPid: EMAs of the error (P term) and of the cost (D term)
-  std::int64_t episode_window = 10;       // kUpdatePhase / kEpisodeEnd / kEpoch: finished episodes averaged
+  std::int64_t d_delay = 10;          // kPid: derivative against the EMA d_delay updates ago
+  double ema_p = 0.95, ema_d = 0.95;  // kPid: EMAs of the error (P term) and of the cost (D term)
+  std::int64_t episode_window = 10;   // kUpdatePhase / kEpisodeEnd / kEpoch: finished episodes averaged
 };
 
 class LagrangeMultiplier {
