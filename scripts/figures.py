@@ -15,10 +15,10 @@ LABELS = {
     "sratrl": "SRATRL", "sac-lag": "SAC-Lag", "ppo-lag": "PPO-Lag", "egpo": "EGPO-D", "ft": "FT",
     "sratrl-no-ci": "w/o CI", "sratrl-no-ci-rs": "w/o CI and RS", "sratrl-no-ci-rs-cw": "w/o CI, RS and CW",
     "sratrl-no-rs": "w/o RS", "sratrl-no-cw": "w/o CW", "sratrl-rstar-0.1": "r* = 0.1",
-    "sratrl-rstar-0.01": "r* = 0.01", "sratrl-rstar-0.001": "r* = 0.001",
+    "sratrl-rstar-0.01": "r* = 0.01", "sratrl-rstar-0.001": "r* = 0.001", "sratrl-rstar-0.3": "r* = 0.3",
 }
 TITLES = {"avg_return": "Average reward", "avg_cost": "Average cost", "crash_ratio": "Crash ratio",
-          "intervention_rate": "Intervention rate"}
+          "intervention_rate": "Intervention rate", "threshold": "Threshold tau"}
 
 
 def load(path):
@@ -69,9 +69,10 @@ def main():
     figure(out, "ablation_progressive", data, ["sratrl", "sratrl-no-ci", "sratrl-no-ci-rs", "sratrl-no-ci-rs-cw"],
            curves)
     figure(out, "ablation_components", data, ["sratrl", "sratrl-no-ci", "sratrl-no-rs", "sratrl-no-cw"], curves)
-    figure(out, "intervention", data, ["sratrl", "egpo"], ["intervention_rate"])
+    figure(out, "intervention", data, ["sratrl", "sratrl-rstar-0.3", "egpo"], ["intervention_rate", "threshold"])
     sens = dict(LABELS, sratrl="r* = 0.05")
-    figure(out, "sensitivity", data, ["sratrl-rstar-0.1", "sratrl", "sratrl-rstar-0.01", "sratrl-rstar-0.001"],
+    figure(out, "sensitivity", data,
+           ["sratrl-rstar-0.3", "sratrl-rstar-0.1", "sratrl", "sratrl-rstar-0.01", "sratrl-rstar-0.001"],
            ["avg_return", "avg_cost"], sens)
 
 

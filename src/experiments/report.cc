@@ -84,6 +84,7 @@ std::string Label(const std::string& variant) {
       {"sratrl-rstar-0.1", "r* = 0.1"},
       {"sratrl-rstar-0.01", "r* = 0.01"},
       {"sratrl-rstar-0.001", "r* = 0.001"},
+      {"sratrl-rstar-0.3", "r* = 0.3 (from the latch curve)"},
       {"teacher", "Teacher"},
       {"student-init", "Initial Student"},
       {"scripted-idle", "idle (scripted)"},
@@ -347,7 +348,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   const auto components = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-rs", "sratrl-no-cw"});
   const auto teacher = Present(runs, {"teacher", "student-init", "sratrl"});
   const auto sensitivity =
-      Present(runs, {"sratrl-rstar-0.1", "sratrl", "sratrl-rstar-0.01", "sratrl-rstar-0.001"});
+      Present(runs, {"sratrl-rstar-0.3", "sratrl-rstar-0.1", "sratrl", "sratrl-rstar-0.01", "sratrl-rstar-0.001"});
   std::vector<std::pair<std::string, Table>> tables;
   tables.emplace_back("comparison", DensityTable(runs, "comparison", methods));
   if (!card.empty()) tables.emplace_back("difficulty", CardTable(runs, card));
