@@ -141,6 +141,8 @@ Command AddTrain(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("!--no-rho-cost", t.sac.rho_on_cost_critic,
                 "sratrl: rho weights the reward critics only, not the cost critic");
+  cmd->add_flag("--clip-targets", t.sac.clip_targets,
+                "SAC family: clip critic targets to the range the true values can take (an option against divergence)");
   cmd->add_option("--lagrange", t.sac.lagrange_mode, "q_budget (mode A) | episode (mode B)")
       ->check(CLI::IsMember({"q_budget", "episode"}))
       ->capture_default_str();

@@ -106,12 +106,21 @@ torch::Tensor SacLag::RewardTarget(const Batch& b, const PolicyOutput& next) {
   const torch::Tensor v_next = (next.probs * (qmin_next - alpha_ * next.log_probs)).sum(-1);
   torch::Tensor y = b.reward + config_.gamma * (1 - b.terminal) * v_next;
   if (config_.value_shaping) y = y + beta() * b.extra.clamp_min(config_.logp_floor);
+  if (config_.clip_targets) {
+    const double horizon = 1 / (1 - config_.gamma);
+    const double shaping_min = config_.value_shaping ? beta() * config_.logp_floor : 0.0;
+    const double entropy_max = alpha_ * std::log(static_cast<double>(config_.num_actions));
+    y = y.clamp((config_.reward_min + shaping_min) * horizon, (config_.reward_max + entropy_max) * horizon);
+  }
   return y;
 }
 
 torch::Tensor SacLag::CostTarget(const Batch& b, const PolicyOutput& next) {
   torch::NoGradGuard no_grad;
-  return b.cost + config_.gamma * (1 - b.terminal) * (next.probs * qc_target_->forward(b.next_obs)).sum(-1);
+  torch::Tensor yc =
+      b.cost + config_.gamma * (1 - b.terminal) * (next.probs * qc_target_->forward(b.next_obs)).sum(-1);
+  if (config_.clip_targets) yc = yc.clamp(0.0, config_.cost_max / (1 - config_.gamma));
+  return yc;
 }
 
 torch::Tensor SacLag::RewardTarget(const Batch& b) { return RewardTarget(b, EvaluatePolicy(actor_, b.next_obs)); }

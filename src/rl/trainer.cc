@@ -7,6 +7,7 @@
 #include <deque>
 #include <filesystem>
 #include <sstream>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "sratrl/core/atomic_file.h"
@@ -92,6 +93,7 @@ struct Trainer::State {
     c.sac.obs_dim = probe.obs_size();
     c.sac.num_actions = env::kNumActions;
     c.sac.episode_steps = probe.max_episode_steps();
+    std::tie(c.sac.reward_min, c.sac.reward_max) = probe.reward_range();
     c.sac.use_cost = c.algo != "sac";
     if (c.algo == "sratrl") {
       c.sac.value_shaping = c.sratrl.rs;
@@ -109,6 +111,7 @@ struct Trainer::State {
       m.kd = c.egpo.kd;
       m.episode_window = c.egpo.window_episodes;
       c.sac.alpha_cql = c.egpo.alpha_cql;
+      c.sac.reward_min -= c.egpo.native_cost_weight;  // it learns from r - w_c c
       c.sac.normalize_actor = true;
       c.sac.lambda_init = c.egpo.lambda0;
     }
@@ -148,7 +151,8 @@ struct Trainer::State {
                         {"cost_limit", q.cost_limit},
                         {"q_budget", q.QBudget()},
                         {"episode_steps", q.episode_steps},
-                        {"normalize_actor", q.normalize_actor}};
+                        {"normalize_actor", q.normalize_actor},
+                        {"clip_targets", q.clip_targets}};
     if (cfg.algo == "sratrl") {
       const SratrlConfig& r = cfg.sratrl;
       j["sratrl"] = {{"ci", r.ci},           {"rs", r.rs},

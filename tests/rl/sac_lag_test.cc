@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 
 namespace sratrl::rl {
@@ -88,6 +89,30 @@ TEST(SacLagTest, MultiplierRisesAboveTheBudgetFallsBelowAndStaysPositive) {
   for (int k = 0; k < 300; ++k) sac.Update(free_road.Sample(64, rng));
   EXPECT_LT(sac.beta(), high);
   EXPECT_GT(sac.beta(), 0.0);
+}
+
+TEST(SacLagTest, ClippedTargetsStayInsideTheRangeOfTheTrueValues) {
+  SacLagConfig c = TinyConfig();
+  c.clip_targets = true;
+  c.reward_min = -1.0;
+  c.reward_max = 1.0;
+  SacLag sac(c, 3);
+  // A batch whose rewards alone are far outside [r_min, r_max] / (1 - gamma) = [-100, 100 + alpha ln 5 * 100].
+  ReplayBuffer buffer = BanditBuffer(5.0, false);
+  Pcg64 rng(2);
+  Batch b = buffer.Sample(32, rng);
+  b.reward.fill_(1e4);
+  b.cost.fill_(-50.0);
+  const double hi = (1.0 + sac.alpha() * std::log(5.0)) * 100;
+  EXPECT_NEAR(sac.RewardTarget(b).max().item<double>(), hi, 1e-3 * hi);
+  EXPECT_EQ(sac.CostTarget(b).min().item<double>(), 0.0) << "a cost-to-go is never negative";
+  b.reward.fill_(-1e4);
+  b.cost.fill_(1e4);
+  EXPECT_NEAR(sac.RewardTarget(b).min().item<double>(), -100.0, 1e-3);
+  EXPECT_NEAR(sac.CostTarget(b).max().item<double>(), 100.0, 1e-3) << "c_max / (1 - gamma)";
+  c.clip_targets = false;  // the option is off by default: the same batch passes through
+  SacLag plain(c, 3);
+  EXPECT_GT(plain.CostTarget(b).max().item<double>(), 1e3);
 }
 
 TEST(SacLagTest, TargetNetworksMoveByExactlyThePolyakRate) {
