@@ -42,6 +42,9 @@ def main():
             if col in LIMITS and LIMITS[col] in train:
                 ax.axhline(float(train[LIMITS[col]]), color=line.get_color(), linestyle="--", linewidth=0.8)
     for ax, col in zip(axes[0], columns):
+        values = [abs(y) for line in ax.get_lines() for y in line.get_ydata()]
+        if values and max(values) > 100 * (sorted(values)[len(values) // 2] + 1e-9):
+            ax.set_yscale("symlog", linthresh=1.0)  # a diverging run would flatten every other line
         ax.set_title(TITLES.get(col, col), fontsize=9)
         ax.set_xlabel("env steps")
         ax.grid(alpha=0.3)
