@@ -91,6 +91,38 @@ TEST(SacLagTest, MultiplierRisesAboveTheBudgetFallsBelowAndStaysPositive) {
   EXPECT_GT(sac.beta(), 0.0);
 }
 
+TEST(SacLagTest, EachOptimiserMovesOnlyItsOwnNetwork) {
+  // Only the cost critic learns: the reward critics, their targets and the actor must not change by a bit (the
+  // networks live in separate flat buffers; an overlap would leak one network's steps into another).
+  SacLagConfig c = TinyConfig();
+  c.lr_actor = c.lr_critic = 0.0;
+  c.lr_cost_critic = 1e-2;
+  SacLag sac(c, 4);
+  auto snapshot = [](Mlp& m) {
+    std::vector<torch::Tensor> v;
+    for (const auto& p : m->parameters()) v.push_back(p.detach().clone());
+    return v;
+  };
+  const auto q1 = snapshot(sac.q1()), q1t = snapshot(sac.q1_target()), actor = snapshot(sac.actor()),
+             qc = snapshot(sac.qc());
+  const ReplayBuffer buffer = BanditBuffer(1.0, false);
+  Pcg64 rng(3);
+  for (int k = 0; k < 20; ++k) sac.Update(buffer.Sample(32, rng));
+  auto same = [](const std::vector<torch::Tensor>& a, Mlp& m) {
+    const auto b = m->parameters();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (!torch::equal(a[i], b[i])) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(same(q1, sac.q1()));
+  EXPECT_TRUE(same(actor, sac.actor()));
+  EXPECT_FALSE(same(qc, sac.qc())) << "the cost critic did learn";
+  // Targets move toward unchanged online critics: polyak of equal tensors is the identity up to rounding.
+  const auto t = sac.q1_target()->parameters();
+  for (std::size_t i = 0; i < q1t.size(); ++i) EXPECT_TRUE(torch::allclose(q1t[i], t[i], 1e-6, 1e-7)) << i;
+}
+
 TEST(SacLagTest, ClippedTargetsStayInsideTheRangeOfTheTrueValues) {
   SacLagConfig c = TinyConfig();
   c.clip_targets = true;
