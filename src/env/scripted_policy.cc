@@ -10,6 +10,7 @@
 
 #include "sratrl/core/check.h"
 #include "sratrl/core/rng.h"
+#include "sratrl/env/reward.h"
 
 namespace sratrl::env {
 namespace {
@@ -85,8 +86,7 @@ class Expert final : public ScriptedPolicy {
   bool Advance(HighwayEnv& sim, int action, double weight, double* score) const {
     const StepResult r = sim.Step(action, obs_.data());
     // The goal term on top of the task's reward: the expert's job is to reach the goal lane, not only to score.
-    const int goal = sim.config().goal_lane_index();
-    const double goal_term = 1.0 - std::abs(r.info.lane - goal) / static_cast<double>(sim.config().lanes);
+    const double goal_term = GoalTerm(r.info.lane, sim.config().goal_lane_index(), sim.config().lanes);
     last_reward_ = r.reward + c_.goal_weight * goal_term;
     *score += weight * (last_reward_ - c_.cost_weight * r.cost);
     if (r.info.crashed || r.info.offroad) *score -= weight * c_.crash_penalty;

@@ -48,10 +48,14 @@ struct LaneChangeTerms {
   double goal = 0;        // r_g = 1 - |lane - goal| / lanes
 };
 
+/// r_g = 1 - |lane - goal| / lanes (eq. 7).
+[[nodiscard]] inline double GoalTerm(int lane, int goal_lane, int lanes) {
+  return 1.0 - std::abs(lane - goal_lane) / static_cast<double>(lanes);
+}
+
 [[nodiscard]] inline LaneChangeTerms LaneChangeRewardTerms(bool crashed, double speed, double v_min, double v_max,
                                                            int lane, int goal_lane, int lanes) {
-  return {crashed ? -1.0 : 0.0, std::min((speed - v_min) / (v_max - v_min), 1.0),
-          1.0 - std::abs(lane - goal_lane) / static_cast<double>(lanes)};
+  return {crashed ? -1.0 : 0.0, std::min((speed - v_min) / (v_max - v_min), 1.0), GoalTerm(lane, goal_lane, lanes)};
 }
 
 /// r = w_s r_s + w_e r_e + w_g r_g (eq. 4).
