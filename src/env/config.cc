@@ -303,8 +303,8 @@ void Validate(const EnvConfig& c) {
   if (c.v_min >= c.v_max) throw InputError("v_min must be below v_max");
   // speed_to_index maps speeds linearly onto the indices, so the targets must be ascending and evenly spaced.
   const auto& ts = c.target_speeds;
+  const double step = ts.size() > 1 ? ts[1] - ts[0] : 0.0;
   for (std::size_t k = 1; k < ts.size(); ++k) {
-    const double step = ts[1] - ts[0];
     if (!(ts[k] > ts[k - 1]) || std::abs((ts[k] - ts[k - 1]) - step) > 1e-9 * std::max(1.0, std::abs(step))) {
       throw InputError(fmt::format("target_speeds [{}] must be ascending and evenly spaced", fmt::join(ts, ", ")));
     }

@@ -198,11 +198,13 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   // 5. Multiplier (mode A): beta rises when the policy's cost-to-go estimate exceeds the budget.
   if (config_.use_cost) {
     const torch::Tensor per_row = (pi.probs.detach() * qcs).sum(-1);
-    const torch::Tensor student = 1 - b.source;
-    const double n_student = config_.student_rows_estimate ? student.sum().item<double>() : 0.0;
-    // Over D^S rows only when asked and present (a batch of teacher rows only falls back to all rows).
-    m.cost_estimate = n_student > 0 ? ((per_row * student).sum() / n_student).item<double>()
-                                    : per_row.mean().item<double>();
+    m.cost_estimate = per_row.mean().item<double>();
+    if (config_.student_rows_estimate) {
+      // Over D^S rows only (a batch of teacher rows only keeps the all-rows mean).
+      const torch::Tensor student = 1 - b.source;
+      const double n_student = student.sum().item<double>();
+      if (n_student > 0) m.cost_estimate = ((per_row * student).sum() / n_student).item<double>();
+    }
     if (multiplier_->config().cadence == LagrangeCadence::kGradientStep) {
       m.loss_zeta = beta * (multiplier_->config().limit - m.cost_estimate);
       multiplier_->Update(m.cost_estimate);

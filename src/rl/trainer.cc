@@ -4,7 +4,6 @@
 
 #include <bit>
 #include <cmath>
-#include <deque>
 #include <filesystem>
 #include <sstream>
 #include <tuple>
