@@ -47,19 +47,6 @@ void InterventionWindow::SetState(const std::vector<double>& s) {
   rates_.assign(s.begin() + 2, s.end());
 }
 
-double LatchInterventionRate(const std::vector<std::vector<double>>& episodes, double tau) {
-  double teacher = 0, steps = 0;
-  for (const std::vector<double>& costs : episodes) {
-    TakeoverLatch latch;
-    for (const double c : costs) {
-      teacher += latch.TeacherActs(tau) ? 1 : 0;
-      latch.Observe(c);
-    }
-    steps += static_cast<double>(costs.size());
-  }
-  return steps > 0 ? teacher / steps : 0.0;
-}
-
 int SampleAction(const ActionProbs& p, Pcg64& rng) {
   double total = 0;
   for (const double v : p) total += v;

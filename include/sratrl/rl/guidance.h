@@ -71,7 +71,19 @@ struct TakeoverLatch {
 /// The intervention rate SRATRL's latch would produce for a driver whose per-step costs are `episodes`: the teacher
 /// acts from the step after the first cost > tau to the episode end (the driver's own later steps are not replaced
 /// in the data, so this is the rate for a student that drives like it). Teacher steps / all steps; 0 for no steps.
-[[nodiscard]] double LatchInterventionRate(const std::vector<std::vector<double>>& episodes, double tau);
+/// Inline: `sratrl rollout --latch-curve` uses it in builds without LibTorch (no rl library).
+[[nodiscard]] inline double LatchInterventionRate(const std::vector<std::vector<double>>& episodes, double tau) {
+  double teacher = 0, steps = 0;
+  for (const std::vector<double>& costs : episodes) {
+    TakeoverLatch latch;
+    for (const double c : costs) {
+      teacher += latch.TeacherActs(tau) ? 1 : 0;
+      latch.Observe(c);
+    }
+    steps += static_cast<double>(costs.size());
+  }
+  return steps > 0 ? teacher / steps : 0.0;
+}
 
 /// Samples an action from probabilities with one uniform draw (inverse CDF).
 [[nodiscard]] int SampleAction(const ActionProbs& p, Pcg64& rng);
