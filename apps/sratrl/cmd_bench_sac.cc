@@ -20,6 +20,7 @@ struct BenchSacOptions {
   int threads = 1;
   double seconds = 3;
   int repeats = 3;
+  std::string critic_norm = "layer";
 };
 
 using Clock = std::chrono::steady_clock;
@@ -49,6 +50,7 @@ int Run(const BenchSacOptions& o) {
   torch::set_num_threads(o.threads);
   rl::SacLagConfig c;
   c.hidden = {o.hidden, o.hidden};
+  c.critic_layer_norm = o.critic_norm == "layer";
   rl::SacLag sac(c, 0);
   rl::ReplayBuffer buffer(4096, c.obs_dim);
   Pcg64 rng(1);
@@ -88,7 +90,7 @@ int Run(const BenchSacOptions& o) {
       {"grad_step_ms", median_ms},  {"flop_floor_ms", floor_ms},  {"floor_multiple", median_ms / floor_ms},
       {"step_gflop", flops * 1e-9}, {"gemm_gflops", gemm * 1e-9}, {"forward_us", Median(forward_us)},
       {"hidden", o.hidden},         {"batch", o.batch},           {"threads", o.threads},
-      {"blas", LoadedBlas()},       {"all_grad_step_ms", step_ms}};
+      {"critic_norm", o.critic_norm}, {"blas", LoadedBlas()},     {"all_grad_step_ms", step_ms}};
   fmt::print("{}\n", j.dump());
   return 0;
 }
@@ -108,6 +110,9 @@ SubCommand AddBenchSac(CLI::App* bench) {
       ->capture_default_str();
   cmd->add_option("--repeats", o->repeats, "repeats (the median is reported)")
       ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd->add_option("--critic-norm", o->critic_norm, "none | layer (the critics' LayerNorm, as in train)")
+      ->check(CLI::IsMember({"none", "layer"}))
       ->capture_default_str();
   return {cmd, [o] { return Run(*o); }};
 }

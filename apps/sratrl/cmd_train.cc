@@ -21,12 +21,14 @@ struct TrainOptions {
   bool resume = false;
   std::int64_t hidden = 0;  // 0: the algorithm's default
   std::string cost_estimate = "all";
+  std::string critic_norm = "layer";
 };
 
 int Run(TrainOptions o) {
   TuneAllocator();
   if (o.hidden > 0) o.train.sac.hidden = o.ppo.hidden = {o.hidden, o.hidden};
   o.train.sac.student_rows_estimate = o.cost_estimate == "student";
+  o.train.sac.critic_layer_norm = o.critic_norm == "layer";
   const env::EnvConfig env_config = o.env.Resolve();
   o.ppo.cost_limit = o.train.sac.cost_limit;
   const bool ppo = o.train.algo == "ppo-lag";
@@ -143,6 +145,9 @@ Command AddTrain(CLI::App& app) {
                 "sratrl: rho weights the reward critics only, not the cost critic");
   cmd->add_flag("--clip-targets", t.sac.clip_targets,
                 "SAC family: clip critic targets to the range the true values can take (an option against divergence)");
+  cmd->add_option("--critic-norm", o->critic_norm, "SAC family: none | layer (LayerNorm in the critics' hidden layers)")
+      ->check(CLI::IsMember({"none", "layer"}))
+      ->capture_default_str();
   cmd->add_option("--lagrange", t.sac.lagrange_mode, "q_budget (mode A) | episode (mode B)")
       ->check(CLI::IsMember({"q_budget", "episode"}))
       ->capture_default_str();

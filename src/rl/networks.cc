@@ -2,10 +2,13 @@
 
 namespace sratrl::rl {
 
-MlpImpl::MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh) : tanh_(tanh) {
+MlpImpl::MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh,
+                 bool layer_norm)
+    : tanh_(tanh) {
   std::int64_t width = in;
   for (const std::int64_t h : hidden) {
     net_->push_back(torch::nn::Linear(width, h));
+    if (layer_norm) net_->push_back(torch::nn::LayerNorm(torch::nn::LayerNormOptions({h})));
     if (tanh) {
       net_->push_back(torch::nn::Tanh());
     } else {

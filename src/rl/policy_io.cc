@@ -22,6 +22,7 @@ RunInfo ReadRunInfo(const std::string& run_dir) {
     info.algo = j.at("algo").get<std::string>();
     info.hidden = j.at("hidden").get<std::vector<std::int64_t>>();
     info.tanh = j.value("activation", std::string("relu")) == "tanh";
+    info.critic_layer_norm = j.value("critic_layer_norm", false);  // runs before the option had none
   } catch (const nlohmann::json::exception& e) {
     throw InputError("malformed '" + run_dir + "/train.json': " + e.what());
   }
@@ -91,6 +92,7 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
   SacLagConfig c;
   c.obs_dim = env::HighwayEnv(info.env).obs_size();
   c.hidden = info.hidden;
+  c.critic_layer_norm = info.critic_layer_norm;
   auto learner = std::make_unique<SacLag>(c, 0);
   try {
     torch::serialize::InputArchive archive, sub;

@@ -81,6 +81,11 @@ struct Trainer::State {
       teacher = std::make_unique<FrozenPolicy>(cfg.teacher);
     } else if (cfg.algo == "ft") {
       const std::unique_ptr<SacLag> source = LoadLearner(cfg.teacher);
+      if (source->config().critic_layer_norm != cfg.sac.critic_layer_norm) {
+        throw InputError(fmt::format("ft: the teacher '{}' has critic_layer_norm = {}, this run {}: use the teacher's "
+                                     "--critic-norm", cfg.teacher, source->config().critic_layer_norm,
+                                     cfg.sac.critic_layer_norm));
+      }
       learner->InitFromTeacher(*source);
     }
     obs.resize(static_cast<std::size_t>(env.obs_size()));
@@ -151,7 +156,8 @@ struct Trainer::State {
                         {"q_budget", q.QBudget()},
                         {"episode_steps", q.episode_steps},
                         {"normalize_actor", q.normalize_actor},
-                        {"clip_targets", q.clip_targets}};
+                        {"clip_targets", q.clip_targets},
+                        {"critic_layer_norm", q.critic_layer_norm}};
     if (cfg.algo == "sratrl") {
       const SratrlConfig& r = cfg.sratrl;
       j["sratrl"] = {{"ci", r.ci},           {"rs", r.rs},

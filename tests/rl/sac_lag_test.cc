@@ -123,6 +123,32 @@ TEST(SacLagTest, EachOptimiserMovesOnlyItsOwnNetwork) {
   for (std::size_t i = 0; i < q1t.size(); ++i) EXPECT_TRUE(torch::allclose(q1t[i], t[i], 1e-6, 1e-7)) << i;
 }
 
+TEST(SacLagTest, LayerNormCriticsAreInvariantToTheScaleOfTheirFirstLayerAndTheActorIsNot) {
+  // LayerNorm after each hidden Linear: scaling the first layer's weights and bias by 7 leaves the critic's output
+  // unchanged (LN(7 z) = LN(z) up to its epsilon); without it (or in the actor, which has none) the output moves.
+  auto scaled_output_gap = [](Mlp& net) {
+    const torch::Tensor x = torch::randn({8, kObsDim});
+    const torch::Tensor before = net->forward(x).detach();
+    {
+      torch::NoGradGuard no_grad;
+      const auto p = net->parameters();  // weight and bias of the first Linear come first
+      p[0].mul_(7.0);
+      p[1].mul_(7.0);
+    }
+    return (net->forward(x) - before).abs().max().item<double>();
+  };
+  SacLagConfig c = TinyConfig();
+  ASSERT_TRUE(c.critic_layer_norm) << "the default";
+  SacLag with(c, 5);
+  EXPECT_LT(scaled_output_gap(with.q1()), 1e-4);
+  EXPECT_LT(scaled_output_gap(with.qc()), 1e-4);
+  EXPECT_GT(scaled_output_gap(with.actor()), 1e-2);
+  c.critic_layer_norm = false;
+  SacLag without(c, 5);
+  EXPECT_GT(scaled_output_gap(without.q1()), 1e-2);
+  EXPECT_EQ(without.q1()->parameters().size(), with.q1()->parameters().size() - 4) << "two LNs: weight and bias";
+}
+
 TEST(SacLagTest, ClippedTargetsStayInsideTheRangeOfTheTrueValues) {
   SacLagConfig c = TinyConfig();
   c.clip_targets = true;

@@ -125,6 +125,29 @@ TEST(PolicyIoTest, FrozenPolicyAndTorchScriptReproduceTheTrainedActor) {
   EXPECT_TRUE(torch::equal(act, expected.argmax(-1)));
 }
 
+TEST(PolicyIoTest, LoadedLearnerHasTheRunsCriticArchitectureAndOldRunsHavePlainCritics) {
+  for (const bool layer_norm : {true, false}) {
+    const std::string dir = TempDir(layer_norm ? "critic_ln" : "critic_plain");
+    TrainConfig c = TinyTraining(100);
+    c.sac.critic_layer_norm = layer_norm;
+    Trainer t(TinyEnv(), c, dir);
+    t.Run(false);
+    const std::unique_ptr<SacLag> loaded = LoadLearner(dir);
+    EXPECT_EQ(loaded->config().critic_layer_norm, layer_norm);
+    const torch::Tensor obs = torch::rand({5, 25}) * 2 - 1;
+    EXPECT_TRUE(torch::equal(loaded->q1()->forward(obs), t.learner().q1()->forward(obs)));
+    if (!layer_norm) {
+      // A train.json written before the option existed has no key: its critics are the plain ones.
+      std::string json = ReadFile(dir + "/train.json");
+      const std::size_t at = json.find("\"critic_layer_norm\"");
+      ASSERT_NE(at, std::string::npos);
+      json.replace(at, std::string("\"critic_layer_norm\": false").size(), "\"old_key\": 0");
+      WriteFileAtomic(dir + "/train.json", json);
+      EXPECT_FALSE(LoadLearner(dir)->config().critic_layer_norm);
+    }
+  }
+}
+
 TEST(PolicyIoTest, EvaluationEpisodesAreTheSameForEveryCall) {
   const std::string dir = TempDir("policy_eval");
   Trainer t(TinyEnv(), TinyTraining(100), dir);

@@ -1,7 +1,9 @@
 // Networks of the discrete SAC family (algorithms-spec §0.3): MLPs with ReLU, one output per action (PPO: tanh).
 //
-//   s [B, D] -> Linear(D, h1) -> ReLU -> ... -> Linear(h_k, 5) -> [B, 5]
+//   s [B, D] -> Linear(D, h1) [-> LayerNorm(h1)] -> ReLU -> ... -> Linear(h_k, 5) -> [B, 5]
 //
+// The optional LayerNorm after each hidden Linear (the critics' default, docs/learning.md "divergence") bounds the
+// features the output layer sees, which keeps the bootstrapped critics from running away (Ball et al. 2023).
 // The actor's outputs are logits (log_softmax gives log pi); each critic outputs Q(s, a) for all 5 actions.
 // Only rl/ and the training apps include this header (it pulls in LibTorch).
 #pragma once
@@ -13,10 +15,12 @@
 
 namespace sratrl::rl {
 
-/// Multi-layer perceptron with ReLU (SAC family) or tanh (PPO, spec §3.2) between layers and a linear output.
+/// Multi-layer perceptron with ReLU (SAC family) or tanh (PPO, spec §3.2) between layers and a linear output;
+/// layer_norm puts a LayerNorm (with its affine weight and bias) after each hidden Linear.
 class MlpImpl : public torch::nn::Module {
  public:
-  MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh = false);
+  MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh = false,
+          bool layer_norm = false);
   torch::Tensor forward(const torch::Tensor& x);
   [[nodiscard]] bool tanh() const { return tanh_; }
 

@@ -21,6 +21,7 @@ struct RunInfo {
   std::string algo;                  // train.json
   std::vector<std::int64_t> hidden;  // train.json
   bool tanh = false;                 // train.json "activation" (PPO's networks use tanh)
+  bool critic_layer_norm = false;    // train.json (SAC family)
 };
 
 /// Reads config.toml and train.json of a run; InputError if missing or malformed.
