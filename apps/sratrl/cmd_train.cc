@@ -22,6 +22,7 @@ struct TrainOptions {
   std::int64_t hidden = 0;  // 0: the algorithm's default
   std::string cost_estimate = "all";
   std::string critic_norm = "layer";
+  std::string cost_horizon = "bootstrap";
 };
 
 int Run(TrainOptions o) {
@@ -29,6 +30,7 @@ int Run(TrainOptions o) {
   if (o.hidden > 0) o.train.sac.hidden = o.ppo.hidden = {o.hidden, o.hidden};
   o.train.sac.student_rows_estimate = o.cost_estimate == "student";
   o.train.sac.critic_layer_norm = o.critic_norm == "layer";
+  o.train.sac.episodic_cost = o.cost_horizon == "episode";
   const env::EnvConfig env_config = o.env.Resolve();
   o.ppo.cost_limit = o.train.sac.cost_limit;
   const bool ppo = o.train.algo == "ppo-lag";
@@ -147,6 +149,11 @@ Command AddTrain(CLI::App& app) {
                 "SAC family: clip critic targets to the range the true values can take (an option against divergence)");
   cmd->add_option("--critic-norm", o->critic_norm, "SAC family: none | layer (LayerNorm in the critics' hidden layers)")
       ->check(CLI::IsMember({"none", "layer"}))
+      ->capture_default_str();
+  cmd->add_option("--cost-horizon", o->cost_horizon,
+                  "SAC family: bootstrap (Q_c through the time limit, b = (d/T)/(1-gamma)) | episode (Q_c of the "
+                  "remaining episode, time as input, J_c at t = 0 against b = d)")
+      ->check(CLI::IsMember({"bootstrap", "episode"}))
       ->capture_default_str();
   cmd->add_option("--lagrange", t.sac.lagrange_mode, "q_budget (mode A) | episode (mode B)")
       ->check(CLI::IsMember({"q_budget", "episode"}))

@@ -23,6 +23,7 @@ RunInfo ReadRunInfo(const std::string& run_dir) {
     info.hidden = j.at("hidden").get<std::vector<std::int64_t>>();
     info.tanh = j.value("activation", std::string("relu")) == "tanh";
     info.critic_layer_norm = j.value("critic_layer_norm", false);  // runs before the option had none
+    info.episodic_cost = j.value("cost_horizon", std::string("bootstrap")) == "episode";
   } catch (const nlohmann::json::exception& e) {
     throw InputError("malformed '" + run_dir + "/train.json': " + e.what());
   }
@@ -93,6 +94,7 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
   c.obs_dim = env::HighwayEnv(info.env).obs_size();
   c.hidden = info.hidden;
   c.critic_layer_norm = info.critic_layer_norm;
+  c.episodic_cost = info.episodic_cost;
   auto learner = std::make_unique<SacLag>(c, 0);
   try {
     torch::serialize::InputArchive archive, sub;

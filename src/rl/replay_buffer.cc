@@ -16,10 +16,11 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, std::int64_t obs_dim) : capaci
   terminal_ = torch::zeros({capacity}, f);
   extra_ = torch::zeros({capacity}, f);
   flag_ = torch::zeros({capacity}, f);
+  time_ = torch::zeros({capacity}, f);
 }
 
 void ReplayBuffer::Add(const float* obs, std::int64_t action, double reward, double cost, const float* next_obs,
-                       bool terminal, double extra, bool flag) {
+                       bool terminal, double extra, bool flag, double time) {
   const std::int64_t i = next_;
   std::memcpy(obs_.data_ptr<float>() + i * obs_dim_, obs, sizeof(float) * static_cast<std::size_t>(obs_dim_));
   std::memcpy(next_obs_.data_ptr<float>() + i * obs_dim_, next_obs, sizeof(float) * static_cast<std::size_t>(obs_dim_));
@@ -29,6 +30,7 @@ void ReplayBuffer::Add(const float* obs, std::int64_t action, double reward, dou
   terminal_.data_ptr<float>()[i] = terminal ? 1.0f : 0.0f;
   extra_.data_ptr<float>()[i] = static_cast<float>(extra);
   flag_.data_ptr<float>()[i] = flag ? 1.0f : 0.0f;
+  time_.data_ptr<float>()[i] = static_cast<float>(time);
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
 }
@@ -51,6 +53,7 @@ Batch ReplayBuffer::Gather(const torch::Tensor& idx) const {
   b.terminal = terminal_.index_select(0, idx);
   b.extra = extra_.index_select(0, idx);
   b.source = flag_.index_select(0, idx);
+  b.time = time_.index_select(0, idx);
   return b;
 }
 
@@ -75,21 +78,24 @@ Batch ReplayBuffer::SampleMixed(const ReplayBuffer& first, const ReplayBuffer& s
   b.terminal = torch::cat({a.terminal, c.terminal});
   b.extra = torch::cat({a.extra, c.extra});
   b.source = torch::cat({a.source, c.source});
+  b.time = torch::cat({a.time, c.time});
   return b;
 }
 
 std::vector<torch::Tensor> ReplayBuffer::State() const {
   std::vector<torch::Tensor> out;
-  for (const torch::Tensor& t : {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_}) {
+  for (const torch::Tensor& t : {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_, time_}) {
     out.push_back(t.slice(0, 0, size_));  // only the filled rows
   }
   return out;
 }
 
 void ReplayBuffer::LoadState(const std::vector<torch::Tensor>& state, std::int64_t size, std::int64_t next) {
-  TORCH_CHECK(state.size() == 8 && size >= 0 && size <= capacity_ && next >= 0 && next < capacity_,
+  TORCH_CHECK((state.size() == 8 || state.size() == 9) && size >= 0 && size <= capacity_ && next >= 0 && next < capacity_,
               "ReplayBuffer: corrupt state");
-  std::vector<torch::Tensor> dst = {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_};
+  std::vector<torch::Tensor> dst = {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_, time_};
+  dst.resize(state.size());
+  time_.zero_();
   for (std::size_t k = 0; k < dst.size(); ++k) {
     TORCH_CHECK(state[k].size(0) == size && state[k].dtype() == dst[k].dtype(), "ReplayBuffer: corrupt state");
     dst[k].slice(0, 0, size).copy_(state[k]);

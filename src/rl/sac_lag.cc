@@ -36,7 +36,9 @@ torch::Tensor PickAction(const torch::Tensor& q, const torch::Tensor& action) {
 
 }  // namespace
 
-double SacLagConfig::QBudget() const { return (cost_limit / static_cast<double>(episode_steps)) / (1 - gamma); }
+double SacLagConfig::QBudget() const {
+  return episodic_cost ? cost_limit : (cost_limit / static_cast<double>(episode_steps)) / (1 - gamma);
+}
 
 LagrangeConfig SacLagConfig::Multiplier() const {
   if (lagrange_mode == "external") return multiplier;
@@ -69,10 +71,12 @@ SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
       actor_(config.obs_dim, config.num_actions, config.hidden),
       q1_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
       q2_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
-      qc_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
+      qc_(config.obs_dim + (config.episodic_cost ? 1 : 0), config.num_actions, config.hidden, false,
+          config.critic_layer_norm),
       q1_target_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
       q2_target_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
-      qc_target_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
+      qc_target_(config.obs_dim + (config.episodic_cost ? 1 : 0), config.num_actions, config.hidden, false,
+                 config.critic_layer_norm),
       flat_actor_({actor_.ptr().get()}),
       flat_q_({q1_.ptr().get(), q2_.ptr().get()}),
       flat_qc_({qc_.ptr().get()}),
@@ -115,8 +119,21 @@ torch::Tensor SacLag::RewardTarget(const Batch& b, const PolicyOutput& next) {
   return y;
 }
 
+torch::Tensor SacLag::CostInput(const torch::Tensor& obs, const torch::Tensor& time) const {
+  return config_.episodic_cost ? torch::cat({obs, time.unsqueeze(1)}, 1) : obs;
+}
+
 torch::Tensor SacLag::CostTarget(const Batch& b, const PolicyOutput& next) {
   torch::NoGradGuard no_grad;
+  if (config_.episodic_cost) {
+    // Undiscounted T-step sum: no bootstrap after a terminal step or from the last step before the time limit.
+    const double dt = 1.0 / static_cast<double>(config_.episode_steps);
+    const torch::Tensor next_time = b.time + dt;
+    const torch::Tensor go_on = (1 - b.terminal) * (next_time < 1 - 0.5 * dt).to(torch::kFloat32);
+    torch::Tensor yc = b.cost + go_on * (next.probs * qc_target_->forward(CostInput(b.next_obs, next_time))).sum(-1);
+    if (config_.clip_targets) yc = yc.clamp(0.0, config_.cost_max * static_cast<double>(config_.episode_steps));
+    return yc;
+  }
   torch::Tensor yc =
       b.cost + config_.gamma * (1 - b.terminal) * (next.probs * qc_target_->forward(b.next_obs)).sum(-1);
   if (config_.clip_targets) yc = yc.clamp(0.0, config_.cost_max / (1 - config_.gamma));
@@ -168,7 +185,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   // 2. Cost critic.
   if (config_.use_cost) {
     const torch::Tensor loss_qc =
-        weighted_mse(PickAction(qc_->forward(b.obs), b.action), yc, config_.rho_on_cost_critic);
+        weighted_mse(PickAction(qc_->forward(CostInput(b.obs, b.time)), b.action), yc, config_.rho_on_cost_critic);
     Step(flat_qc_, opt_qc_, loss_qc, 1, config_.grad_clip);
     m.loss_qc = loss_qc.item<double>();
   }
@@ -178,7 +195,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   {
     torch::NoGradGuard no_grad;
     qmin = torch::min(q1_->forward(b.obs), q2_->forward(b.obs));
-    if (config_.use_cost) qcs = qc_->forward(b.obs);
+    if (config_.use_cost) qcs = qc_->forward(CostInput(b.obs, b.time));
   }
   torch::Tensor per_action = alpha * pi.log_probs - qmin;
   if (config_.use_cost) per_action = per_action + beta * qcs;
@@ -199,13 +216,22 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   if (config_.use_cost) {
     const torch::Tensor per_row = (pi.probs.detach() * qcs).sum(-1);
     m.cost_estimate = per_row.mean().item<double>();
-    if (config_.student_rows_estimate) {
+    bool estimated = true;
+    if (config_.episodic_cost) {
+      // The expected episode cost: Q_c at the episodes' first states (teacher rows never have t = 0). A batch
+      // without such rows holds the multiplier and reports the last estimate.
+      const torch::Tensor first = (b.time < 0.5 / static_cast<double>(config_.episode_steps)).to(torch::kFloat32);
+      const double n_first = first.sum().item<double>();
+      estimated = n_first > 0;
+      if (estimated) last_cost_estimate_ = ((per_row * first).sum() / n_first).item<double>();
+      m.cost_estimate = last_cost_estimate_;
+    } else if (config_.student_rows_estimate) {
       // Over D^S rows only (a batch of teacher rows only keeps the all-rows mean).
       const torch::Tensor student = 1 - b.source;
       const double n_student = student.sum().item<double>();
       if (n_student > 0) m.cost_estimate = ((per_row * student).sum() / n_student).item<double>();
     }
-    if (multiplier_->config().cadence == LagrangeCadence::kGradientStep) {
+    if (estimated && multiplier_->config().cadence == LagrangeCadence::kGradientStep) {
       m.loss_zeta = beta * (multiplier_->config().limit - m.cost_estimate);
       multiplier_->Update(m.cost_estimate);
     }
@@ -272,6 +298,7 @@ void SacLag::Save(torch::serialize::OutputArchive& archive) const {
   opt_qc_.Save(archive, "adam_qc");
   save_opt("opt_alpha", *opt_alpha_);
   archive.write("generator_state", generator_.get_state());
+  archive.write("last_cost_estimate", DoublesTensor({last_cost_estimate_}));
 }
 
 void SacLag::Load(torch::serialize::InputArchive& archive) {
@@ -320,6 +347,8 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
   archive.read("generator_state", g);
   generator_.set_state(g);
   alpha_ = log_alpha_.exp().item<double>();
+  torch::Tensor last;  // absent before the episodic cost option
+  last_cost_estimate_ = archive.try_read("last_cost_estimate", last) ? TensorDoubles(last).at(0) : 0.0;
 }
 
 }  // namespace sratrl::rl

@@ -81,10 +81,12 @@ struct Trainer::State {
       teacher = std::make_unique<FrozenPolicy>(cfg.teacher);
     } else if (cfg.algo == "ft") {
       const std::unique_ptr<SacLag> source = LoadLearner(cfg.teacher);
-      if (source->config().critic_layer_norm != cfg.sac.critic_layer_norm) {
-        throw InputError(fmt::format("ft: the teacher '{}' has critic_layer_norm = {}, this run {}: use the teacher's "
-                                     "--critic-norm", cfg.teacher, source->config().critic_layer_norm,
-                                     cfg.sac.critic_layer_norm));
+      if (source->config().critic_layer_norm != cfg.sac.critic_layer_norm ||
+          source->config().episodic_cost != cfg.sac.episodic_cost) {
+        throw InputError(fmt::format("ft: the teacher '{}' has other critics (critic_layer_norm {}, episodic cost {}; "
+                                     "this run {}, {}): use the teacher's --critic-norm and --cost-horizon",
+                                     cfg.teacher, source->config().critic_layer_norm, source->config().episodic_cost,
+                                     cfg.sac.critic_layer_norm, cfg.sac.episodic_cost));
       }
       learner->InitFromTeacher(*source);
     }
@@ -157,7 +159,8 @@ struct Trainer::State {
                         {"episode_steps", q.episode_steps},
                         {"normalize_actor", q.normalize_actor},
                         {"clip_targets", q.clip_targets},
-                        {"critic_layer_norm", q.critic_layer_norm}};
+                        {"critic_layer_norm", q.critic_layer_norm},
+                        {"cost_horizon", q.episodic_cost ? "episode" : "bootstrap"}};
     if (cfg.algo == "sratrl") {
       const SratrlConfig& r = cfg.sratrl;
       j["sratrl"] = {{"ci", r.ci},           {"rs", r.rs},
@@ -215,6 +218,8 @@ struct Trainer::State {
   static void ReadBuffer(torch::serialize::InputArchive& a, const std::string& name, ReplayBuffer& b) {
     std::vector<torch::Tensor> state(8);
     for (std::size_t k = 0; k < state.size(); ++k) a.read(name + "_" + std::to_string(k), state[k]);
+    torch::Tensor time;  // absent in checkpoints written before the time column
+    if (a.try_read(name + "_8", time)) state.push_back(time);
     torch::Tensor meta;
     a.read(name + "_meta", meta);
     b.LoadState(state, meta[0].item<std::int64_t>(), meta[1].item<std::int64_t>());
@@ -398,7 +403,8 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
     const double reward = egpo ? r.reward - c.egpo.native_cost_weight * r.cost : r.reward;
     const double cost = egpo ? (d.takeover_start ? 1.0 : 0.0) : r.cost;
     ReplayBuffer& target = sratrl && d.by_teacher ? s.teacher_buffer : s.buffer;
-    target.Add(s.obs.data(), d.action, reward, cost, s.next_obs.data(), r.terminated, d.extra, d.by_teacher);
+    target.Add(s.obs.data(), d.action, reward, cost, s.next_obs.data(), r.terminated, d.extra, d.by_teacher,
+               static_cast<double>(s.current.steps) / static_cast<double>(c.sac.episode_steps));
     s.window.Push(d.by_teacher);
     s.latch.Observe(r.cost);
     s.current.ret += r.reward;  // training metrics are the task's own reward and cost, for every method

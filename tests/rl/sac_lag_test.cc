@@ -74,7 +74,7 @@ TEST(DiscreteSacTest, TemperatureFallsAboveTargetEntropyAndRisesBelow) {
 
 TEST(SacLagTest, MultiplierRisesAboveTheBudgetFallsBelowAndStaysPositive) {
   SacLagConfig c = TinyConfig();
-  c.cost_limit = 0.1;  // b ~ 0.087
+  c.cost_limit = 0.1;  // b = (0.1 / 30) / (1 - 0.99) = 0.33
   SacLag sac(c, 4);
   Pcg64 rng(6);
   // Every step costs 1 and ends the episode: Q_c -> 1 > b, so beta must grow.
@@ -147,6 +147,84 @@ TEST(SacLagTest, LayerNormCriticsAreInvariantToTheScaleOfTheirFirstLayerAndTheAc
   SacLag without(c, 5);
   EXPECT_GT(scaled_output_gap(without.q1()), 1e-2);
   EXPECT_EQ(without.q1()->parameters().size(), with.q1()->parameters().size() - 4) << "two LNs: weight and bias";
+}
+
+// The episodic cost critic (--cost-horizon episode): Q_c(s, t/T, a) of the rest of the episode, undiscounted.
+SacLagConfig EpisodicConfig(std::int64_t horizon) {
+  SacLagConfig c = TinyConfig();
+  c.episodic_cost = true;
+  c.episode_steps = horizon;
+  return c;
+}
+
+TEST(EpisodicCostTest, TargetIsTheCostPlusTheNextValueWithoutDiscountAndStopsAtTheTimeLimitAndAtTerminals) {
+  SacLagConfig c = EpisodicConfig(30);
+  c.cost_limit = 2.5;
+  SacLag sac(c, 8);
+  EXPECT_DOUBLE_EQ(sac.config().QBudget(), 2.5) << "b = d: Q_c at t = 0 is an episode cost";
+  Batch b;
+  b.obs = torch::randn({4, kObsDim});
+  b.next_obs = torch::randn({4, kObsDim});
+  b.action = torch::zeros({4}, torch::kInt64);
+  b.reward = torch::zeros({4});
+  b.cost = torch::tensor({0.25f, 0.5f, 1.0f, 0.75f});
+  b.terminal = torch::tensor({0.0f, 0.0f, 0.0f, 1.0f});
+  b.time = torch::tensor({0.0f, 28.0f / 30, 29.0f / 30, 3.0f / 30});  // row 2 is the last step before the limit
+  b.extra = b.source = torch::zeros({4});
+  const torch::Tensor next_time = b.time + 1.0 / 30;
+  const torch::Tensor v_next =
+      (sac.Probabilities(b.next_obs) * sac.qc()->forward(torch::cat({b.next_obs, next_time.unsqueeze(1)}, 1))).sum(-1);
+  const torch::Tensor yc = sac.CostTarget(b);  // the target critic equals the online one before any update
+  EXPECT_NEAR(yc[0].item<double>(), 0.25 + v_next[0].item<double>(), 1e-6) << "no discount";
+  EXPECT_NEAR(yc[1].item<double>(), 0.5 + v_next[1].item<double>(), 1e-6);
+  EXPECT_DOUBLE_EQ(yc[2].item<double>(), 1.0) << "no bootstrap from the last step before the time limit";
+  EXPECT_DOUBLE_EQ(yc[3].item<double>(), 0.75) << "no bootstrap after a terminal step";
+}
+
+TEST(EpisodicCostTest, EstimateIsTheMeanOverFirstStepRowsAndABatchWithoutThemHoldsTheMultiplier) {
+  SacLagConfig c = EpisodicConfig(30);
+  c.lr_actor = c.lr_critic = c.lr_cost_critic = c.lr_alpha = 0.0;  // the networks stay as they are
+  SacLag sac(c, 9);
+  Batch b;
+  b.obs = torch::randn({5, kObsDim});
+  b.next_obs = torch::randn({5, kObsDim});
+  b.action = torch::zeros({5}, torch::kInt64);
+  b.reward = b.cost = b.terminal = b.extra = b.source = torch::zeros({5});
+  b.time = torch::tensor({0.0f, 5.0f / 30, 0.0f, 12.0f / 30, 20.0f / 30});
+  const torch::Tensor v =
+      (sac.Probabilities(b.obs) * sac.qc()->forward(torch::cat({b.obs, b.time.unsqueeze(1)}, 1))).sum(-1);
+  const double expected = (v[0].item<double>() + v[2].item<double>()) / 2;  // rows 0 and 2 start their episodes
+  const UpdateMetrics m = sac.Update(b);
+  EXPECT_NEAR(m.cost_estimate, expected, 1e-6);
+  const double beta = sac.beta();
+  Batch later = b;
+  later.time = torch::tensor({1.0f, 5.0f, 2.0f, 12.0f, 20.0f}) / 30;
+  const UpdateMetrics held = sac.Update(later);
+  EXPECT_EQ(sac.beta(), beta) << "no first-step rows: the multiplier holds";
+  EXPECT_EQ(held.cost_estimate, m.cost_estimate) << "... and the last estimate is reported";
+}
+
+TEST(EpisodicCostTest, CostCriticLearnsTheRemainingEpisodeCostOfAThreeStepEpisode) {
+  // Constant observation, T = 3, costs 1, 0, 1 at t = 0, 1, 2 whatever the action: Q_c(s, t/T) must reach 2, 1, 1.
+  // Without the time input the three would be one value; without the stop at the limit t = 2 would bootstrap.
+  SacLagConfig c = EpisodicConfig(3);
+  c.lr_cost_critic = 3e-3;
+  c.polyak = 0.05;
+  SacLag sac(c, 10);
+  ReplayBuffer buffer(300, kObsDim);
+  const float obs[kObsDim] = {0.5f, -0.25f, 1.0f, 0.0f};
+  Pcg64 rng(11);
+  for (int k = 0; k < 300; ++k) {
+    const int t = k % 3;
+    buffer.Add(obs, rng.Integers(5), 0.0, t == 1 ? 0.0 : 1.0, obs, false, 0.0, false, static_cast<double>(t) / 3.0);
+  }
+  for (int k = 0; k < 800; ++k) sac.Update(buffer.Sample(64, rng));
+  const float expected[3] = {2.0f, 1.0f, 1.0f};
+  for (int t = 0; t < 3; ++t) {
+    const torch::Tensor in = torch::cat({BanditObs(), torch::full({1, 1}, static_cast<double>(t) / 3.0)}, 1);
+    const torch::Tensor q = sac.qc()->forward(in).detach()[0];
+    for (int a = 0; a < 5; ++a) EXPECT_NEAR(q[a].item<double>(), expected[t], 0.15) << "t " << t << " action " << a;
+  }
 }
 
 TEST(SacLagTest, ClippedTargetsStayInsideTheRangeOfTheTrueValues) {

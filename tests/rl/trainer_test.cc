@@ -43,26 +43,34 @@ std::vector<torch::Tensor> Weights(Trainer& t) {
   std::vector<torch::Tensor> w;
   for (const auto& p : t.learner().actor()->parameters()) w.push_back(p.detach().clone());
   for (const auto& p : t.learner().q1()->parameters()) w.push_back(p.detach().clone());
+  for (const auto& p : t.learner().qc()->parameters()) w.push_back(p.detach().clone());
   return w;
 }
 
 TEST(TrainerTest, ResumedRunEndsWithTheSameWeightsAndMetrics) {
-  const std::string full_dir = TempDir("full"), part_dir = TempDir("part");
-  Trainer full(TinyEnv(), TinyTraining(300), full_dir);
-  full.Run(false);
-  ASSERT_EQ(full.rows().size(), 3u);
-  {
-    Trainer first(TinyEnv(), TinyTraining(200), part_dir);  // "killed" after epoch 2
-    first.Run(false);
+  for (const bool episodic : {false, true}) {  // the episodic cost critic adds the replay's time column
+    const std::string full_dir = TempDir("full"), part_dir = TempDir("part");
+    auto training = [&](std::int64_t steps) {
+      TrainConfig c = TinyTraining(steps);
+      c.sac.episodic_cost = episodic;
+      return c;
+    };
+    Trainer full(TinyEnv(), training(300), full_dir);
+    full.Run(false);
+    ASSERT_EQ(full.rows().size(), 3u);
+    {
+      Trainer first(TinyEnv(), training(200), part_dir);  // "killed" after epoch 2
+      first.Run(false);
+    }
+    Trainer resumed(TinyEnv(), training(300), part_dir);
+    resumed.Run(true);
+    const auto a = Weights(full), b = Weights(resumed);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "tensor " << i;
+    EXPECT_EQ(ReadFile(full_dir + "/metrics.csv"), ReadFile(part_dir + "/metrics.csv")) << "episodic " << episodic;
+    EXPECT_TRUE(std::filesystem::exists(part_dir + "/config.toml"));
+    EXPECT_TRUE(std::filesystem::exists(part_dir + "/train.json"));
   }
-  Trainer resumed(TinyEnv(), TinyTraining(300), part_dir);
-  resumed.Run(true);
-  const auto a = Weights(full), b = Weights(resumed);
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "tensor " << i;
-  EXPECT_EQ(ReadFile(full_dir + "/metrics.csv"), ReadFile(part_dir + "/metrics.csv"));
-  EXPECT_TRUE(std::filesystem::exists(part_dir + "/config.toml"));
-  EXPECT_TRUE(std::filesystem::exists(part_dir + "/train.json"));
 }
 
 TEST(TrainerTest, SameSeedRepeatsTheRunAndTrainingSafetyAccumulates) {

@@ -22,6 +22,7 @@ struct RunInfo {
   std::vector<std::int64_t> hidden;  // train.json
   bool tanh = false;                 // train.json "activation" (PPO's networks use tanh)
   bool critic_layer_norm = false;    // train.json (SAC family)
+  bool episodic_cost = false;        // train.json "cost_horizon" = "episode"
 };
 
 /// Reads config.toml and train.json of a run; InputError if missing or malformed.

@@ -20,15 +20,16 @@ struct Batch {
   torch::Tensor terminal;  // [B] float, 1 where the episode terminated (not truncated)
   torch::Tensor extra;     // [B] float, a method-specific per-sample value (SRATRL: log pi_T(a|s); EGPO: a_S)
   torch::Tensor source;    // [B] float, the stored flag: 1 for teacher-executed rows (SRATRL's D^T, EGPO takeovers)
+  torch::Tensor time;      // [B] float, t / T of the state s in its episode (0 at the first step)
 };
 
 class ReplayBuffer {
  public:
   ReplayBuffer(std::int64_t capacity, std::int64_t obs_dim);
 
-  /// Stores one transition (overwrites the oldest once full).
+  /// Stores one transition (overwrites the oldest once full); `time` is t / T of obs in its episode.
   void Add(const float* obs, std::int64_t action, double reward, double cost, const float* next_obs, bool terminal,
-           double extra = 0.0, bool flag = false);
+           double extra = 0.0, bool flag = false, double time = 0.0);
   [[nodiscard]] std::int64_t size() const { return size_; }
   [[nodiscard]] std::int64_t capacity() const { return capacity_; }
 
@@ -39,7 +40,8 @@ class ReplayBuffer {
   [[nodiscard]] static Batch SampleMixed(const ReplayBuffer& first, const ReplayBuffer& second, double share,
                                          std::int64_t batch, Pcg64& rng);
 
-  /// The filled rows of every stored tensor (for checkpoints).
+  /// The filled rows of every stored tensor (for checkpoints); LoadState also takes the 8 tensors of checkpoints
+  /// written before the time column (their times read as 0).
   [[nodiscard]] std::vector<torch::Tensor> State() const;
   void LoadState(const std::vector<torch::Tensor>& state, std::int64_t size, std::int64_t next);
   [[nodiscard]] std::int64_t next() const { return next_; }
@@ -50,7 +52,7 @@ class ReplayBuffer {
 
   std::int64_t capacity_, obs_dim_;
   std::int64_t size_ = 0, next_ = 0;
-  torch::Tensor obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_;
+  torch::Tensor obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_, time_;
 };
 
 }  // namespace sratrl::rl

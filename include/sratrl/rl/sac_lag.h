@@ -49,6 +49,11 @@ struct SacLagConfig {
   // the trainer updates, e.g. EGPO's PID on takeovers).
   std::string lagrange_mode = "q_budget";
   double cost_limit = 1.0;          // d: allowed expected undiscounted episode cost (docs/learning.md: the sweep)
+  // The cost critic's horizon. false ("bootstrap", the default): Q_c(s, a) bootstraps through the time limit with
+  // gamma, b = QBudget() below. true ("episode", an option): Q_c(s, t/T, a) has the normalised episode time as an
+  // extra input and no bootstrap past the time limit, undiscounted, so Q_c at t = 0 is the expected episode cost
+  // from there; J_c is its mean over the batch's rows with t = 0 and b = d.
+  bool episodic_cost = false;
   std::int64_t episode_steps = 30;  // T, for the budget conversion
   double lambda_init = 0.001;       // mode B
   double lambda_lr = 1e-5;          // mode B
@@ -63,7 +68,7 @@ struct SacLagConfig {
   // EGPO-D (spec §4.3): source = takeover flag, extra = the student's proposed action a_S.
   double alpha_cql = 0.0;  // > 0: L_Q = 0.5 MSE - alpha_cql mean[takeover (Q(s, a_exec) - Q(s, a_S))]
 
-  /// Mode A budget on the scale of what the cost critic estimates: b = (d / T) / (1 - gamma). The critic bootstraps
+  /// Mode A budget on the scale of what the cost critic estimates: d with episodic_cost, else b = (d / T) / (1 - gamma). The critic bootstraps
   /// through the time limit (truncation is not terminal and the observation has no time), so Q_c is the
   /// infinite-horizon discounted cost, c / (1 - gamma) for a steady per-step cost c; d per T steps is c = d / T.
   /// (WCSAC's (d / T)(1 - gamma^T)/(1 - gamma) assumes the sum stops after T steps: spec §2.1, ERRATUM.)
@@ -124,6 +129,8 @@ class SacLag {
  private:
   torch::Tensor RewardTarget(const Batch& batch, const PolicyOutput& next);
   torch::Tensor CostTarget(const Batch& batch, const PolicyOutput& next);
+  /// The cost critics' input: obs, with episodic_cost [obs, time].
+  [[nodiscard]] torch::Tensor CostInput(const torch::Tensor& obs, const torch::Tensor& time) const;
 
   SacLagConfig config_;
   Mlp actor_, q1_, q2_, qc_, q1_target_, q2_target_, qc_target_;
@@ -134,6 +141,7 @@ class SacLag {
   std::unique_ptr<torch::optim::Adam> opt_alpha_;
   std::unique_ptr<LagrangeMultiplier> multiplier_;
   double alpha_ = 1.0, target_entropy_ = 0.0;
+  double last_cost_estimate_ = 0.0;  // episodic_cost: J_c of the last batch that had rows with t = 0
   torch::Generator generator_;
 };
 
