@@ -91,7 +91,8 @@ std::vector<torch::Tensor> ReplayBuffer::State() const {
 }
 
 void ReplayBuffer::LoadState(const std::vector<torch::Tensor>& state, std::int64_t size, std::int64_t next) {
-  TORCH_CHECK((state.size() == 8 || state.size() == 9) && size >= 0 && size <= capacity_ && next >= 0 && next < capacity_,
+  TORCH_CHECK((state.size() == 8 || state.size() == 9) && size >= 0 && size <= capacity_ && next >= 0 &&
+                  next < capacity_,
               "ReplayBuffer: corrupt state");
   std::vector<torch::Tensor> dst = {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_, time_};
   dst.resize(state.size());

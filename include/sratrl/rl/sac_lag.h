@@ -68,9 +68,10 @@ struct SacLagConfig {
   // EGPO-D (spec §4.3): source = takeover flag, extra = the student's proposed action a_S.
   double alpha_cql = 0.0;  // > 0: L_Q = 0.5 MSE - alpha_cql mean[takeover (Q(s, a_exec) - Q(s, a_S))]
 
-  /// Mode A budget on the scale of what the cost critic estimates: d with episodic_cost, else b = (d / T) / (1 - gamma). The critic bootstraps
-  /// through the time limit (truncation is not terminal and the observation has no time), so Q_c is the
-  /// infinite-horizon discounted cost, c / (1 - gamma) for a steady per-step cost c; d per T steps is c = d / T.
+  /// Mode A budget on the scale of what the cost critic estimates: d with episodic_cost, else
+  /// b = (d / T) / (1 - gamma). The bootstrapped critic goes on through the time limit (truncation is not terminal
+  /// and the observation has no time), so Q_c is the infinite-horizon discounted cost, c / (1 - gamma) for a steady
+  /// per-step cost c; d per T steps is c = d / T.
   /// (WCSAC's (d / T)(1 - gamma^T)/(1 - gamma) assumes the sum stops after T steps: spec §2.1, ERRATUM.)
   [[nodiscard]] double QBudget() const;
   /// The multiplier rule, cadence and constants that this config implies.
