@@ -30,6 +30,12 @@ std::vector<torch::nn::Module*> Frozen(std::vector<torch::nn::Module*> modules) 
   return modules;
 }
 
+// A reward critic, or the cost critic (with episodic_cost its input has the episode time appended).
+Mlp Critic(const SacLagConfig& c, bool cost) {
+  return Mlp(c.obs_dim + (cost && c.episodic_cost ? 1 : 0), c.num_actions, c.hidden, /*tanh=*/false,
+             c.critic_layer_norm);
+}
+
 torch::Tensor PickAction(const torch::Tensor& q, const torch::Tensor& action) {
   return q.gather(1, action.view({-1, 1})).squeeze(1);
 }
@@ -69,14 +75,12 @@ SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
     // Seed LibTorch first: the default Linear initialisation of the members below draws from its generator.
     : config_((torch::manual_seed(seed), config)),
       actor_(config.obs_dim, config.num_actions, config.hidden),
-      q1_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
-      q2_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
-      qc_(config.obs_dim + (config.episodic_cost ? 1 : 0), config.num_actions, config.hidden, false,
-          config.critic_layer_norm),
-      q1_target_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
-      q2_target_(config.obs_dim, config.num_actions, config.hidden, false, config.critic_layer_norm),
-      qc_target_(config.obs_dim + (config.episodic_cost ? 1 : 0), config.num_actions, config.hidden, false,
-                 config.critic_layer_norm),
+      q1_(Critic(config, false)),
+      q2_(Critic(config, false)),
+      qc_(Critic(config, true)),
+      q1_target_(Critic(config, false)),
+      q2_target_(Critic(config, false)),
+      qc_target_(Critic(config, true)),
       flat_actor_({actor_.ptr().get()}),
       flat_q_({q1_.ptr().get(), q2_.ptr().get()}),
       flat_qc_({qc_.ptr().get()}),
