@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cmake -S . -B build-no-torch -G Ninja -DCMAKE_BUILD_TYPE=Release -DSRATRL_WITH_TORCH=OFF -DSRATRL_BUILD_TESTS=OFF \
-  -DSRATRL_BUILD_BENCH=OFF >/dev/null
+  -DSRATRL_BUILD_BENCH=OFF -DSRATRL_BUILD_PYTHON=OFF >/dev/null
 cmake --build build-no-torch -j"$(nproc)"
 ./build-no-torch/apps/sratrl rollout --scenario lanechange --density high --policy expert --episodes 2 --seed 0
 ./build-no-torch/apps/sratrl rollout --scenario lanechange --latch-curve --episodes 2 --seed 0 >/dev/null

@@ -39,3 +39,9 @@ if(SRATRL_WITH_TORCH)
   # Each LibTorch translation unit costs ~18 s and 1.1 GB to compile; a precompiled header halves that.
   target_precompile_headers(sratrl_rl PRIVATE <torch/torch.h>)
 endif()
+
+# viz: scenes drawn with cairo (render(), episode videos); below rl, no LibTorch.
+add_library(sratrl_viz viz/render.cc)
+add_library(sratrl::viz ALIAS sratrl_viz)
+target_link_libraries(sratrl_viz PUBLIC sratrl_env PRIVATE PkgConfig::CAIRO fmt::fmt)
+sratrl_target_options(sratrl_viz)

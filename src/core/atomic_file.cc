@@ -11,7 +11,11 @@ namespace sratrl {
 
 void WriteFileAtomic(const std::string& path, std::string_view content) {
   const std::filesystem::path target(path);
-  if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
+  if (target.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(target.parent_path(), ec);
+    if (ec) throw InputError("cannot create the folder of '" + path + "': " + ec.message());
+  }
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);

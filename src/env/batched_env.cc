@@ -53,6 +53,11 @@ const std::vector<float>& BatchedEnv::Reset() {
   return out_.obs;
 }
 
+void BatchedEnv::Reseed(std::uint64_t base_seed) {
+  base_seed_ = base_seed;
+  std::fill(seeded_.begin(), seeded_.end(), 0);
+}
+
 const BatchStep& BatchedEnv::Step(std::span<const int> actions) {
   SRATRL_CHECK(seeded_.front() != 0, "BatchedEnv::Step called before Reset");
   SRATRL_CHECK(actions.size() == envs_.size(), "one action per env");

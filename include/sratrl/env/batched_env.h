@@ -33,6 +33,10 @@ class BatchedEnv {
   const std::vector<float>& Reset();
   /// Steps env i with actions[i]; ended episodes are reset in the same call.
   const BatchStep& Step(std::span<const int> actions);
+  /// The next Reset seeds env i with base_seed + i again (as on the first call).
+  void Reseed(std::uint64_t base_seed);
+  /// The buffers Reset (obs, info) and Step (all) write into; their addresses never change.
+  [[nodiscard]] const BatchStep& last() const { return out_; }
 
   [[nodiscard]] int size() const { return static_cast<int>(envs_.size()); }
   [[nodiscard]] int obs_size() const { return envs_.front()->obs_size(); }

@@ -1,0 +1,62 @@
+// Draws one traffic scene to an RGB image with cairo: road and lanes (goal lane tinted), cars as rotated
+// rectangles (ego green, others blue, crashed red), the ego's THW zone (T_safe * v ahead of it, in its lane and its
+// target lane) and a one-line HUD. The view follows the ego like highway-env's (ego at 30 % of the width).
+// A Scene is plain numbers, so a live env (SceneOf) and a recorded episode draw the same way.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sratrl::env {
+class HighwayEnv;
+}
+
+namespace sratrl::viz {
+
+struct SceneVehicle {
+  double x = 0, y = 0, heading = 0;  // centre [m], heading [rad]
+  double length = 5, width = 2;      // [m]
+  bool crashed = false;
+};
+
+struct Scene {
+  int lanes = 4;
+  double lane_width = 4;
+  int goal_lane = -1;                 // tinted; -1: none
+  std::vector<SceneVehicle> vehicles;  // [0] is the ego
+  double ego_speed = 0;               // [m/s]
+  int ego_lane = 0, ego_target_lane = 0;
+  double t_safe = 0;  // THW zone length T_safe * v; 0: no zone
+  // HUD.
+  int step = 0;
+  double time = 0;
+  int action = -1;  // last action, -1: none (after reset)
+  double cost = 0;
+  double reward = 0;
+  std::string driver;  // "student" / "teacher" (SRATRL takeovers); empty: not shown
+};
+
+struct RenderOptions {
+  int width = 600, height = 150;  // highway-env's default screen
+  double scale = 5.5;             // pixels per metre
+  double ego_at = 0.3;            // horizontal position of the ego as a fraction of the width
+  bool hud = true;
+};
+
+/// Row-major H x W x 3 bytes.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;
+};
+
+/// Throws InputError for a size outside 16..8192 pixels or a scale outside (0, 100].
+[[nodiscard]] Image Render(const Scene& scene, const RenderOptions& options = {});
+
+/// The scene of an env's current state (the HUD fields other than step and time left at their defaults).
+[[nodiscard]] Scene SceneOf(const env::HighwayEnv& env);
+
+/// Writes a PNG (atomically); throws InputError when the file cannot be written.
+void WritePng(const Image& image, const std::string& path);
+
+}  // namespace sratrl::viz

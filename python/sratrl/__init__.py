@@ -1,0 +1,36 @@
+"""sratrl: a highway-env-compatible traffic simulator in C++ with Gymnasium's API.
+
+    import sratrl
+    env = sratrl.make("lanechange", density="medium")
+    obs, info = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+See README.md (Python) for installing, the vector env and loading trained policies.
+"""
+
+from . import _core, spaces
+from .env import ACTIONS, Env, VectorEnv, make
+from .policy import Policy, load_policy
+from .spaces import Box, Discrete
+
+__version__ = _core.__version__
+__all__ = ["ACTIONS", "Box", "Discrete", "Env", "VectorEnv", "config_keys", "ids", "load_policy", "make", "Policy", "register_gymnasium",
+           "spaces"]
+
+
+def ids():
+    """The registered scenario ids (highway-v0, highway-fast-v0, lanechange, source, ...)."""
+    return list(_core.scenario_names())
+
+
+def config_keys():
+    """Every config key make() accepts as a keyword."""
+    return list(_core.config_keys())
+
+
+def register_gymnasium(namespace: str = "sratrl") -> list:
+    """Registers every scenario with Gymnasium as ``sratrl/<id>`` so that ``gymnasium.make("sratrl/lanechange")``
+    works; returns the registered ids. Needs ``gymnasium`` importable (this package itself does not)."""
+    from ._gymnasium import register
+
+    return register(namespace)

@@ -1,0 +1,202 @@
+#include "sratrl/viz/render.h"
+
+#include <cairo.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <memory>
+
+#include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
+#include "sratrl/env/highway_env.h"
+
+namespace sratrl::viz {
+namespace {
+
+struct Rgb {
+  double r, g, b;
+};
+// highway-env's VehicleGraphics palette, on its grey road.
+constexpr Rgb kRoad{100 / 255.0, 100 / 255.0, 100 / 255.0};
+constexpr Rgb kGrass{60 / 255.0, 120 / 255.0, 60 / 255.0};
+constexpr Rgb kLine{1, 1, 1};
+constexpr Rgb kEgo{50 / 255.0, 200 / 255.0, 0};
+constexpr Rgb kOther{100 / 255.0, 200 / 255.0, 1};
+constexpr Rgb kCrashed{1, 100 / 255.0, 100 / 255.0};
+constexpr Rgb kGoal{120 / 255.0, 140 / 255.0, 100 / 255.0};
+constexpr Rgb kZone{1, 170 / 255.0, 0};
+constexpr int kHudHeight = 18;
+
+const char* const kActionNames[] = {"LANE_LEFT", "IDLE", "LANE_RIGHT", "FASTER", "SLOWER"};
+
+using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
+using ContextPtr = std::unique_ptr<cairo_t, decltype(&cairo_destroy)>;
+
+void SetColour(cairo_t* cr, const Rgb& c, double alpha = 1) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
+
+}  // namespace
+
+Image Render(const Scene& s, const RenderOptions& o) {
+  if (o.width < 16 || o.width > 8192 || o.height < 16 || o.height > 8192) {
+    throw InputError(fmt::format("render size {}x{} outside 16..8192 pixels", o.width, o.height));
+  }
+  if (!(o.scale > 0 && o.scale <= 100)) throw InputError(fmt::format("render scale {} outside (0, 100]", o.scale));
+  SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, o.width, o.height), cairo_surface_destroy);
+  ContextPtr ctx(cairo_create(surface.get()), cairo_destroy);
+  cairo_t* cr = ctx.get();
+  SetColour(cr, kGrass);
+  cairo_paint(cr);
+
+  // World -> screen: the ego at (ego_at * width, road centre); y grows downward on screen as in highway-env.
+  const double hud = o.hud ? kHudHeight : 0;
+  const double ex = s.vehicles.empty() ? 0 : s.vehicles[0].x;
+  const double road_mid = (s.lanes - 1) * s.lane_width / 2;
+  const double cx = o.ego_at * o.width, cy = hud + (o.height - hud) / 2;
+  auto sx = [&](double x) { return cx + (x - ex) * o.scale; };
+  auto sy = [&](double y) { return cy + (y - road_mid) * o.scale; };
+  const double top = sy(-s.lane_width / 2), bottom = sy((s.lanes - 0.5) * s.lane_width);
+
+  SetColour(cr, kRoad);
+  cairo_rectangle(cr, 0, top, o.width, bottom - top);
+  cairo_fill(cr);
+  if (s.goal_lane >= 0 && s.goal_lane < s.lanes) {
+    SetColour(cr, kGoal);
+    const double y0 = sy((s.goal_lane - 0.5) * s.lane_width);
+    cairo_rectangle(cr, 0, y0, o.width, s.lane_width * o.scale);
+    cairo_fill(cr);
+  }
+  // Lane lines: solid edges, dashed (3 m stripes every 9 m, highway-env's) between lanes, anchored to the road.
+  SetColour(cr, kLine);
+  cairo_set_line_width(cr, std::max(1.0, 0.15 * o.scale));
+  for (int k = 0; k <= s.lanes; ++k) {
+    const double y = sy((k - 0.5) * s.lane_width);
+    if (k == 0 || k == s.lanes) {
+      cairo_set_dash(cr, nullptr, 0, 0);
+    } else {
+      const double dash[] = {3 * o.scale, 6 * o.scale};
+      cairo_set_dash(cr, dash, 2, std::fmod(ex * o.scale - cx, 9 * o.scale));
+    }
+    cairo_move_to(cr, 0, y);
+    cairo_line_to(cr, o.width, y);
+    cairo_stroke(cr);
+  }
+  cairo_set_dash(cr, nullptr, 0, 0);
+
+  // THW zone: the gap the ego must keep, T_safe * v from its front bumper, in its lane and target lane.
+  if (s.t_safe > 0 && !s.vehicles.empty()) {
+    const SceneVehicle& e = s.vehicles[0];
+    const double len = s.t_safe * std::max(s.ego_speed, 0.0);
+    SetColour(cr, kZone, 0.35);
+    const int zone_lanes[] = {s.ego_lane, s.ego_target_lane};
+    for (int k = 0; k < (s.ego_target_lane == s.ego_lane ? 1 : 2); ++k) {
+      cairo_rectangle(cr, sx(e.x + e.length / 2),
+                      sy((zone_lanes[k] - 0.5) * s.lane_width) + 0.15 * s.lane_width * o.scale, len * o.scale,
+                      0.7 * s.lane_width * o.scale);
+      cairo_fill(cr);
+    }
+  }
+
+  // Cars, the ego last so that it is on top.
+  for (std::size_t j = 1; j <= s.vehicles.size(); ++j) {
+    const std::size_t i = j % s.vehicles.size();  // 1, 2, ..., n-1, then 0
+    const SceneVehicle& v = s.vehicles[i];
+    if (sx(v.x) < -5 * v.length * o.scale || sx(v.x) > o.width + 5 * v.length * o.scale) continue;
+    cairo_save(cr);
+    cairo_translate(cr, sx(v.x), sy(v.y));
+    cairo_rotate(cr, v.heading);
+    cairo_rectangle(cr, -v.length / 2 * o.scale, -v.width / 2 * o.scale, v.length * o.scale, v.width * o.scale);
+    SetColour(cr, v.crashed ? kCrashed : (i == 0 ? kEgo : kOther));
+    cairo_fill_preserve(cr);
+    SetColour(cr, {0, 0, 0});
+    cairo_set_line_width(cr, 1);
+    cairo_stroke(cr);
+    cairo_restore(cr);
+    if (v.crashed) {  // a cross over the car
+      SetColour(cr, {0.8, 0, 0});
+      cairo_set_line_width(cr, 2);
+      const double r = v.width * o.scale;
+      cairo_move_to(cr, sx(v.x) - r, sy(v.y) - r);
+      cairo_line_to(cr, sx(v.x) + r, sy(v.y) + r);
+      cairo_move_to(cr, sx(v.x) - r, sy(v.y) + r);
+      cairo_line_to(cr, sx(v.x) + r, sy(v.y) - r);
+      cairo_stroke(cr);
+    }
+  }
+
+  if (o.hud) {
+    SetColour(cr, {0.1, 0.1, 0.1});
+    cairo_rectangle(cr, 0, 0, o.width, kHudHeight);
+    cairo_fill(cr);
+    std::string text = fmt::format("step {}  t {:.1f} s  v {:.1f} m/s  {}  cost {:.2f}  reward {:.2f}", s.step,
+                                   s.time, s.ego_speed, s.action >= 0 && s.action < 5 ? kActionNames[s.action] : "-",
+                                   s.cost, s.reward);
+    if (!s.driver.empty()) text += "  " + s.driver;
+    SetColour(cr, s.driver == "teacher" ? Rgb{1, 0.7, 0.3} : Rgb{0.95, 0.95, 0.95});
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 12);
+    cairo_move_to(cr, 4, 13);
+    cairo_show_text(cr, text.c_str());
+  }
+
+  cairo_surface_flush(surface.get());
+  Image img{o.width, o.height, std::vector<std::uint8_t>(static_cast<std::size_t>(o.width) * o.height * 3)};
+  const unsigned char* data = cairo_image_surface_get_data(surface.get());
+  const int stride = cairo_image_surface_get_stride(surface.get());
+  for (int y = 0; y < o.height; ++y) {
+    const auto* row = reinterpret_cast<const std::uint32_t*>(data + static_cast<std::ptrdiff_t>(y) * stride);
+    std::uint8_t* out = img.rgb.data() + static_cast<std::size_t>(y) * o.width * 3;
+    for (int x = 0; x < o.width; ++x) {
+      out[3 * x] = static_cast<std::uint8_t>(row[x] >> 16);
+      out[3 * x + 1] = static_cast<std::uint8_t>(row[x] >> 8);
+      out[3 * x + 2] = static_cast<std::uint8_t>(row[x]);
+    }
+  }
+  return img;
+}
+
+Scene SceneOf(const env::HighwayEnv& env) {
+  const auto& c = env.config();
+  const auto& t = env.world().traffic();
+  const auto& body = env.world().params().body;
+  Scene s;
+  s.lanes = c.lanes;
+  s.lane_width = c.lane_width;
+  s.goal_lane = c.reward == "lanechange" ? c.goal_lane_index() : -1;
+  for (int i = 0; i < t.size(); ++i) {
+    s.vehicles.push_back({t.x[i], t.y[i], t.heading[i], body.length, body.width, t.crashed[i] != 0});
+  }
+  s.ego_speed = t.speed[0];
+  s.ego_lane = t.lane[0];
+  s.ego_target_lane = t.target_lane[0];
+  s.t_safe = c.t_safe;
+  s.step = env.policy_steps();
+  s.time = env.time();
+  s.cost = env.CurrentCost();
+  return s;
+}
+
+void WritePng(const Image& image, const std::string& path) {
+  SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, image.width, image.height),
+                     cairo_surface_destroy);
+  unsigned char* data = cairo_image_surface_get_data(surface.get());
+  const int stride = cairo_image_surface_get_stride(surface.get());
+  for (int y = 0; y < image.height; ++y) {
+    auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(y) * stride);
+    const std::uint8_t* in = image.rgb.data() + static_cast<std::size_t>(y) * image.width * 3;
+    for (int x = 0; x < image.width; ++x) {
+      row[x] = (std::uint32_t{in[3 * x]} << 16) | (std::uint32_t{in[3 * x + 1]} << 8) | in[3 * x + 2];
+    }
+  }
+  cairo_surface_mark_dirty(surface.get());
+  std::string bytes;
+  const auto append = [](void* closure, const unsigned char* d, unsigned int n) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(d), n);
+    return CAIRO_STATUS_SUCCESS;
+  };
+  if (cairo_surface_write_to_png_stream(surface.get(), append, &bytes) != CAIRO_STATUS_SUCCESS) {
+    throw InputError(fmt::format("cannot encode PNG for {}", path));
+  }
+  WriteFileAtomic(path, bytes);
+}
+
+}  // namespace sratrl::viz
