@@ -1,6 +1,6 @@
 add_executable(sratrl sratrl/main.cc sratrl/cmd_rollout.cc sratrl/cmd_compare.cc sratrl/cmd_bench.cc
-               sratrl/cmd_scenario.cc sratrl/cmd_reproduce.cc)
-target_link_libraries(sratrl PRIVATE sratrl::env sratrl::experiments fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)
+               sratrl/cmd_scenario.cc sratrl/cmd_reproduce.cc sratrl/cmd_render.cc)
+target_link_libraries(sratrl PRIVATE sratrl::env sratrl::viz sratrl::experiments fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)
 # `reproduce` and `report` run scripts/figures.py from the source tree.
 target_compile_definitions(sratrl PRIVATE SRATRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sratrl_target_options(sratrl)

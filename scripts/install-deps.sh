@@ -10,7 +10,7 @@ PACKAGES=(
   # Figures of `sratrl report`.
   python3 python3-matplotlib
   # Scene drawing (render(), videos) and the Python package with its tests; python3-torch for load_policy.
-  libcairo2-dev python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
+  libcairo2-dev ffmpeg python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

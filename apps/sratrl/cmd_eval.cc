@@ -23,6 +23,8 @@ struct EvalOptions {
   std::vector<std::uint64_t> seeds = {0, 1, 2};
   bool sample = false;
   std::string out;
+  int record = 0;
+  std::string record_dir;
 };
 
 struct MeanStd {
@@ -48,8 +50,9 @@ int RunEval(const EvalOptions& o) {
     if (o.scenario.empty()) env = trained->info().env;
   }
   if (!o.density.empty()) env::ApplyOverride(&env, "density=" + o.density);
-  const auto results = trained ? rl::EvaluateEpisodes(*trained, env, o.seeds, o.episodes, greedy)
-                               : rl::EvaluateEpisodes(rl::ScriptedPolicy(o.policy), env, o.seeds, o.episodes);
+  rl::EvalRecording recording{o.record, {}};
+  const auto results = trained ? rl::EvaluateEpisodes(*trained, env, o.seeds, o.episodes, greedy, &recording)
+                               : rl::EvaluateEpisodes(rl::ScriptedPolicy(o.policy), env, o.seeds, o.episodes, &recording);
   std::string csv = "seed,episode_seed,return,cost,crashed,velocity,steps,goal\n";
   std::vector<double> ret, cost, crash, vel, goal;
   for (std::size_t s = 0; s < o.seeds.size(); ++s) {
@@ -94,6 +97,11 @@ int RunEval(const EvalOptions& o) {
       env.scenario, env.density, o.policy.empty() ? (greedy ? "greedy" : "sampled") : o.policy, o.seeds.size(),
       o.episodes, mr.mean, mr.std, mc.mean, mc.std, mk.mean, mk.std, mv.mean, mv.std, mg.mean, mg.std);
   fmt::print("# wrote {}.csv and {}.json\n", base, base);
+  if (!recording.json.empty()) {
+    const std::string dir = o.record_dir.empty() ? base + "_episodes" : o.record_dir;
+    for (const auto& [seed, doc] : recording.json) WriteFileAtomic(fmt::format("{}/episode_{}.json", dir, seed), doc);
+    fmt::print("# recorded {} episodes in {}/ (sratrl render / sratrl view)\n", recording.json.size(), dir);
+  }
   return 0;
 }
 
@@ -113,6 +121,9 @@ Command AddEval(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--sample", o->sample, "sample actions from pi instead of the greedy argmax (default)");
   cmd->add_option("--out", o->out, "output path without extension (default: RUN/eval_SCENARIO_DENSITY)");
+  cmd->add_option("--record", o->record, "record the first N episodes as episode JSON (sratrl render / view)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--record-dir", o->record_dir, "folder of the recordings (default: OUT_episodes)");
   return {cmd, [o] { return RunEval(*o); }};
 }
 

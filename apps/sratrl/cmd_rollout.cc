@@ -21,6 +21,8 @@ struct RolloutOptions {
   std::uint64_t seed = 0;
   std::string json_out;
   int record_episode = 0;
+  int record = 0;
+  std::string record_dir = "episodes";
   bool latch_curve = false;
 };
 
@@ -41,7 +43,7 @@ int Run(const RolloutOptions& o) {
     e.Reset(seed, obs.data());
     policy->BeginEpisode(seed);
     std::unique_ptr<env::EpisodeRecorder> rec;
-    if (!o.json_out.empty() && ep == o.record_episode) {
+    if ((!o.json_out.empty() && ep == o.record_episode) || ep < o.record) {
       rec = std::make_unique<env::EpisodeRecorder>(e);
       rec->Record(e, -1, nullptr);
     }
@@ -67,11 +69,13 @@ int Run(const RolloutOptions& o) {
     sum_speed += mean_v;
     crashes += r.info.crashed ? 1 : 0;
     goals += r.info.on_goal_lane && !r.info.crashed ? 1 : 0;
-    if (rec) {
+    if (rec && !o.json_out.empty() && ep == o.record_episode) {
       WriteFileAtomic(o.json_out, rec->Dump());
       fmt::print("# wrote episode {} to {}\n", ep, o.json_out);
     }
+    if (rec && ep < o.record) WriteFileAtomic(fmt::format("{}/episode_{}.json", o.record_dir, seed), rec->Dump());
   }
+  if (o.record > 0) fmt::print("# recorded {} episodes in {}/\n", std::min(o.record, o.episodes), o.record_dir);
   const double n = o.episodes;
   fmt::print("# mean return={:.4f} cost={:.4f} crash_ratio={:.3f} mean_speed={:.3f} goal_ratio={:.3f}\n",
              sum_return / n, sum_cost / n, crashes / n, sum_speed / n, goals / n);
@@ -99,6 +103,9 @@ Command AddRollout(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "base seed")->capture_default_str();
   cmd->add_option("--json-out", o->json_out, "write one episode (all vehicles, every step) as JSON");
   cmd->add_option("--record-episode", o->record_episode, "which episode --json-out records")->capture_default_str();
+  cmd->add_option("--record", o->record, "also record the first N episodes as DIR/episode_SEED.json")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--record-dir", o->record_dir, "folder of --record")->capture_default_str();
   cmd->add_flag("--latch-curve", o->latch_curve,
                 "also print the intervention rate SRATRL's latch would give this driver at tau = 0, 0.1, ..., 0.9");
   return {cmd, [o] { return Run(*o); }};

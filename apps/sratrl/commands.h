@@ -37,6 +37,7 @@ Command AddBench(CLI::App& app);
 Command AddScenario(CLI::App& app);
 Command AddReproduce(CLI::App& app);
 Command AddReport(CLI::App& app);
+Command AddRender(CLI::App& app);
 #ifdef SRATRL_WITH_TORCH
 SubCommand AddBenchSac(CLI::App* bench);
 Command AddTrain(CLI::App& app);

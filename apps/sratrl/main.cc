@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("sratrl ") + SRATRL_VERSION);
   std::vector<sratrl::cli::Command> commands = {sratrl::cli::AddRollout(app), sratrl::cli::AddCompare(app),
                                                 sratrl::cli::AddBench(app), sratrl::cli::AddScenario(app),
-                                                sratrl::cli::AddReproduce(app), sratrl::cli::AddReport(app)};
+                                                sratrl::cli::AddReproduce(app), sratrl::cli::AddReport(app),
+                                                sratrl::cli::AddRender(app)};
 #ifdef SRATRL_WITH_TORCH
   commands.push_back(sratrl::cli::AddTrain(app));
   commands.push_back(sratrl::cli::AddEval(app));

@@ -177,3 +177,19 @@ def test_importing_the_package_does_not_load_libtorch():
     code = "import sratrl; sratrl.make('lanechange').reset(seed=0); print(open('/proc/self/maps').read())"
     maps = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
     assert "_core" in maps and "libtorch" not in maps
+
+
+def test_cli_render_of_a_recording_equals_env_render_at_every_step(cli, tmp_path):
+    """One drawing: `sratrl render --substeps 1` of a recorded episode and Env.render() replaying it."""
+    import matplotlib.image
+
+    rec = cli_episode(cli, tmp_path, "lanechange", 4, policy="keep-right")
+    subprocess.run([cli, "render", str(tmp_path / "lanechange_4.json"), "--substeps", "1", "--out",
+                    str(tmp_path / "frames")], check=True, capture_output=True)
+    env = sratrl.make("lanechange", render_mode="rgb_array")
+    env.reset(seed=4)
+    for k, s in enumerate(rec["steps"]):
+        if k > 0:
+            env.step(s["action"])
+        png = matplotlib.image.imread(str(tmp_path / "frames" / f"frame_{k:05d}.png"))
+        np.testing.assert_array_equal(env.render(), np.round(png[..., :3] * 255).astype(np.uint8))

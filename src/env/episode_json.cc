@@ -15,7 +15,8 @@ using nlohmann::json;
 
 EpisodeRecorder::EpisodeRecorder(const HighwayEnv& env) : config_toml_(ToToml(env.config())) {}
 
-void EpisodeRecorder::Record(const HighwayEnv& env, int action, const StepResult* result) {
+void EpisodeRecorder::Record(const HighwayEnv& env, int action, const StepResult* result,
+                             const std::string& driver) {
   const auto& t = env.world().traffic();
   json step;
   step["t"] = env.policy_steps();
@@ -27,6 +28,7 @@ void EpisodeRecorder::Record(const HighwayEnv& env, int action, const StepResult
     step["terminated"] = result->terminated;
     step["truncated"] = result->truncated;
   }
+  if (!driver.empty()) step["driver"] = driver;
   json vehicles = json::array();
   for (int i = 0; i < t.size(); ++i) {
     vehicles.push_back({t.x[i], t.y[i], t.heading[i], t.speed[i], t.lane[i], t.target_lane[i], t.crashed[i] != 0});
@@ -89,6 +91,63 @@ T Get(const json& j, const char* key, const std::string& where) {
     throw InputError(fmt::format("{}: key '{}' has the wrong type ({})", where, key, e.what()));
   }
 }
+
+}  // namespace
+
+RecordedEpisode ParseEpisodeJson(const std::string& json_text, const std::string& source) {
+  json doc;
+  try {
+    doc = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw InputError(fmt::format("{}: not valid JSON ({})", source, e.what()));
+  }
+  if (!doc.is_object()) throw InputError(fmt::format("{}: not an episode (expected a JSON object)", source));
+  const int version = Get<int>(doc, "schema_version", source);
+  if (version != 1) throw InputError(fmt::format("{}: schema_version {} (this build reads 1)", source, version));
+  RecordedEpisode ep;
+  ep.config = ParseEnvConfig(Get<std::string>(doc, "config_toml", source), source + ": config_toml");
+  Validate(ep.config);
+  const auto steps = Get<json>(doc, "steps", source);
+  if (!steps.is_array() || steps.empty()) throw InputError(fmt::format("{}: 'steps' must be a non-empty array", source));
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const json& j = steps[k];
+    const std::string where = fmt::format("{}: steps[{}]", source, k);
+    if (!j.is_object()) throw InputError(where + ": not an object");
+    RecordedStep st;
+    st.t = Get<int>(j, "t", where);
+    st.time = Get<double>(j, "time", where);
+    st.action = j.contains("action") && !j["action"].is_null() ? Get<int>(j, "action", where) : -1;
+    if (st.action < -1 || st.action >= kNumActions) throw InputError(fmt::format("{}: action {} outside [0, 5)", where, st.action));
+    if (k > 0) {
+      st.reward = Get<double>(j, "reward", where);
+      st.cost = Get<double>(j, "cost", where);
+      st.terminated = Get<bool>(j, "terminated", where);
+      st.truncated = Get<bool>(j, "truncated", where);
+    }
+    if (j.contains("driver")) st.driver = Get<std::string>(j, "driver", where);
+    const auto vehicles = Get<json>(j, "vehicles", where);
+    if (!vehicles.is_array() || vehicles.empty()) throw InputError(where + ": 'vehicles' must be a non-empty array");
+    for (std::size_t v = 0; v < vehicles.size(); ++v) {
+      const json& row = vehicles[v];
+      const std::string vw = fmt::format("{}.vehicles[{}]", where, v);
+      if (!row.is_array() || row.size() != 7) throw InputError(vw + ": expected 7 fields (x, y, heading, speed, lane, target_lane, crashed)");
+      try {
+        st.vehicles.push_back({row[0].get<double>(), row[1].get<double>(), row[2].get<double>(), row[3].get<double>(),
+                               row[4].get<int>(), row[5].get<int>(), row[6].get<bool>()});
+      } catch (const json::exception& e) {
+        throw InputError(fmt::format("{}: wrong field type ({})", vw, e.what()));
+      }
+      const auto& b = st.vehicles.back();
+      if (!std::isfinite(b.x) || !std::isfinite(b.y) || !std::isfinite(b.heading) || !std::isfinite(b.speed)) {
+        throw InputError(vw + ": non-finite value");
+      }
+    }
+    ep.steps.push_back(std::move(st));
+  }
+  return ep;
+}
+
+namespace {
 
 EnvConfig ConfigFromCase(const json& doc, const std::string& math) {
   const auto env_id = Get<std::string>(doc, "env_id", "case");

@@ -4,10 +4,12 @@
 #include <torch/script.h>
 
 #include <filesystem>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/env/episode_json.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/scripted_policy.h"
 #include "run_common.h"
@@ -108,7 +110,8 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
 }
 
 std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env::EnvConfig& env_config,
-                                            const std::vector<std::uint64_t>& seeds, int episodes) {
+                                            const std::vector<std::uint64_t>& seeds, int episodes,
+                                            EvalRecording* recording) {
   env::HighwayEnv e(env_config);
   std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
   std::vector<EpisodeResult> out;
@@ -118,10 +121,17 @@ std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env:
       r.seed = seed * 1000000ULL + static_cast<std::uint64_t>(k);
       e.Reset(r.seed, obs.data());
       if (policy.begin_episode) policy.begin_episode(r.seed);
+      std::optional<env::EpisodeRecorder> rec;
+      if (recording != nullptr && static_cast<int>(out.size()) < recording->episodes) {
+        rec.emplace(e);
+        rec->Record(e, -1, nullptr);
+      }
       env::StepResult s;
       double speed = 0;
       do {
-        s = e.Step(policy.act(obs.data(), e), obs.data());
+        const int a = policy.act(obs.data(), e);
+        s = e.Step(a, obs.data());
+        if (rec) rec->Record(e, a, &s);
         r.ret += s.reward;
         r.cost += s.cost;
         speed += s.info.speed;
@@ -130,6 +140,7 @@ std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env:
       r.crashed = s.info.crashed;
       r.goal = s.info.on_goal_lane && !s.info.crashed;
       r.velocity = speed / r.steps;
+      if (rec) recording->json.emplace_back(r.seed, rec->Dump());
       out.push_back(r);
     }
   }
@@ -137,7 +148,8 @@ std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env:
 }
 
 std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::EnvConfig& env_config,
-                                            const std::vector<std::uint64_t>& seeds, int episodes, bool greedy) {
+                                            const std::vector<std::uint64_t>& seeds, int episodes, bool greedy,
+                                            EvalRecording* recording) {
   auto generator = std::make_shared<torch::Generator>(torch::make_generator<torch::CPUGeneratorImpl>(0));
   EvalPolicy p;
   p.begin_episode = [generator](std::uint64_t episode_seed) {
@@ -146,7 +158,7 @@ std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::Env
   p.act = [&policy, generator, greedy](const float* obs, const env::HighwayEnv&) {
     return static_cast<int>(policy.Act(obs, greedy, *generator));
   };
-  return EvaluateEpisodes(p, env_config, seeds, episodes);
+  return EvaluateEpisodes(p, env_config, seeds, episodes, recording);
 }
 
 EvalPolicy ScriptedPolicy(const std::string& name) {

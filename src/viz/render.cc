@@ -8,6 +8,7 @@
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/env/episode_json.h"
 #include "sratrl/env/highway_env.h"
 
 namespace sratrl::viz {
@@ -172,6 +173,40 @@ Scene SceneOf(const env::HighwayEnv& env) {
   s.step = env.policy_steps();
   s.time = env.time();
   s.cost = env.CurrentCost();
+  return s;
+}
+
+Scene SceneOf(const env::RecordedEpisode& episode, std::size_t k, double frac) {
+  SRATRL_CHECK(k < episode.steps.size(), "SceneOf: step outside the episode");
+  const auto& c = episode.config;
+  const auto body = env::MakeSimParams(c).body;
+  const env::RecordedStep& a = episode.steps[k];
+  const env::RecordedStep* b = k + 1 < episode.steps.size() && frac > 0 ? &episode.steps[k + 1] : nullptr;
+  Scene s;
+  s.lanes = c.lanes;
+  s.lane_width = c.lane_width;
+  s.goal_lane = c.reward == "lanechange" ? c.goal_lane_index() : -1;
+  for (std::size_t i = 0; i < a.vehicles.size(); ++i) {
+    const auto& v = a.vehicles[i];
+    SceneVehicle sv{v.x, v.y, v.heading, body.length, body.width, v.crashed};
+    if (b != nullptr && i < b->vehicles.size()) {
+      const auto& w = b->vehicles[i];
+      sv.x += frac * (w.x - v.x);
+      sv.y += frac * (w.y - v.y);
+      sv.heading += frac * (w.heading - v.heading);
+    }
+    s.vehicles.push_back(sv);
+  }
+  s.ego_speed = a.vehicles[0].speed + (b != nullptr ? frac * (b->vehicles[0].speed - a.vehicles[0].speed) : 0);
+  s.ego_lane = a.vehicles[0].lane;
+  s.ego_target_lane = a.vehicles[0].target_lane;
+  s.t_safe = c.t_safe;
+  s.step = a.t;
+  s.time = a.time + (b != nullptr ? frac * (b->time - a.time) : 0);
+  s.action = a.action;
+  s.reward = a.reward;
+  s.cost = a.cost;
+  s.driver = a.driver;
   return s;
 }
 

@@ -11,6 +11,19 @@ endfunction()
 sratrl_cli_test(cli_rollout_writes_episode 0 "wrote episode 0"
   $<TARGET_FILE:sratrl> rollout --scenario lanechange --density medium --policy random --episodes 3 --seed 1
   --json-out ${CMAKE_CURRENT_BINARY_DIR}/episode.json)
+set(EPISODE ${CMAKE_CURRENT_BINARY_DIR}/episode.json)
+sratrl_cli_test(cli_render_frames 0 "wrote [0-9]+ frames" $<TARGET_FILE:sratrl> render ${EPISODE}
+  --out ${CMAKE_CURRENT_BINARY_DIR}/frames)
+sratrl_cli_test(cli_render_mp4 0 "^[0-9]+$" bash -c "'$<TARGET_FILE:sratrl>' render '${EPISODE}' --out '${CMAKE_CURRENT_BINARY_DIR}/ep.mp4' >/dev/null && ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 '${CMAKE_CURRENT_BINARY_DIR}/ep.mp4'")
+sratrl_cli_test(cli_render_gif 0 "wrote [0-9]+ frames" $<TARGET_FILE:sratrl> render ${EPISODE}
+  --out ${CMAKE_CURRENT_BINARY_DIR}/ep.gif --substeps 2)
+set_tests_properties(cli_render_frames cli_render_mp4 cli_render_gif PROPERTIES DEPENDS cli_rollout_writes_episode)
+sratrl_cli_test(cli_render_rejects_corrupt_file 2 "not valid JSON" $<TARGET_FILE:sratrl> render
+  ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt --out ${CMAKE_CURRENT_BINARY_DIR}/bad.mp4)
+sratrl_cli_test(cli_render_rejects_episode_without_steps 2 "missing key 'steps'" $<TARGET_FILE:sratrl> render
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/episode_without_steps.json --out ${CMAKE_CURRENT_BINARY_DIR}/bad.mp4)
+sratrl_cli_test(cli_rollout_record 0 "recorded 2 episodes" $<TARGET_FILE:sratrl> rollout --policy expert
+  --episodes 3 --record 2 --record-dir ${CMAKE_CURRENT_BINARY_DIR}/recorded)
 sratrl_cli_test(cli_compare_highway_env 0 "^max_abs_diff=0$" $<TARGET_FILE:sratrl> compare-highway-env ${REF_CASES})
 sratrl_cli_test(cli_compare_simd 0 "^max_abs_diff=" $<TARGET_FILE:sratrl> compare-highway-env --math simd ${REF_CASES})
 sratrl_cli_test(cli_compare_rejects_corrupt_file 2 "malformed JSON"
@@ -35,8 +48,8 @@ if(SRATRL_WITH_TORCH)
     --seconds 0.2 --repeats 1)
 endif()
 if(SRATRL_WITH_TORCH)
-  sratrl_cli_test(cli_eval 0 "crash" $<TARGET_FILE:sratrl> eval --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run
-    --episodes 2 --seeds 0,1 --density high)
+  sratrl_cli_test(cli_eval 0 "recorded 3 episodes" $<TARGET_FILE:sratrl> eval --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run
+    --episodes 2 --seeds 0,1 --density high --record 3)
   sratrl_cli_test(cli_export 0 "wrote" $<TARGET_FILE:sratrl> export --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run
     --out ${CMAKE_CURRENT_BINARY_DIR}/tiny_policy.pt)
   set_tests_properties(cli_eval cli_export PROPERTIES DEPENDS cli_train_resume)

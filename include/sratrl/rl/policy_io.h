@@ -68,13 +68,20 @@ struct EvalPolicy {
   std::function<int(const float* obs, const env::HighwayEnv& env)> act;
 };
 
+/// Episode recordings (env/episode_json.h) of the first `episodes` evaluation episodes, in evaluation order.
+struct EvalRecording {
+  int episodes = 0;
+  std::vector<std::pair<std::uint64_t, std::string>> json;  // (env seed, document)
+};
+
 /// `episodes` episodes with env seeds seed * 1'000'000 + k for every seed (identical episodes for every method).
 [[nodiscard]] std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env::EnvConfig& env,
-                                                          const std::vector<std::uint64_t>& seeds, int episodes);
+                                                          const std::vector<std::uint64_t>& seeds, int episodes,
+                                                          EvalRecording* recording = nullptr);
 /// The same for a trained policy, greedy or sampled.
 [[nodiscard]] std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::EnvConfig& env,
                                                           const std::vector<std::uint64_t>& seeds, int episodes,
-                                                          bool greedy);
+                                                          bool greedy, EvalRecording* recording = nullptr);
 /// A scripted driver of env/scripted_policy.h ("idle", "random", "keep-right", "expert") as an EvalPolicy.
 [[nodiscard]] EvalPolicy ScriptedPolicy(const std::string& name);
 

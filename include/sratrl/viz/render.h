@@ -10,6 +10,7 @@
 
 namespace sratrl::env {
 class HighwayEnv;
+struct RecordedEpisode;
 }
 
 namespace sratrl::viz {
@@ -55,6 +56,11 @@ struct Image {
 
 /// The scene of an env's current state (the HUD fields other than step and time left at their defaults).
 [[nodiscard]] Scene SceneOf(const env::HighwayEnv& env);
+
+/// The scene of a recorded episode between step k and k + 1: positions and headings linearly interpolated at
+/// fraction `frac` in [0, 1) (a display aid for smooth video; frac = 0 is the recorded state); the HUD shows step
+/// k's action, reward, cost and driver. Cars are matched by index (the simulator never removes one).
+[[nodiscard]] Scene SceneOf(const env::RecordedEpisode& episode, std::size_t k, double frac = 0);
 
 /// Writes a PNG (atomically); throws InputError when the file cannot be written.
 void WritePng(const Image& image, const std::string& path);
