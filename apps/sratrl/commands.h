@@ -38,6 +38,7 @@ Command AddScenario(CLI::App& app);
 Command AddReproduce(CLI::App& app);
 Command AddReport(CLI::App& app);
 Command AddRender(CLI::App& app);
+Command AddView(CLI::App& app);
 #ifdef SRATRL_WITH_TORCH
 SubCommand AddBenchSac(CLI::App* bench);
 Command AddTrain(CLI::App& app);

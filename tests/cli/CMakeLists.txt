@@ -24,6 +24,12 @@ sratrl_cli_test(cli_render_rejects_episode_without_steps 2 "missing key 'steps'"
   ${CMAKE_CURRENT_SOURCE_DIR}/data/episode_without_steps.json --out ${CMAKE_CURRENT_BINARY_DIR}/bad.mp4)
 sratrl_cli_test(cli_rollout_record 0 "recorded 2 episodes" $<TARGET_FILE:sratrl> rollout --policy expert
   --episodes 3 --record 2 --record-dir ${CMAKE_CURRENT_BINARY_DIR}/recorded)
+# The HTML viewer in a real headless Chromium (Debian's chromium).
+if(SRATRL_BUILD_PYTHON)
+  add_test(NAME cli_view_in_chromium COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py)
+  set_tests_properties(cli_view_in_chromium PROPERTIES LABELS cli ENVIRONMENT "SRATRL_CLI=$<TARGET_FILE:sratrl>")
+endif()
 sratrl_cli_test(cli_compare_highway_env 0 "^max_abs_diff=0$" $<TARGET_FILE:sratrl> compare-highway-env ${REF_CASES})
 sratrl_cli_test(cli_compare_simd 0 "^max_abs_diff=" $<TARGET_FILE:sratrl> compare-highway-env --math simd ${REF_CASES})
 sratrl_cli_test(cli_compare_rejects_corrupt_file 2 "malformed JSON"
