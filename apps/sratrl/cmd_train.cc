@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "sratrl/core/check.h"
 #include "sratrl/core/runtime.h"
 #include "sratrl/rl/ppo_lag.h"
 #include "sratrl/rl/trainer.h"
@@ -20,19 +21,77 @@ struct TrainOptions {
   std::string out;
   bool resume = false;
   std::int64_t hidden = 0;  // 0: the algorithm's default
+  std::vector<std::int64_t> hidden_sizes;  // depth and widths; overrides `hidden`
+  double gamma = 0.99, grad_clip = 40.0;  // shared by both families
+  bool show_config = false;
+  bool no_ci = false, no_rs = false, no_cw = false, no_rho_cost = false;  // SRATRL's switches, as given
+  std::string train_config;
   std::string cost_estimate = "all";
   std::string critic_norm = "layer";
   std::string cost_horizon = "bootstrap";
 };
 
-int Run(TrainOptions o) {
+/// Applies a --train-config TOML file to every option the command line did not set (flags override the file), with
+/// the options' own validators; unknown and non-configurable keys are InputErrors naming the key. (CLI11 2.1 reads
+/// config files on the root app only, hence this.) An empty value leaves the option's default.
+void ApplyTrainConfig(CLI::App* cmd, const std::string& path) {
+  std::vector<CLI::ConfigItem> items;
+  try {
+    items = CLI::ConfigTOML().from_file(path);
+  } catch (const CLI::Error& e) {
+    throw InputError(fmt::format("--train-config {}: {}", path, e.what()));
+  }
+  for (const auto& item : items) {
+    if (item.name == "++" || item.name == "--") continue;  // section markers
+    const std::string key = item.fullname();
+    if (!item.parents.empty()) throw InputError(fmt::format("--train-config {}: unknown section in '{}'", path, key));
+    CLI::Option* opt = cmd->get_option_no_throw("--" + item.name);
+    if (opt == nullptr) throw InputError(fmt::format("--train-config {}: unknown key '{}'", path, key));
+    if (!opt->get_configurable()) {
+      throw InputError(fmt::format("--train-config {}: '{}' is given on the command line, not in the file", path, key));
+    }
+    if (opt->count() > 0) continue;  // the command line wins
+    if (item.inputs.empty() || (item.inputs.size() == 1 && item.inputs[0].empty())) continue;
+    try {
+      for (const auto& v : item.inputs) {
+        if (opt->get_expected_min() > 0) {
+          opt->add_result(v);
+          continue;
+        }
+        // A flag: `key = true` is the flag given (the switches are plain flags, so the file reads as the CLI).
+        if (v != "true" && v != "false") throw InputError(fmt::format("--train-config {}: '{}' must be true or false", path, key));
+        opt->add_result(v);
+      }
+      opt->run_callback();
+    } catch (const CLI::Error& e) {
+      throw InputError(fmt::format("--train-config {}: '{}': {}", path, key, e.what()));
+    }
+  }
+}
+
+int Run(TrainOptions o, const CLI::App& cmd) {
+  if (o.show_config) {
+    // Every option with its resolved value (defaults included), as a TOML file --train-config reads back.
+    fmt::print("# sratrl train: resolved options (use as --train-config FILE; flags given with it override it)\n{}",
+               cmd.config_to_str(true, true));
+    return 0;
+  }
+  if (o.out.empty()) throw InputError("--out is required");
+  o.train.sratrl.ci = !o.no_ci;
+  o.train.sratrl.rs = !o.no_rs;
+  o.train.sratrl.cw = !o.no_cw;
+  o.train.sac.rho_on_cost_critic = !o.no_rho_cost;
   TuneAllocator();
   if (o.hidden > 0) o.train.sac.hidden = o.ppo.hidden = {o.hidden, o.hidden};
+  if (!o.hidden_sizes.empty()) o.train.sac.hidden = o.ppo.hidden = o.hidden_sizes;
+  o.train.sac.gamma = o.ppo.gamma = o.gamma;
+  o.train.sac.grad_clip = o.ppo.grad_clip = o.grad_clip;
   o.train.sac.student_rows_estimate = o.cost_estimate == "student";
   o.train.sac.critic_layer_norm = o.critic_norm == "layer";
   o.train.sac.episodic_cost = o.cost_horizon == "episode";
   const env::EnvConfig env_config = o.env.Resolve();
   o.ppo.cost_limit = o.train.sac.cost_limit;
+  o.ppo.lambda_gae_cost = o.ppo.lambda_gae_reward;
   const bool ppo = o.train.algo == "ppo-lag";
   // Both loops validate their configuration (and the teacher) before anything is written.
   std::unique_ptr<rl::Trainer> sac;
@@ -46,7 +105,13 @@ int Run(TrainOptions o) {
   const std::int64_t epochs = (o.train.total_steps + o.train.epoch_steps - 1) / o.train.epoch_steps;
   fmt::print("# {} on {} (density {}), seed {}, {} steps, run dir {}\n", o.train.algo, env_config.scenario,
              env_config.density, o.train.seed, o.train.total_steps, o.out);
+  double wall_sum = 0;  // this process's epochs, for the ETA
+  std::int64_t epochs_here = 0;
   const auto progress = [&](const rl::EpochRow& r, double wall) {
+    if (epochs_here == 0 && o.resume) fmt::print("# resumed from the checkpoint: continuing at epoch {} of {}\n", r.epoch, epochs);
+    wall_sum += wall;
+    ++epochs_here;
+    const double eta = wall_sum / static_cast<double>(epochs_here) * (static_cast<double>(epochs) - static_cast<double>(r.epoch));
     const std::string line = fmt::format(
         "epoch {}/{} steps {} return {:.3f} cost {:.3f} crash {:.2f} v {:.2f} | eval return {:.3f} cost {:.3f} "
         "crash {:.2f} | beta {:.3f} alpha {:.4f} | teacher {:.3f} tau {:.3f} | train crashes {} ({:.1f} s)",
@@ -55,10 +120,10 @@ int Run(TrainOptions o) {
         r.train_crashes_total, wall);
     if (tty) {
       const int width = 30, done = static_cast<int>(width * r.epoch / static_cast<double>(std::max<std::int64_t>(epochs, 1)));
-      fmt::print("\r[{}{}] {}\n", std::string(static_cast<std::size_t>(done), '#'),
-                 std::string(static_cast<std::size_t>(width - done), '.'), line);
+      fmt::print("[{}{}] ETA {:.0f} min | {}\n", std::string(static_cast<std::size_t>(done), '#'),
+                 std::string(static_cast<std::size_t>(width - done), '.'), eta / 60, line);
     } else {
-      fmt::print("{}\n", line);
+      fmt::print("{} | ETA {:.1f} min\n", line, eta / 60);
     }
     std::fflush(stdout);
   };
@@ -83,9 +148,9 @@ Command AddTrain(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--teacher", t.teacher, "run directory of the teacher (sratrl, egpo, ft)");
   // SRATRL's components (the paper's ablations are these switches).
-  cmd->add_flag("!--no-ci", t.sratrl.ci, "sratrl: fixed intervention threshold --tau-fixed instead of the adaptive one");
-  cmd->add_flag("!--no-rs", t.sratrl.rs, "sratrl: no teacher-guided value shaping");
-  cmd->add_flag("!--no-cw", t.sratrl.cw, "sratrl: no compatibility weights");
+  cmd->add_flag("--no-ci", o->no_ci, "sratrl: fixed intervention threshold --tau-fixed instead of the adaptive one");
+  cmd->add_flag("--no-rs", o->no_rs, "sratrl: no teacher-guided value shaping");
+  cmd->add_flag("--no-cw", o->no_cw, "sratrl: no compatibility weights");
   cmd->add_option("--r-star", t.sratrl.r_star, "sratrl: reference intervention rate r*")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
@@ -109,8 +174,13 @@ Command AddTrain(CLI::App& app) {
       ->check(CLI::IsMember({"naive", "pid"}))
       ->capture_default_str();
   cmd->add_flag("--egpo-delay", t.egpo.one_step_delay, "egpo: the authors' one-step takeover delay");
-  cmd->add_option("--out", o->out, "run directory")->required();
-  cmd->add_flag("--resume", o->resume, "continue the run in --out from its last checkpoint");
+  cmd->add_option("--out", o->out, "run directory (required unless --show-config)")->configurable(false);
+  cmd->add_option("--train-config", o->train_config,
+                  "TOML file of these options (keys: the long flag names, e.g. lr-critic = 3e-4); flags override it")
+      ->configurable(false);
+  cmd->add_flag("--show-config", o->show_config, "print every option's resolved value as a --train-config file, then exit")
+      ->configurable(false);
+  cmd->add_flag("--resume", o->resume, "continue the run in --out from its last checkpoint")->configurable(false);
   cmd->add_option("--seed", t.seed, "seed")->capture_default_str();
   cmd->add_option("--steps", t.total_steps, "total env steps")->check(CLI::Range(1, 1000000000))->capture_default_str();
   cmd->add_option("--epoch-steps", t.epoch_steps, "env steps per epoch")
@@ -130,6 +200,62 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--hidden", o->hidden, "hidden width of every network (two layers); 0: 256 for the SAC family, 64 for PPO")
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
+  cmd->add_option("--hidden-sizes", o->hidden_sizes, "widths of the hidden layers of every network (depth = count), e.g. 256,256,256; overrides --hidden")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 4096));
+  // The learning core's hyper-parameters (rl/sac_lag.h, rl/ppo_lag.h; docs/learning.md gives the defaults' sources).
+  cmd->add_option("--gamma", o->gamma, "discount factor (every method)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--grad-clip", o->grad_clip, "global gradient-norm clip per network (every method)")
+      ->check(CLI::Range(0.0, 1e9))
+      ->capture_default_str();
+  cmd->add_option("--lr-actor", t.sac.lr_actor, "SAC family: actor Adam step size")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--lr-critic", t.sac.lr_critic, "SAC family: reward critics' Adam step size")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--lr-cost-critic", t.sac.lr_cost_critic, "SAC family: cost critic's Adam step size")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--lr-alpha", t.sac.lr_alpha, "SAC family: temperature's Adam step size")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--adam-eps", t.sac.adam_eps, "SAC family: Adam epsilon")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--polyak", t.sac.polyak, "SAC family: target-network averaging rate per gradient step")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--target-entropy-scale", t.sac.target_entropy_scale,
+                  "SAC family: target entropy = scale * ln |A|")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--init-log-alpha", t.sac.init_log_alpha, "SAC family: initial log temperature")
+      ->check(CLI::Range(-20.0, 20.0))
+      ->capture_default_str();
+  cmd->add_option("--ppo-lr", o->ppo.lr, "ppo-lag: Adam step size of the actor and both value networks")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--clip-ratio", o->ppo.clip_ratio, "ppo-lag: PPO clip")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--target-kl", o->ppo.target_kl, "ppo-lag: early stop of the update passes")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--entropy-coef", o->ppo.entropy_coef, "ppo-lag: entropy bonus")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--update-iters", o->ppo.update_iters, "ppo-lag: passes over each epoch's data")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd->add_option("--minibatch", o->ppo.minibatch, "ppo-lag: minibatch size")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--gae-lambda", o->ppo.lambda_gae_reward, "ppo-lag: GAE lambda of the reward (the cost's too)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--lambda-lr", o->ppo.lambda_lr, "ppo-lag naive: the multiplier's Adam step size")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--pid-kp", o->ppo.kp, "ppo-lag pid: proportional gain")->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  cmd->add_option("--pid-ki", o->ppo.ki, "ppo-lag pid: integral gain")->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  cmd->add_option("--pid-kd", o->ppo.kd, "ppo-lag pid: derivative gain")->check(CLI::Range(0.0, 1e6))->capture_default_str();
   cmd->add_option("--cost-limit", t.sac.cost_limit, "d: allowed expected episode cost (every method)")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
@@ -143,7 +269,7 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--window-epochs", t.sratrl.window_epochs, "sratrl: epochs averaged in the intervention rate r-hat")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  cmd->add_flag("!--no-rho-cost", t.sac.rho_on_cost_critic,
+  cmd->add_flag("--no-rho-cost", o->no_rho_cost,
                 "sratrl: rho weights the reward critics only, not the cost critic");
   cmd->add_flag("--clip-targets", t.sac.clip_targets,
                 "SAC family: clip critic targets to the range the true values can take (an option against divergence)");
@@ -164,7 +290,10 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--torch-threads", t.torch_threads, "LibTorch threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  return {cmd, [o] { return Run(*o); }};
+  return {cmd, [o, cmd] {
+            if (!o->train_config.empty()) ApplyTrainConfig(cmd, o->train_config);
+            return Run(*o, *cmd);
+          }};
 }
 
 }  // namespace sratrl::cli

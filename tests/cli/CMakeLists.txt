@@ -48,6 +48,17 @@ if(SRATRL_WITH_TORCH)
   sratrl_cli_test(cli_train 0 "epoch 2/2" $<TARGET_FILE:sratrl> train ${TINY_TRAIN} --steps 200)
   sratrl_cli_test(cli_train_resume 0 "epoch 3/3" $<TARGET_FILE:sratrl> train ${TINY_TRAIN} --steps 300 --resume)
   set_tests_properties(cli_train_resume PROPERTIES DEPENDS cli_train)
+  # --show-config prints a file that --train-config reads back to the same options; flags override the file.
+  set(TRAIN_CFG ${CMAKE_CURRENT_BINARY_DIR}/train_config.toml)
+  sratrl_cli_test(cli_train_config_round_trip 0 "^round trip ok$" bash -c "'$<TARGET_FILE:sratrl>' train --algo sratrl --no-rs --lr-critic 3e-4 --hidden-sizes 64,64,64 --set duration=8 --show-config > '${TRAIN_CFG}' && '$<TARGET_FILE:sratrl>' train --train-config '${TRAIN_CFG}' --show-config | diff - '${TRAIN_CFG}' && grep -q '^no-rs=true$' '${TRAIN_CFG}' && grep -q '^lr-critic=3e-4$' '${TRAIN_CFG}' && '$<TARGET_FILE:sratrl>' train --train-config '${TRAIN_CFG}' --lr-critic 1e-3 --show-config | grep -q '^lr-critic=1e-3$' && echo 'round trip ok'")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_train_config.toml "lr-critc = 1\n")
+  sratrl_cli_test(cli_train_config_unknown_key 2 "unknown key 'lr-critc'" $<TARGET_FILE:sratrl> train
+    --train-config ${CMAKE_CURRENT_BINARY_DIR}/bad_train_config.toml --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/range_train_config.toml "gamma = 1.5\n")
+  sratrl_cli_test(cli_train_config_out_of_range 2 "'gamma'.*not in range" $<TARGET_FILE:sratrl> train
+    --train-config ${CMAKE_CURRENT_BINARY_DIR}/range_train_config.toml --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  set(RESUMED ${CMAKE_CURRENT_BINARY_DIR}/resumed_run)
+  sratrl_cli_test(cli_train_resume_says_where 0 "continuing at epoch 2 of 2" bash -c "rm -rf '${RESUMED}' && '$<TARGET_FILE:sratrl>' train --epoch-steps 100 --update-after 50 --hidden 16 --batch 16 --eval-episodes 1 --set duration=8 --steps 100 --out '${RESUMED}' >/dev/null && '$<TARGET_FILE:sratrl>' train --epoch-steps 100 --update-after 50 --hidden 16 --batch 16 --eval-episodes 1 --set duration=8 --steps 200 --out '${RESUMED}' --resume")
   sratrl_cli_test(cli_train_resume_without_run 2 "no checkpoint" $<TARGET_FILE:sratrl> train --steps 10
     --out ${CMAKE_CURRENT_BINARY_DIR}/no_such_run --resume)
   sratrl_cli_test(cli_bench_sac 0 "\"grad_step_ms\"" $<TARGET_FILE:sratrl> bench sac --hidden 32 --batch 32
