@@ -28,7 +28,20 @@ def _check_options(options):
         raise KeyError(f"unknown reset option(s) {sorted(options)}: sratrl envs take none")
 
 
-class Env:
+class _Closable:
+    """close() (nothing to release: the C++ object goes with the Python one) and the context-manager protocol."""
+
+    def close(self):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class Env(_Closable):
     """One environment with Gymnasium's API: ``reset(seed, options) -> (obs, info)``,
     ``step(a) -> (obs, reward, terminated, truncated, info)``.
 
@@ -96,15 +109,6 @@ class Env:
         """Every vehicle now, one row each (the ego first): x, y, heading, speed, lane, target_lane, crashed."""
         return self._env.vehicles()
 
-    def close(self):
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
     def __repr__(self) -> str:
         return f"<sratrl.Env {self.id}>"
 
@@ -116,7 +120,7 @@ def make(id: str = "lanechange", render_mode=None, density=None, **overrides) ->
     return Env(id, render_mode=render_mode, density=density, **overrides)
 
 
-class VectorEnv:
+class VectorEnv(_Closable):
     """N environments stepped together on C++ worker threads (Gymnasium 1.x vector API, ``SAME_STEP`` autoreset:
     an env whose episode ends is reset inside the same ``step``; the returned observation is the new episode's
     first and the ended episode's last one is in ``info["final_obs"]`` where ``info["_final_obs"]`` is true).
@@ -166,15 +170,6 @@ class VectorEnv:
             obs, rew, term, trunc, info = self._step_out
             return obs.copy(), rew.copy(), term.copy(), trunc.copy(), _copy_dict(info)
         return self._step_out
-
-    def close(self):
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 def _copy_dict(d):
