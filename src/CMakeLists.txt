@@ -21,10 +21,17 @@ add_library(sratrl::env ALIAS sratrl_env)
 target_link_libraries(sratrl_env PUBLIC sratrl_sim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl_env)
 
-# experiments: the paper's programme as jobs, and the report; reads run files only (no LibTorch).
+# viz: scenes drawn with cairo (render(), episode videos, the report's snapshots); below rl, no LibTorch.
+add_library(sratrl_viz viz/render.cc)
+add_library(sratrl::viz ALIAS sratrl_viz)
+target_link_libraries(sratrl_viz PUBLIC sratrl_env PRIVATE PkgConfig::CAIRO fmt::fmt)
+sratrl_target_options(sratrl_viz)
+
+# experiments: the paper's programme as jobs, and the report; reads run files only (no LibTorch); viz draws the
+# report's snapshots.
 add_library(sratrl_experiments experiments/plan.cc experiments/report.cc)
 add_library(sratrl::experiments ALIAS sratrl_experiments)
-target_link_libraries(sratrl_experiments PUBLIC sratrl_core PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(sratrl_experiments PUBLIC sratrl_core PRIVATE sratrl_viz fmt::fmt nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl_experiments)
 # GCC 12 reports false -Wrestrict positives on std::string concatenation (GCC bug 105329).
 target_compile_options(sratrl_experiments PRIVATE -Wno-restrict)
@@ -39,9 +46,3 @@ if(SRATRL_WITH_TORCH)
   # Each LibTorch translation unit costs ~18 s and 1.1 GB to compile; a precompiled header halves that.
   target_precompile_headers(sratrl_rl PRIVATE <torch/torch.h>)
 endif()
-
-# viz: scenes drawn with cairo (render(), episode videos); below rl, no LibTorch.
-add_library(sratrl_viz viz/render.cc)
-add_library(sratrl::viz ALIAS sratrl_viz)
-target_link_libraries(sratrl_viz PUBLIC sratrl_env PRIVATE PkgConfig::CAIRO fmt::fmt)
-sratrl_target_options(sratrl_viz)

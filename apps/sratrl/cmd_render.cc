@@ -95,7 +95,35 @@ int Run(const RenderCmdOptions& o) {
   return 0;
 }
 
+struct SnapshotOptions {
+  std::vector<std::string> episodes, labels;
+  std::string out;
+};
+
+int RunSnapshots(const SnapshotOptions& o) {
+  if (!o.labels.empty() && o.labels.size() != o.episodes.size()) {
+    throw InputError(fmt::format("{} --label for {} episodes", o.labels.size(), o.episodes.size()));
+  }
+  std::vector<std::pair<std::string, env::RecordedEpisode>> eps;
+  for (std::size_t i = 0; i < o.episodes.size(); ++i) {
+    eps.emplace_back(o.labels.empty() ? std::filesystem::path(o.episodes[i]).stem().string() : o.labels[i],
+                     env::ParseEpisodeJson(ReadFile(o.episodes[i]), o.episodes[i]));
+  }
+  viz::WritePng(viz::SnapshotStrip(eps), o.out);
+  fmt::print("wrote {} ({} episodes x initial / lane change / final)\n", o.out, eps.size());
+  return 0;
+}
+
 }  // namespace
+
+Command AddSnapshots(CLI::App& app) {
+  auto o = std::make_shared<SnapshotOptions>();
+  CLI::App* cmd = app.add_subcommand("snapshots", "the paper's lane-change snapshots of recorded episodes as one PNG");
+  cmd->add_option("episodes", o->episodes, "episode JSON files, one row each")->required();
+  cmd->add_option("--label", o->labels, "a name per episode (default: the file names)");
+  cmd->add_option("--out", o->out, "output .png")->required();
+  return {cmd, [o] { return RunSnapshots(*o); }};
+}
 
 Command AddRender(CLI::App& app) {
   auto o = std::make_shared<RenderCmdOptions>();

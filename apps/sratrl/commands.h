@@ -39,6 +39,7 @@ Command AddReproduce(CLI::App& app);
 Command AddReport(CLI::App& app);
 Command AddRender(CLI::App& app);
 Command AddView(CLI::App& app);
+Command AddSnapshots(CLI::App& app);
 #ifdef SRATRL_WITH_TORCH
 SubCommand AddBenchSac(CLI::App* bench);
 Command AddTrain(CLI::App& app);

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   std::vector<sratrl::cli::Command> commands = {sratrl::cli::AddRollout(app), sratrl::cli::AddCompare(app),
                                                 sratrl::cli::AddBench(app), sratrl::cli::AddScenario(app),
                                                 sratrl::cli::AddReproduce(app), sratrl::cli::AddReport(app),
-                                                sratrl::cli::AddRender(app), sratrl::cli::AddView(app)};
+                                                sratrl::cli::AddRender(app), sratrl::cli::AddView(app),
+                                                sratrl::cli::AddSnapshots(app)};
 #ifdef SRATRL_WITH_TORCH
   commands.push_back(sratrl::cli::AddTrain(app));
   commands.push_back(sratrl::cli::AddEval(app));

@@ -157,7 +157,7 @@ std::vector<Job> Plan(const Budget& b) {
       e.name = fmt::format("eval {} {}", e.run, d);
       const std::string base = fmt::format("runs/{}/eval_lanechange_{}", e.run, d);
       e.args = {"eval",       "--policy", policy, "--scenario", "lanechange", "--density", d, "--episodes",
-                std::to_string(b.eval_episodes), "--seeds", SeedList(b.eval_seeds), "--out", base};
+                std::to_string(b.eval_episodes), "--seeds", SeedList(b.eval_seeds), "--out", base, "--record", "1"};
       e.stage = 0;
       e.weight = static_cast<double>(b.eval_episodes * static_cast<int>(b.eval_seeds.size())) *
                  (std::string(policy) == "expert" ? 0.5 : 0.05);
@@ -174,8 +174,9 @@ std::vector<Job> Plan(const Budget& b) {
       Job e;
       e.name = fmt::format("eval {} {}", t.run, d);
       e.run = t.run;
-      e.args = {"eval",      "--run",      "runs/" + t.run, "--scenario", "lanechange", "--density", d,
-                "--episodes", std::to_string(b.eval_episodes), "--seeds",   SeedList(b.eval_seeds)};
+      // --record 1: the first evaluation episode, the same for every policy, for the report's snapshots.
+      e.args = {"eval",     "--run",   "runs/" + t.run,          "--scenario", "lanechange", "--density", d,
+                "--episodes", std::to_string(b.eval_episodes), "--seeds", SeedList(b.eval_seeds), "--record", "1"};
       e.deps = {t.name};
       e.stage = 2;
       e.weight = static_cast<double>(b.eval_episodes * static_cast<int>(b.eval_seeds.size())) * 0.5;

@@ -12,7 +12,9 @@
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/env/episode_json.h"
 #include "sratrl/experiments/plan.h"
+#include "sratrl/viz/render.h"
 
 namespace sratrl::experiments {
 namespace {
@@ -336,6 +338,47 @@ Cell FinalCell(const std::vector<RunData>& runs, const std::string& variant, con
   return Summarise(v);
 }
 
+/// The paper's lane-change snapshots at one density: the expert and each method's lowest-seed run on the first
+/// evaluation episode (recorded by `eval --record 1`), one row each. Returns the figure's name, or "" when no run
+/// has a recording (older programmes).
+std::string DrawSnapshots(const std::string& dir, const std::string& density) {
+  std::vector<std::pair<std::string, env::RecordedEpisode>> rows;
+  for (const char* variant : {"scripted-expert", "sratrl", "sac-lag", "ppo-lag", "egpo", "ft"}) {
+    std::vector<fs::path> candidates;  // runs/<variant> or runs/<variant>_s<seed>, lowest seed first
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir + "/runs", ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name == variant || (name.rfind(std::string(variant) + "_s", 0) == 0 &&
+                              name.find_first_not_of("0123456789", std::string(variant).size() + 2) == std::string::npos)) {
+        candidates.push_back(entry.path());
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(), [](const fs::path& a, const fs::path& b) {
+      return a.string().size() != b.string().size() ? a.string().size() < b.string().size() : a < b;
+    });
+    for (const auto& run : candidates) {
+      const fs::path folder = run / ("eval_lanechange_" + density + "_episodes");
+      std::vector<fs::path> files;
+      for (const auto& f : fs::directory_iterator(folder, ec)) {
+        if (f.path().extension() == ".json") files.push_back(f.path());
+      }
+      if (files.empty()) continue;
+      std::sort(files.begin(), files.end());
+      try {
+        rows.emplace_back(std::string(variant) == "scripted-expert" ? "expert" : Label(variant),
+                          env::ParseEpisodeJson(ReadFile(files.front().string()), files.front().string()));
+      } catch (const InputError&) {
+        continue;  // a damaged recording leaves its row out, not the report
+      }
+      break;
+    }
+  }
+  if (rows.empty()) return "";
+  const std::string name = "snapshots_" + density;
+  viz::WritePng(viz::SnapshotStrip(rows), fmt::format("{}/figures/{}.png", dir, name));
+  return name;
+}
+
 std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   const std::vector<RunData> runs = ReadRuns(dir);
   if (runs.empty()) throw InputError("no run directories under '" + dir + "/runs'");
@@ -417,6 +460,19 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   section("Sensitivity to r* (medium density)", "sensitivity", "sensitivity");
   if (fs::exists(dir + "/figures/intervention.png")) {
     md += "## Intervention rate during training, SRATRL vs EGPO-D (Fig. 8)\n\n![intervention](figures/intervention.png)\n\n";
+  }
+  bool snapshots_header = false;
+  for (const char* d : {"low", "medium", "high"}) {
+    const std::string name = DrawSnapshots(dir, d);
+    if (name.empty()) continue;
+    if (!snapshots_header) {
+      md += "## Lane-change snapshots (the paper's comparative visualisation figure)\n\nThe first evaluation episode (the same env seed for "
+            "every policy), initial state / lane change under way / on the goal lane, the goal lane's reference line "
+            "in yellow; each method's lowest training seed. Episodes: `runs/RUN/eval_lanechange_D_episodes/` "
+            "(`sratrl view` plays them).\n\n";
+      snapshots_header = true;
+    }
+    md += fmt::format("**{} density**\n\n![snapshots {}](figures/{}.png)\n\n", d, d, name);
   }
   md += figures_note;
   md += "\n## The paper's numbers\n\n" + std::string(kPaperNumbers) + "\n";

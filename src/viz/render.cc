@@ -3,6 +3,7 @@
 #include <cairo.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -82,6 +83,13 @@ Image Render(const Scene& s, const RenderOptions& o) {
     cairo_stroke(cr);
   }
   cairo_set_dash(cr, nullptr, 0, 0);
+  if (std::isfinite(s.reference_x)) {
+    SetColour(cr, {1, 0.85, 0.1});
+    cairo_set_line_width(cr, 2);
+    cairo_move_to(cr, sx(s.reference_x), top);
+    cairo_line_to(cr, sx(s.reference_x), bottom);
+    cairo_stroke(cr);
+  }
 
   // THW zone: the gap the ego must keep, T_safe * v from its front bumper, in its lane and target lane.
   if (s.t_safe > 0 && !s.vehicles.empty()) {
@@ -132,6 +140,9 @@ Image Render(const Scene& s, const RenderOptions& o) {
                                    s.time, s.ego_speed, s.action >= 0 && s.action < 5 ? kActionNames[s.action] : "-",
                                    s.cost, s.reward);
     if (!s.driver.empty()) text += "  " + s.driver;
+    if (!s.caption.empty()) {  // snapshots: the caption and what matters in a still
+      text = fmt::format("{}  (step {}, {:.1f} m/s)", s.caption, s.step, s.ego_speed);
+    }
     SetColour(cr, s.driver == "teacher" ? Rgb{1, 0.7, 0.3} : Rgb{0.95, 0.95, 0.95});
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr, 12);
@@ -208,6 +219,52 @@ Scene SceneOf(const env::RecordedEpisode& episode, std::size_t k, double frac) {
   s.cost = a.cost;
   s.driver = a.driver;
   return s;
+}
+
+Image SnapshotStrip(const std::vector<std::pair<std::string, env::RecordedEpisode>>& episodes,
+                    const RenderOptions& panel) {
+  if (episodes.empty()) throw InputError("snapshots: no episodes");
+  const int cols = 3, rows = static_cast<int>(episodes.size());
+  std::vector<double> progress;
+  for (const auto& [label, ep] : episodes) progress.push_back(ep.steps.back().vehicles[0].x - ep.steps.front().vehicles[0].x);
+  std::nth_element(progress.begin(), progress.begin() + static_cast<std::ptrdiff_t>(progress.size() / 2), progress.end());
+  const double reference = progress[progress.size() / 2];
+  Image out{panel.width * cols, panel.height * rows, {}};
+  out.rgb.assign(static_cast<std::size_t>(out.width) * out.height * 3, 255);
+  for (int r = 0; r < rows; ++r) {
+    const auto& [label, ep] = episodes[static_cast<std::size_t>(r)];
+    const int goal = ep.config.goal_lane_index();
+    const std::size_t n = ep.steps.size();
+    // During: the first step after a lane change was commanded (the target lane left the lane the ego was in),
+    // toward the goal if there is one; final: the last step.
+    std::size_t during = n / 2;
+    const std::size_t end = n - 1;
+    bool found = false;
+    for (int pass = 0; pass < 2 && !found; ++pass) {
+      for (std::size_t k = 1; k < n; ++k) {
+        const auto& e = ep.steps[k].vehicles[0];
+        const int before = ep.steps[k - 1].vehicles[0].lane;
+        if (e.target_lane != before && (pass == 1 || std::abs(goal - e.target_lane) < std::abs(goal - before))) {
+          during = k;
+          found = true;
+          break;
+        }
+      }
+    }
+    const std::size_t picks[cols] = {0, during, end};
+    const char* const phases[cols] = {"initial", "lane change", "final"};
+    for (int c = 0; c < cols; ++c) {
+      Scene scene = SceneOf(ep, picks[c]);
+      scene.caption = fmt::format("{}: {}", label, phases[c]);
+      scene.reference_x = ep.steps.front().vehicles[0].x + reference;
+      const Image img = Render(scene, panel);
+      for (int y = 0; y < panel.height; ++y) {
+        std::copy_n(img.rgb.begin() + static_cast<std::ptrdiff_t>(y) * panel.width * 3, panel.width * 3,
+                    out.rgb.begin() + (static_cast<std::ptrdiff_t>(r * panel.height + y) * out.width + c * panel.width) * 3);
+      }
+    }
+  }
+  return out;
 }
 
 void WritePng(const Image& image, const std::string& path) {

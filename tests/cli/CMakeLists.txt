@@ -22,6 +22,9 @@ sratrl_cli_test(cli_render_rejects_corrupt_file 2 "not valid JSON" $<TARGET_FILE
   ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt --out ${CMAKE_CURRENT_BINARY_DIR}/bad.mp4)
 sratrl_cli_test(cli_render_rejects_episode_without_steps 2 "missing key 'steps'" $<TARGET_FILE:sratrl> render
   ${CMAKE_CURRENT_SOURCE_DIR}/data/episode_without_steps.json --out ${CMAKE_CURRENT_BINARY_DIR}/bad.mp4)
+sratrl_cli_test(cli_snapshots 0 "1 episodes x initial" $<TARGET_FILE:sratrl> snapshots ${EPISODE} --label random
+  --out ${CMAKE_CURRENT_BINARY_DIR}/snapshots.png)
+set_tests_properties(cli_snapshots PROPERTIES DEPENDS cli_rollout_writes_episode)
 sratrl_cli_test(cli_rollout_record 0 "recorded 2 episodes" $<TARGET_FILE:sratrl> rollout --policy expert
   --episodes 3 --record 2 --record-dir ${CMAKE_CURRENT_BINARY_DIR}/recorded)
 # The HTML viewer in a real headless Chromium (Debian's chromium).

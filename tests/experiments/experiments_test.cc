@@ -202,6 +202,12 @@ TEST(SmokeReportTest, TablesAreCompleteAndAgreeWithThePerRunEvaluations) {
   EXPECT_EQ(ReadFile(dir + "/tables/comparison.md").find("n/a"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir + "/tables/teacher.md"));
   EXPECT_TRUE(fs::exists(dir + "/tables/training_safety.md"));
+  // The lane-change snapshots: every evaluation recorded its first episode, and the report draws and shows them.
+  for (const char* d : {"low", "medium", "high"}) {
+    EXPECT_TRUE(fs::exists(dir + "/figures/snapshots_" + std::string(d) + ".png")) << d;
+    EXPECT_NE(ReadFile(dir + "/report.md").find("figures/snapshots_" + std::string(d) + ".png"), std::string::npos);
+  }
+  EXPECT_TRUE(fs::exists(dir + "/runs/sratrl_s0/eval_lanechange_medium_episodes/episode_0.json"));
 }
 
 }  // namespace

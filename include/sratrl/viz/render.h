@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ struct Scene {
   double cost = 0;
   double reward = 0;
   std::string driver;  // "student" / "teacher" (SRATRL takeovers); empty: not shown
+  std::string caption;  // shown first in the HUD (e.g. the method and phase of a snapshot)
+  double reference_x = std::numeric_limits<double>::quiet_NaN();  // a vertical yellow line at this world x (NaN: none)
 };
 
 struct RenderOptions {
@@ -61,6 +64,15 @@ struct Image {
 /// fraction `frac` in [0, 1) (a display aid for smooth video; frac = 0 is the recorded state); the HUD shows step
 /// k's action, reward, cost and driver. Cars are matched by index (the simulator never removes one).
 [[nodiscard]] Scene SceneOf(const env::RecordedEpisode& episode, std::size_t k, double frac = 0);
+
+/// The paper's lane-change snapshots (its Fig. "Comparative Visualization"): per episode (one row each, its label in
+/// the HUD) the initial state, the lane change under way (the first step after a lane change toward the goal was
+/// commanded; else any lane change; else the middle step) and the final state (the last step), with the paper's
+/// yellow vertical reference line at a fixed distance from each episode's start — the median over the episodes of
+/// the distance covered — so that the final panels compare longitudinal progress. Throws InputError for an empty
+/// list.
+[[nodiscard]] Image SnapshotStrip(const std::vector<std::pair<std::string, env::RecordedEpisode>>& episodes,
+                                  const RenderOptions& panel = {400, 110, 4.0, 0.3, true});
 
 /// Writes a PNG (atomically); throws InputError when the file cannot be written.
 void WritePng(const Image& image, const std::string& path);

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "sratrl/core/check.h"
+#include "sratrl/env/episode_json.h"
 
 namespace sratrl::viz {
 namespace {
@@ -87,6 +88,38 @@ TEST(RenderTest, BadSizesAreInputErrorsAndPngsAreWrittenWhole) {
   // A path below a regular file cannot be written.
   EXPECT_THROW(WritePng(Render(TwoCars(), kNoHud), path.string() + "/x.png"), InputError);
   std::filesystem::remove(path);
+}
+
+// Two 3-step episodes from x = 0: one covers 40 m, the other 60 m; the first changes lane at step 2.
+env::RecordedEpisode Straight(double distance, bool change) {
+  env::RecordedEpisode ep;
+  ep.config.lanes = 4;
+  ep.config.lane_width = 5;
+  ep.config.reward = "lanechange";
+  for (int k = 0; k < 3; ++k) {
+    env::RecordedStep s;
+    s.t = k;
+    const int lane = change && k >= 2 ? 2 : 1;
+    s.vehicles = {{distance * k / 2, 5.0 * lane, 0, 20, lane, lane, false}};
+    ep.steps.push_back(s);
+  }
+  return ep;
+}
+
+TEST(SnapshotTest, ThreePanelsPerEpisodeAndTheReferenceLineComparesProgress) {
+  const RenderOptions panel{400, 110, 4.0, 0.3, false};
+  const Image img = SnapshotStrip({{"a", Straight(40, true)}, {"b", Straight(60, false)}, {"c", Straight(50, false)}},
+                                  panel);
+  ASSERT_EQ(img.width, 1200);
+  ASSERT_EQ(img.height, 330);
+  // Median progress 50 m: the line is 10 m ahead of a's ego in its final panel, at c's ego, 10 m behind b's.
+  const int ego_x = 2 * 400 + 120, road_top_row = 17;  // in lane 0 of each row
+  const Px yellow{255, 217, 25};  // (1, 0.85, 0.1)
+  EXPECT_EQ(At(img, ego_x + 40, road_top_row), yellow);          // row a
+  EXPECT_EQ(At(img, ego_x - 40, 110 + road_top_row), yellow);    // row b
+  EXPECT_EQ(At(img, ego_x, 220 + road_top_row), yellow);         // row c
+  EXPECT_NE(At(img, ego_x + 40, 110 + road_top_row), yellow);
+  EXPECT_THROW((void)SnapshotStrip({}), InputError);
 }
 
 }  // namespace
