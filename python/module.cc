@@ -43,13 +43,13 @@ std::string TomlValue(const std::string& key, const py::handle& v) {
     }
     return out + "\"";
   }
-  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v) || py::hasattr(v, "tolist")) {
-    const py::list items(py::hasattr(v, "tolist") ? v.attr("tolist")() : py::reinterpret_borrow<py::object>(v));
+  if (py::hasattr(v, "tolist")) return TomlValue(key, v.attr("tolist")());  // numpy scalars and arrays
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    const py::list items(py::reinterpret_borrow<py::object>(v));
     std::string out = "[";
     for (std::size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + TomlValue(key, items[i]);
     return out + "]";
   }
-  if (py::hasattr(v, "item")) return TomlValue(key, v.attr("item")());  // numpy scalars
   throw py::value_error(
       fmt::format("{}: unsupported value type {}", key, py::str(py::type::of(v).attr("__name__")).cast<std::string>()));
 }

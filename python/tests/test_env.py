@@ -100,6 +100,13 @@ def test_lanechange_reward_is_the_weighted_sum_of_its_terms():
             break
 
 
+def test_numpy_values_are_accepted_as_overrides():
+    env = sratrl.make("lanechange", lanes=np.int64(3), target_speeds=np.array([5.0, 10.0, 15.0]), w_g=np.float32(0.5),
+                      offroad_terminal=np.bool_(False))
+    assert "lanes = 3" in env.config and "target_speeds = [5.0, 10.0, 15.0]" in env.config
+    assert "w_g = 0.5" in env.config and "offroad_terminal = false" in env.config
+
+
 def test_overrides_reach_the_config():
     env = sratrl.make("lanechange", density="low", duration=12, target_speeds=[5.0, 10.0, 15.0], offroad_terminal=False)
     assert env.max_episode_steps == 12
