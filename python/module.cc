@@ -72,7 +72,7 @@ EnvConfig MakeConfig(const std::string& id, const py::dict& overrides) {
   std::vector<std::pair<std::string, py::handle>> rest;
   for (const auto& [k, v] : overrides) {
     const std::string key = py::str(k).cast<std::string>();
-    if (!KnownKey(key)) throw py::key_error(fmt::format("unknown config key '{}' (see `sratrl scenario print {}`)", key, id));
+    if (!KnownKey(key)) throw py::key_error(fmt::format("unknown config key '{}' (`sratrl scenario show --scenario {}` lists them)", key, id));
     if (key == "scenario") throw py::key_error("'scenario' is the first argument of make(), not a config key");
     if (v.is_none()) continue;
     if (key == "density") {
@@ -137,12 +137,12 @@ void CheckActions(const py::array_t<int, py::array::c_style | py::array::forceca
 
 class PyEnv {
  public:
-  PyEnv(const EnvConfig& c, std::uint64_t seed) : env_(c, seed), terms_(TermNames(c.reward)) {
+  PyEnv(const EnvConfig& c, std::uint64_t seed) : env_(c, seed) {
     for (const char* k : {"speed", "crashed", "offroad", "lane", "target_lane", "on_goal_lane", "cost", "rewards",
                           "time", "step"}) {
       keys_.emplace_back(k);
     }
-    for (const auto& t : terms_) term_keys_.emplace_back(t);
+    for (const auto& t : TermNames(c.reward)) term_keys_.emplace_back(t);
   }
 
   py::tuple Reset(const py::object& seed) {
@@ -170,12 +170,7 @@ class PyEnv {
     sratrl::viz::Scene scene = sratrl::viz::SceneOf(env_);
     scene.action = last_action_;
     scene.reward = last_.reward;
-    sratrl::viz::Image img;
-    try {
-      img = sratrl::viz::Render(scene, {width, height, scale, 0.3, hud});
-    } catch (const InputError& e) {
-      throw py::value_error(e.what());
-    }
+    const sratrl::viz::Image img = sratrl::viz::Render(scene, {width, height, scale, 0.3, hud});  // InputError: ValueError
     py::array_t<std::uint8_t> out({img.height, img.width, 3});
     std::copy(img.rgb.begin(), img.rgb.end(), out.mutable_data());
     return out;
@@ -234,7 +229,6 @@ class PyEnv {
   }
 
   HighwayEnv env_;
-  std::vector<std::string> terms_;
   std::vector<py::str> keys_, term_keys_;  // made once: a dict key from a C string costs ~50 ns per use
   sratrl::env::StepResult last_;
   int last_action_ = -1;

@@ -162,6 +162,9 @@ def test_render_returns_a_frame_with_the_ego_drawn_in_its_colour():
     y = int(round(18 + (150 - 18) / 2 + (lane * 5.0 - 1.5 * 5.0) * 5.5))
     np.testing.assert_array_equal(frame[y, 180], [50, 200, 0])
     np.testing.assert_array_equal(frame, env.render())
+    env.render_size = (8, 150)
+    with pytest.raises(ValueError, match="render size"):
+        env.render()
     with pytest.warns(UserWarning, match="render_mode"):
         assert sratrl.make("lanechange").render() is None
 
