@@ -28,7 +28,7 @@ struct TrainOptions {
   std::string train_config;
   std::string cost_estimate = "all";
   std::string critic_norm = "layer";
-  std::string cost_horizon = "bootstrap";
+  std::string cost_horizon = "episode";
 };
 
 /// Applies a --train-config TOML file to every option the command line did not set (flags override the file), with
@@ -262,6 +262,12 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--lr-beta", t.sac.lr_beta, "mode A: Adam step size of zeta; also the bound on one step of beta")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
+  cmd->add_option("--beta-min", t.sac.beta_min, "mode A: floor of beta against the slack wind-up of zeta (0: none)")
+      ->check(CLI::Range(0.0, 1e3))
+      ->capture_default_str();
+  cmd->add_option("--dual-adam-eps", t.sac.dual_adam_eps, "mode A: Adam epsilon of zeta")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--cost-estimate", o->cost_estimate,
                   "mode A: rows J_c averages over: all | student (SRATRL's D^S rows only)")
       ->check(CLI::IsMember({"all", "student"}))
@@ -277,8 +283,8 @@ Command AddTrain(CLI::App& app) {
       ->check(CLI::IsMember({"none", "layer"}))
       ->capture_default_str();
   cmd->add_option("--cost-horizon", o->cost_horizon,
-                  "SAC family: bootstrap (Q_c through the time limit, b = (d/T)/(1-gamma)) | episode (Q_c of the "
-                  "remaining episode, time as input, J_c at t = 0 against b = d)")
+                  "SAC family: episode (Q_c of the remaining episode, time as input, J_c at t = 0 against b = d) | "
+                  "bootstrap (Q_c through the time limit, b = (d/T)/(1-gamma))")
       ->check(CLI::IsMember({"bootstrap", "episode"}))
       ->capture_default_str();
   cmd->add_option("--lagrange", t.sac.lagrange_mode, "q_budget (mode A) | episode (mode B)")

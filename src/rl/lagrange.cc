@@ -17,11 +17,15 @@ void CheckSize(const std::vector<double>& s, std::size_t n, const char* what) {
 
 // Adam on the dual variable x, in one of two parameterisations:
 //   softplus (WCSAC):  beta = softplus(x), L = beta (limit - J), dL/dx = sigmoid(x) (limit - J);
-//   projected (OmniSafe): lambda = x >= 0, L = -x (J - limit), then x is projected onto [0, max_value].
+//   projected (OmniSafe): lambda = x >= 0, L = -x (J - limit), then x is projected onto [min_value, max_value].
 // Either way x rises while J > limit; one step moves x by at most max_step.
 class AdamDual final : public LagrangeMultiplier {
  public:
-  AdamDual(const LagrangeConfig& c, bool softplus) : LagrangeMultiplier(c), softplus_(softplus), x_(c.init) {
+  AdamDual(const LagrangeConfig& c, bool softplus)
+      : LagrangeMultiplier(c),
+        softplus_(softplus),
+        x_min_(softplus ? (c.min_value > 0 ? std::log(std::expm1(c.min_value)) : -kInf) : c.min_value),
+        x_(std::max(c.init, x_min_)) {
     adam_ = {c.lr, c.adam_eps};
   }
   [[nodiscard]] double value() const override { return softplus_ ? Softplus(x_) : x_; }
@@ -29,7 +33,7 @@ class AdamDual final : public LagrangeMultiplier {
     if (std::isnan(j)) return;
     const double grad = softplus_ ? Sigmoid(x_) * (config_.limit - j) : -(j - config_.limit);
     x_ += std::clamp(adam_.Step(grad), -config_.max_step, config_.max_step);
-    if (!softplus_) x_ = std::clamp(x_, 0.0, config_.max_value);
+    x_ = std::clamp(x_, x_min_, softplus_ ? kInf : config_.max_value);
   }
   [[nodiscard]] std::vector<double> State() const override {
     return {x_, adam_.m, adam_.v, static_cast<double>(adam_.t)};
@@ -43,7 +47,9 @@ class AdamDual final : public LagrangeMultiplier {
   }
 
  private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
   bool softplus_;
+  double x_min_;  // floor of the dual variable: softplus^-1(min_value), or min_value itself
   double x_;
   ScalarAdam adam_;
 };

@@ -57,6 +57,8 @@ LagrangeConfig SacLagConfig::Multiplier() const {
     m.init = init_zeta;
     m.lr = lr_beta;
     m.max_step = lr_beta;
+    m.adam_eps = dual_adam_eps;
+    m.min_value = beta_min;
   } else if (lagrange_mode == "episode") {
     m.rule = LagrangeRule::kProjectedAdam;
     m.cadence = LagrangeCadence::kUpdatePhase;

@@ -148,6 +148,8 @@ struct Trainer::State {
                         {"lr_cost_critic", q.lr_cost_critic},
                         {"lr_alpha", q.lr_alpha},
                         {"lr_beta", q.lr_beta},
+                        {"beta_min", q.beta_min},
+                        {"dual_adam_eps", q.dual_adam_eps},
                         {"polyak", q.polyak},
                         {"target_entropy_scale", q.target_entropy_scale},
                         {"adam_eps", q.adam_eps},

@@ -19,6 +19,7 @@ double Softplus(double x) { return std::log1p(std::exp(x)); }
 
 TEST(QBudgetTest, BudgetIsTheInfiniteHorizonDiscountedCostOfDOverTPerStep) {
   SacLagConfig c;
+  c.episodic_cost = false;  // the bootstrapped critic's budget
   c.cost_limit = 1.0;
   c.episode_steps = 30;
   c.gamma = 0.99;
@@ -70,6 +71,41 @@ TEST(SoftplusAdamTest, OneStepIsBoundedByMaxStepHoweverLargeTheViolation) {
   before = zeta(*free);
   free->Update(1e6);
   EXPECT_GT(zeta(*free) - before, 0.025);
+}
+
+// The wind-up of docs/learning.md (d = 2, seed 0): after 15 epochs of slack zeta had drifted to -14 and, with the
+// networks' Adam eps 1e-4 against a gradient sigma(zeta)(b - J) ~ 1e-7, rose by 0.05 per epoch while the
+// constraint was violated. With mode A's defaults (floor beta >= beta_min, dual eps 1e-8) beta must re-engage
+// within one epoch (4000 gradient steps) of a 5 % violation. Fails with the floor removed (beta_min = 0).
+TEST(SoftplusAdamTest, ReengagesWithinAnEpochOfAViolationAfterALongSlackSpell) {
+  SacLagConfig sac;  // episodic horizon: b = d = 1
+  const LagrangeConfig c = sac.Multiplier();
+  ASSERT_EQ(c.limit, 1.0);
+  auto m = MakeLagrangeMultiplier(c);
+  for (int k = 0; k < 15 * 4000; ++k) m->Update(0.5);  // 15 epochs of slack
+  EXPECT_NEAR(m->value(), sac.beta_min, 1e-12) << "the slack spell ends on the floor";
+  int steps = 0;
+  while (m->value() < 1.0 && steps < 4000) {
+    m->Update(1.05);
+    ++steps;
+  }
+  EXPECT_GE(m->value(), 1.0) << "beta still " << m->value() << " after an epoch of violation";
+  // From zeta = softplus^-1(1e-3) = -6.9 to softplus^-1(1) = 0.54 at <= lr_beta per step takes >= 1490 steps; Adam's
+  // second moment still remembers the slack gradients (1000-step memory), so the first steps are shorter (2391).
+  EXPECT_GE(steps, 1480);
+}
+
+// The measured wind-up itself, reproduced: no floor and the networks' eps 1e-4 (the old mode A) end 15 slack
+// epochs at zeta = -13.9, and then a whole epoch of violation leaves beta below 1e-5.
+TEST(SoftplusAdamTest, WithoutAFloorASlackSpellWindsZetaDownAsMeasuredAndBetaStaysDown) {
+  SacLagConfig sac;
+  sac.beta_min = 0;
+  sac.dual_adam_eps = 1e-4;
+  auto m = MakeLagrangeMultiplier(sac.Multiplier());
+  for (int k = 0; k < 15 * 4000; ++k) m->Update(0.5);
+  EXPECT_NEAR(std::log(std::expm1(m->value())), -13.94, 0.05);
+  for (int k = 0; k < 4000; ++k) m->Update(1.05);
+  EXPECT_LT(m->value(), 1e-5);
 }
 
 TEST(ProjectedAdamTest, RisesAboveTheLimitAndIsProjectedOntoZero) {

@@ -25,6 +25,7 @@ SacLagConfig TinyConfig() {
   c.obs_dim = kObsDim;
   c.hidden = {32, 32};
   c.lr_actor = c.lr_critic = c.lr_cost_critic = 3e-3;
+  c.episodic_cost = false;  // the hand-derived targets here are the bootstrapped, discounted ones
   return c;
 }
 

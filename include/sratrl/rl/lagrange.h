@@ -39,6 +39,10 @@ struct LagrangeConfig {
   // |delta beta| <= max_step too. Infinity: Adam's own step, about lr in the sign direction.
   double max_step = std::numeric_limits<double>::infinity();
   double max_value = std::numeric_limits<double>::infinity();  // projected and PID rules: lambda <= max_value
+  // Adam rules: the multiplier never falls below min_value (softplus: zeta >= softplus^-1(min_value); 0: no floor).
+  // A floor stops the softplus dual winding up during slack: at zeta = -14 its gradient sigma(zeta)(b - J) is
+  // ~1e-6 and it takes epochs to re-engage after a violation (docs/learning.md, "wind-up").
+  double min_value = 0;
   // PID rules.
   double kp = 0, ki = 0, kd = 0;
   std::int64_t d_delay = 10;          // kPid: derivative against the EMA d_delay updates ago

@@ -30,6 +30,10 @@ struct SacLagConfig {
   double lr_alpha = 1e-4;
   double lr_beta = 5e-3;  // mode A dual step (Adam on zeta); one step moves zeta (and beta) by at most lr_beta
   double adam_eps = 1e-4;
+  // Mode A's dual: Adam eps 1e-8 keeps its step ~lr_beta in the sign direction however small sigma(zeta) gets (the
+  // networks' 1e-4 made it ~1e-5 at zeta = -14), and beta >= beta_min bounds the slack wind-up (lagrange.h).
+  double dual_adam_eps = 1e-8;
+  double beta_min = 1e-3;
   double polyak = 0.005;              // tau_p per gradient step
   double target_entropy_scale = 0.5;  // kappa_H: target entropy = kappa_H ln |A|
   double init_log_alpha = 0.0;
@@ -49,11 +53,11 @@ struct SacLagConfig {
   // the trainer updates, e.g. EGPO's PID on takeovers).
   std::string lagrange_mode = "q_budget";
   double cost_limit = 1.0;          // d: allowed expected undiscounted episode cost (docs/learning.md: the sweep)
-  // The cost critic's horizon. false ("bootstrap", the default): Q_c(s, a) bootstraps through the time limit with
-  // gamma, b = QBudget() below. true ("episode", an option): Q_c(s, t/T, a) has the normalised episode time as an
-  // extra input and no bootstrap past the time limit, undiscounted, so Q_c at t = 0 is the expected episode cost
-  // from there; J_c is its mean over the batch's rows with t = 0 and b = d.
-  bool episodic_cost = false;
+  // The cost critic's horizon. true ("episode", the default; docs/learning.md, the d sweep): Q_c(s, t/T, a) has the
+  // normalised episode time as an extra input and no bootstrap past the time limit, undiscounted, so Q_c at t = 0
+  // is the expected episode cost from there; J_c is its mean over the batch's rows with t = 0 and b = d.
+  // false ("bootstrap"): Q_c(s, a) bootstraps through the time limit with gamma, b = QBudget() below.
+  bool episodic_cost = true;
   std::int64_t episode_steps = 30;  // T, for the budget conversion
   double lambda_init = 0.001;       // mode B
   double lambda_lr = 1e-5;          // mode B
