@@ -22,10 +22,6 @@ struct RenderCmdOptions {
   int substeps = 4;
 };
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 /// Pipes raw RGB frames into ffmpeg, which writes `path` (via a temporary name, renamed when ffmpeg succeeds).
 class FfmpegSink {
  public:
@@ -33,7 +29,7 @@ class FfmpegSink {
     if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) {
       throw InputError("ffmpeg not found: it writes the videos (Debian: apt-get install ffmpeg), or pass --out DIR/ for PNG frames");
     }
-    const bool gif = EndsWith(path, ".gif");
+    const bool gif = path.ends_with(".gif");
     if (!gif && (width % 2 != 0 || height % 2 != 0)) throw InputError("an MP4 needs an even --width and --height");
     const std::string codec = gif ? "-vf 'split[a][b];[a]palettegen[p];[b][p]paletteuse' -f gif"
                                   : "-c:v libx264 -pix_fmt yuv420p -movflags +faststart -f mp4";
@@ -67,7 +63,7 @@ class FfmpegSink {
 
 int Run(const RenderCmdOptions& o) {
   const env::RecordedEpisode ep = env::ParseEpisodeJson(ReadFile(o.episode), o.episode);
-  const bool video = EndsWith(o.out, ".mp4") || EndsWith(o.out, ".gif");
+  const bool video = o.out.ends_with(".mp4") || o.out.ends_with(".gif");
   const double fps = ep.config.policy_frequency * o.substeps;  // real time
   std::unique_ptr<FfmpegSink> sink;
   if (video) {
@@ -101,14 +97,7 @@ struct SnapshotOptions {
 };
 
 int RunSnapshots(const SnapshotOptions& o) {
-  if (!o.labels.empty() && o.labels.size() != o.episodes.size()) {
-    throw InputError(fmt::format("{} --label for {} episodes", o.labels.size(), o.episodes.size()));
-  }
-  std::vector<std::pair<std::string, env::RecordedEpisode>> eps;
-  for (std::size_t i = 0; i < o.episodes.size(); ++i) {
-    eps.emplace_back(o.labels.empty() ? std::filesystem::path(o.episodes[i]).stem().string() : o.labels[i],
-                     env::ParseEpisodeJson(ReadFile(o.episodes[i]), o.episodes[i]));
-  }
+  const auto eps = LoadLabelledEpisodes(o.episodes, o.labels);
   viz::WritePng(viz::SnapshotStrip(eps), o.out);
   fmt::print("wrote {} ({} episodes x initial / lane change / final)\n", o.out, eps.size());
   return 0;
@@ -116,11 +105,24 @@ int RunSnapshots(const SnapshotOptions& o) {
 
 }  // namespace
 
+std::vector<std::pair<std::string, env::RecordedEpisode>> LoadLabelledEpisodes(const std::vector<std::string>& files,
+                                                                                const std::vector<std::string>& labels) {
+  if (!labels.empty() && labels.size() != files.size()) {
+    throw InputError(fmt::format("{} --label for {} episodes", labels.size(), files.size()));
+  }
+  std::vector<std::pair<std::string, env::RecordedEpisode>> eps;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    eps.emplace_back(labels.empty() ? std::filesystem::path(files[i]).stem().string() : labels[i],
+                     env::ParseEpisodeJson(ReadFile(files[i]), files[i]));
+  }
+  return eps;
+}
+
 Command AddSnapshots(CLI::App& app) {
   auto o = std::make_shared<SnapshotOptions>();
   CLI::App* cmd = app.add_subcommand("snapshots", "the paper's lane-change snapshots of recorded episodes as one PNG");
   cmd->add_option("episodes", o->episodes, "episode JSON files, one row each")->required();
-  cmd->add_option("--label", o->labels, "a name per episode (default: the file names)");
+  cmd->add_option("--label", o->labels, "a name per episode (default: the file names without .json)");
   cmd->add_option("--out", o->out, "output .png")->required();
   return {cmd, [o] { return RunSnapshots(*o); }};
 }

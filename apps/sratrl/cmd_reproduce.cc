@@ -34,6 +34,7 @@ struct ReproduceOptions {
   std::vector<std::string> methods;
   bool no_ablations = false;
   int jobs = 0;
+  double progress_seconds = 60;
   std::string emit_slurm;
   int stage = -1, job_index = -1;
   bool dry_run = false;
@@ -104,34 +105,48 @@ int RunOne(const Job& job, const std::string& out) {
   return rc;
 }
 
-int RunAll(const std::vector<Job>& jobs, const std::string& out, int parallel) {
+int RunAll(const std::vector<Job>& jobs, const std::string& out, int parallel, double progress_seconds) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   std::set<std::string> done, failed;
-  double total_weight = 0, done_weight = 0, skipped_weight = 0;
+  double pending_weight = 0;  // jobs not done yet
+  double work = 0;            // this process's finished work, in weight
   for (const Job& j : jobs) {
-    total_weight += j.weight;
     if (experiments::JobDone(j, out)) {
       done.insert(j.name);
-      skipped_weight += j.weight;
+    } else {
+      pending_weight += j.weight;
     }
   }
-  done_weight = skipped_weight;
   fmt::print("# {} jobs, {} already done; {} in parallel; logs in {}/runs/*/\n", jobs.size(), done.size(), parallel,
              out);
   std::map<pid_t, const Job*> running;
   const bool tty = isatty(fileno(stdout)) != 0;
+  // Running jobs count with the share they have done (a train job's env steps), so the ETA moves between events;
+  // the share they started with (a resumed run) is not this process's work.
+  std::map<const Job*, double> start_share;
+  std::string last_running;  // a periodic line that would repeat the last one is not printed
   auto progress = [&](const std::string& event) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    const double rate = (done_weight - skipped_weight) / std::max(elapsed, 1e-9);
-    const double eta = rate > 0 ? (total_weight - done_weight) / rate : 0;
+    double partial = 0, remaining = pending_weight;
     std::string names;
-    for (const auto& [pid, j] : running) names += (names.empty() ? "" : ", ") + j->run;
+    for (const auto& [pid, j] : running) {
+      const double share = experiments::JobProgress(*j, out);
+      partial += j->weight * (share - start_share[j]);
+      remaining -= j->weight * share;
+      names += (names.empty() ? "" : ", ") + j->run;
+      if (j->is_train) names += fmt::format(" {:.0f}%", 100 * share);
+    }
+    if (event.empty() && names == last_running) return;
+    last_running = names;
+    const double rate = (work + partial) / std::max(elapsed, 1e-9);
+    const double eta = rate > 0 ? remaining / rate : 0;
     fmt::print("{}[{}/{} done, {:.0f} min elapsed, ETA {}] {}{}{}\n", tty ? "\r" : "", done.size(), jobs.size(),
                elapsed / 60, rate > 0 ? fmt::format("{:.0f} min", eta / 60) : "?", event,
-               names.empty() ? "" : "; running: ", names);
+               names.empty() ? "" : (event.empty() ? "running: " : "; running: "), names);
     std::fflush(stdout);
   };
+  auto last_report = Clock::now();
   while (true) {
     // Launch whatever is ready.
     for (const Job& j : jobs) {
@@ -145,29 +160,41 @@ int RunAll(const std::vector<Job>& jobs, const std::string& out, int parallel) {
       }
       if (blocked) {
         failed.insert(j.name);
+        pending_weight -= j.weight;
         progress("skipped " + j.name + " (a dependency failed)");
         continue;
       }
       if (!ready) continue;
+      start_share[&j] = experiments::JobProgress(j, out);
       running[Spawn(experiments::JobCommand(j, out), out, LogPath(j))] = &j;
     }
     if (running.empty()) break;
     int status = 0;
-    const pid_t pid = wait(&status);
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid < 0) break;
+    if (pid == 0) {  // nothing finished: the running jobs' progress now and then
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      if (std::chrono::duration<double>(Clock::now() - last_report).count() >= progress_seconds) {
+        progress("");
+        last_report = Clock::now();
+      }
+      continue;
+    }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     const Job* j = it->second;
     running.erase(it);
     const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && experiments::JobDone(*j, out);
+    pending_weight -= j->weight;
     if (ok) {
       done.insert(j->name);
-      done_weight += j->weight;
+      work += j->weight * (1 - start_share[j]);
       progress("finished " + j->name);
     } else {
       failed.insert(j->name);
       progress(fmt::format("FAILED {} (see {}/{})", j->name, out, LogPath(*j)));
     }
+    last_report = Clock::now();
   }
   if (!failed.empty()) {
     fmt::print("# {} jobs failed or were skipped:", failed.size());
@@ -219,7 +246,7 @@ int Reproduce(const ReproduceOptions& o) {
   WriteFileAtomic(o.out + "/programme.json", programme.dump(2) + "\n");
   const int parallel = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto t0 = std::chrono::steady_clock::now();
-  const int rc = RunAll(jobs, o.out, parallel);
+  const int rc = RunAll(jobs, o.out, parallel, o.progress_seconds);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string report = experiments::WriteReport(o.out, ReportOptionsFor(command));
   fmt::print("# programme wall time {:.1f} min\nreport: {}\n", wall / 60, report);
@@ -245,6 +272,9 @@ Command AddReproduce(CLI::App& app) {
       ->delimiter(',');
   cmd->add_flag("--no-ablations", o->no_ablations, "skip the ablations and the r* sensitivity");
   cmd->add_option("--jobs", o->jobs, "jobs in parallel (default: the number of cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--progress-seconds", o->progress_seconds, "print the running jobs' progress this often")
+      ->check(CLI::Range(0.1, 86400.0))
+      ->capture_default_str();
   cmd->add_option("--emit-slurm", o->emit_slurm, "write Slurm array scripts to this folder instead of running");
   cmd->add_option("--stage", o->stage, "with --job-index: run one job of this stage (Slurm array tasks)")
       ->check(CLI::Range(0, 2));

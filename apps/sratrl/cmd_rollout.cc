@@ -43,7 +43,8 @@ int Run(const RolloutOptions& o) {
     e.Reset(seed, obs.data());
     policy->BeginEpisode(seed);
     std::unique_ptr<env::EpisodeRecorder> rec;
-    if ((!o.json_out.empty() && ep == o.record_episode) || ep < o.record) {
+    const bool to_json_out = !o.json_out.empty() && ep == o.record_episode;
+    if (to_json_out || ep < o.record) {
       rec = std::make_unique<env::EpisodeRecorder>(e);
       rec->Record(e, -1, nullptr);
     }
@@ -69,7 +70,7 @@ int Run(const RolloutOptions& o) {
     sum_speed += mean_v;
     crashes += r.info.crashed ? 1 : 0;
     goals += r.info.on_goal_lane && !r.info.crashed ? 1 : 0;
-    if (rec && !o.json_out.empty() && ep == o.record_episode) {
+    if (to_json_out) {
       WriteFileAtomic(o.json_out, rec->Dump());
       fmt::print("# wrote episode {} to {}\n", ep, o.json_out);
     }

@@ -48,15 +48,8 @@ nlohmann::json ViewerEpisode(const env::RecordedEpisode& ep, const std::string& 
 
 int Run(const ViewOptions& o) {
   if (o.episodes.empty() || o.episodes.size() > 2) throw InputError("give one or two episode files");
-  if (!o.labels.empty() && o.labels.size() != o.episodes.size()) {
-    throw InputError(fmt::format("{} --label for {} episodes", o.labels.size(), o.episodes.size()));
-  }
   nlohmann::json all = nlohmann::json::array();
-  for (std::size_t i = 0; i < o.episodes.size(); ++i) {
-    const auto ep = env::ParseEpisodeJson(ReadFile(o.episodes[i]), o.episodes[i]);
-    all.push_back(ViewerEpisode(ep, o.labels.empty() ? std::filesystem::path(o.episodes[i]).filename().string()
-                                                     : o.labels[i]));
-  }
+  for (const auto& [label, ep] : LoadLabelledEpisodes(o.episodes, o.labels)) all.push_back(ViewerEpisode(ep, label));
   // Inside <script>, "</" could close the element early: JSON allows writing it as "<\/".
   std::string data = all.dump();
   for (std::size_t p = 0; (p = data.find("</", p)) != std::string::npos; p += 3) data.replace(p, 2, "<\\/");
@@ -79,7 +72,7 @@ Command AddView(CLI::App& app) {
   cmd->add_option("episodes", o->episodes, "episode JSON files (rollout/eval --record); a second one plays alongside")
       ->required()
       ->expected(1, 2);
-  cmd->add_option("--label", o->labels, "a name per episode (default: the file names)");
+  cmd->add_option("--label", o->labels, "a name per episode (default: the file names without .json)");
   cmd->add_option("--out", o->out, "output .html")->required();
   return {cmd, [o] { return Run(*o); }};
 }

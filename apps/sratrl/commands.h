@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sratrl/env/config.h"
+#include "sratrl/env/episode_json.h"
 
 namespace sratrl::cli {
 
@@ -27,6 +28,10 @@ struct EnvOptions {
   void Register(CLI::App* cmd, const std::string& default_scenario);
   [[nodiscard]] env::EnvConfig Resolve() const;
 };
+
+/// Episode recordings named by their --label (default: each file's stem); InputError when the counts differ.
+[[nodiscard]] std::vector<std::pair<std::string, env::RecordedEpisode>> LoadLabelledEpisodes(
+    const std::vector<std::string>& files, const std::vector<std::string>& labels);
 
 /// A nested subcommand (e.g. `bench sac`).
 using SubCommand = Command;

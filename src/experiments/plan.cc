@@ -1,5 +1,7 @@
 #include "sratrl/experiments/plan.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -190,6 +192,12 @@ std::vector<Job> Plan(const Budget& b) {
 bool JobDone(const Job& job, const std::string& out_dir) {
   if (job.is_train) return LastEnvSteps(out_dir + "/runs/" + job.run + "/metrics.csv") >= job.steps;
   return std::filesystem::exists(out_dir + "/" + job.output);
+}
+
+double JobProgress(const Job& job, const std::string& out_dir) {
+  if (!job.is_train) return JobDone(job, out_dir) ? 1.0 : 0.0;
+  const std::int64_t steps = LastEnvSteps(out_dir + "/runs/" + job.run + "/metrics.csv");
+  return std::clamp(static_cast<double>(steps) / static_cast<double>(std::max<std::int64_t>(job.steps, 1)), 0.0, 1.0);
 }
 
 bool JobResumable(const Job& job, const std::string& out_dir) {

@@ -341,23 +341,17 @@ Cell FinalCell(const std::vector<RunData>& runs, const std::string& variant, con
 /// The paper's lane-change snapshots at one density: the expert and each method's lowest-seed run on the first
 /// evaluation episode (recorded by `eval --record 1`), one row each. Returns the figure's name, or "" when no run
 /// has a recording (older programmes).
-std::string DrawSnapshots(const std::string& dir, const std::string& density) {
+std::string DrawSnapshots(const std::string& dir, const std::vector<RunData>& runs, const std::string& density) {
   std::vector<std::pair<std::string, env::RecordedEpisode>> rows;
   for (const char* variant : {"scripted-expert", "sratrl", "sac-lag", "ppo-lag", "egpo", "ft"}) {
-    std::vector<fs::path> candidates;  // runs/<variant> or runs/<variant>_s<seed>, lowest seed first
-    std::error_code ec;
-    for (const auto& entry : fs::directory_iterator(dir + "/runs", ec)) {
-      const std::string name = entry.path().filename().string();
-      if (name == variant || (name.rfind(std::string(variant) + "_s", 0) == 0 &&
-                              name.find_first_not_of("0123456789", std::string(variant).size() + 2) == std::string::npos)) {
-        candidates.push_back(entry.path());
-      }
+    std::vector<const RunData*> candidates;  // lowest seed first
+    for (const RunData& r : runs) {
+      if (r.variant == variant) candidates.push_back(&r);
     }
-    std::sort(candidates.begin(), candidates.end(), [](const fs::path& a, const fs::path& b) {
-      return a.string().size() != b.string().size() ? a.string().size() < b.string().size() : a < b;
-    });
-    for (const auto& run : candidates) {
-      const fs::path folder = run / ("eval_lanechange_" + density + "_episodes");
+    std::sort(candidates.begin(), candidates.end(), [](const RunData* a, const RunData* b) { return a->seed < b->seed; });
+    std::error_code ec;
+    for (const RunData* run : candidates) {
+      const fs::path folder = fs::path(dir) / "runs" / run->name / ("eval_lanechange_" + density + "_episodes");
       std::vector<fs::path> files;
       for (const auto& f : fs::directory_iterator(folder, ec)) {
         if (f.path().extension() == ".json") files.push_back(f.path());
@@ -463,7 +457,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   }
   bool snapshots_header = false;
   for (const char* d : {"low", "medium", "high"}) {
-    const std::string name = DrawSnapshots(dir, d);
+    const std::string name = DrawSnapshots(dir, runs, d);
     if (name.empty()) continue;
     if (!snapshots_header) {
       md += "## Lane-change snapshots (the paper's comparative visualisation figure)\n\nThe first evaluation episode (the same env seed for "

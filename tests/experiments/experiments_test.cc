@@ -71,7 +71,7 @@ TEST(PlanTest, BudgetsScaleAndBadNamesAreInputErrors) {
   EXPECT_THROW(Plan(b), InputError);
 }
 
-TEST(PlanTest, TrainJobsAreDoneAtTheirStepCountAndResumeFromACheckpoint) {
+TEST(PlanTest, TrainJobsAreDoneAtTheirStepCountShowTheirShareAndResumeFromACheckpoint) {
   const std::string out = TempDir("done");
   Job j;
   j.is_train = true;
@@ -79,14 +79,19 @@ TEST(PlanTest, TrainJobsAreDoneAtTheirStepCountAndResumeFromACheckpoint) {
   j.steps = 200;
   j.args = {"train", "--out", "runs/x_s0"};
   EXPECT_FALSE(JobDone(j, out));
+  EXPECT_EQ(JobProgress(j, out), 0.0);
   EXPECT_EQ(JobCommand(j, out).back(), "runs/x_s0") << "nothing to resume";
   fs::create_directories(out + "/runs/x_s0");
+  WriteFileAtomic(out + "/runs/x_s0/metrics.csv", "epoch,env_steps\n");
+  EXPECT_EQ(JobProgress(j, out), 0.0) << "the header only";
   WriteFileAtomic(out + "/runs/x_s0/metrics.csv", "epoch,env_steps\n1,100\n");
   WriteFileAtomic(out + "/runs/x_s0/checkpoint.pt", "");
   EXPECT_FALSE(JobDone(j, out));
+  EXPECT_EQ(JobProgress(j, out), 0.5) << "reproduce prints the running jobs' share";
   EXPECT_EQ(JobCommand(j, out).back(), "--resume");
   WriteFileAtomic(out + "/runs/x_s0/metrics.csv", "epoch,env_steps\n1,100\n2,200\n");
   EXPECT_TRUE(JobDone(j, out));
+  EXPECT_EQ(JobProgress(j, out), 1.0);
   EXPECT_EQ(RunVariant("sratrl-no-ci-rs_s12"), "sratrl-no-ci-rs");
 }
 

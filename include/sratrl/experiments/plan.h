@@ -46,6 +46,8 @@ struct Job {
 /// Whether a job's output is complete in `out_dir`, and whether a train job has a checkpoint to resume.
 [[nodiscard]] bool JobDone(const Job& job, const std::string& out_dir);
 [[nodiscard]] bool JobResumable(const Job& job, const std::string& out_dir);
+/// How far a job is, in [0, 1]: a train job's env steps in metrics.csv over its steps; an eval job 0 or 1.
+[[nodiscard]] double JobProgress(const Job& job, const std::string& out_dir);
 /// The arguments to run now: the job's own, with --resume when a partial run exists.
 [[nodiscard]] std::vector<std::string> JobCommand(const Job& job, const std::string& out_dir);
 
