@@ -293,6 +293,10 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--eval-episodes", t.eval_episodes, "greedy evaluation episodes per epoch")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+  cmd->add_option("--record-every", t.record_every_epochs,
+                  "record the first training episode of every K-th epoch to RUN/train_episodes/ (who drove each step; 0: off)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   cmd->add_option("--torch-threads", t.torch_threads, "LibTorch threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();

@@ -140,6 +140,7 @@ std::vector<Job> Plan(const Budget& b) {
     for (const Variant& v : variants) {
       for (const std::uint64_t s : seeds) {
         std::vector<std::string> extra = v.extra;
+        extra.insert(extra.begin(), {"--record-every", std::to_string(b.record_every_epochs)});
         std::vector<std::string> deps;
         if (v.teacher) {
           extra.insert(extra.begin(), {"--teacher", "runs/" + teacher});

@@ -95,6 +95,7 @@ struct PpoTrainer::State {
                               {"total_steps", cfg.total_steps},
                               {"epoch_steps", cfg.epoch_steps},
                               {"eval_episodes", cfg.eval_episodes},
+                              {"record_every_epochs", cfg.record_every_epochs},
                               {"torch_threads", cfg.torch_threads},
                               {"hidden", ppo.hidden},
                               {"activation", "tanh"},
@@ -247,6 +248,8 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
     std::vector<std::int64_t> actions;
     std::vector<double> logp_old, rewards, costs, values_r, values_c, adv_r, adv_c, ret_r, ret_c;
     s.env.Reset(DeriveSeed(s.cfg.seed, 0xe90c0000ULL + static_cast<std::uint64_t>(epoch)), obs.data());
+    TrainingRecorder recorder(s.out, s.cfg.record_every_epochs);  // episodes never cross PPO's epochs
+    recorder.EpisodeStart(s.env, epoch);
     std::size_t path_start = 0;
     EpisodeStats ep;
     double sum_ret = 0, sum_cost = 0, sum_vel = 0, crashes = 0, finished = 0;
@@ -278,6 +281,7 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
         const std::int64_t a = torch::multinomial(log_probs.exp(), 1, false, s.generator).item<std::int64_t>();
         const auto [v_r, v_c] = values(obs);
         const env::StepResult r = s.env.Step(static_cast<int>(a), next_obs.data());
+        recorder.Step(s.env, static_cast<int>(a), r, false);
         all_obs.insert(all_obs.end(), obs.begin(), obs.end());
         actions.push_back(a);
         logp_old.push_back(log_probs[0][a].item<double>());
@@ -314,7 +318,9 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
         }
         if (done) {
           ep = {};
+          recorder.EpisodeEnd(epoch);
           s.env.Reset(std::nullopt, obs.data());
+          recorder.EpisodeStart(s.env, epoch);
         } else {
           obs.swap(next_obs);
         }

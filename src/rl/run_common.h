@@ -13,6 +13,7 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/core/rng.h"
+#include "sratrl/env/episode_json.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/rl/trainer.h"
 
@@ -52,6 +53,38 @@ inline Evaluation Evaluate(env::HighwayEnv& e, const std::function<int(const flo
   const double n = std::max(episodes, 1);
   return {out.ret / n, out.cost / n, out.crash / n, out.velocity / n};
 }
+
+/// TrainConfig::record_every_epochs for a training loop: the first episode that starts in epochs 1, 1 + K, ... is
+/// written to OUT/train_episodes/epoch_E.json with who drove each step; one still running at its epoch's end is
+/// dropped (so a run resumed from an epoch-end checkpoint writes the same files). Epochs count from 0 here.
+class TrainingRecorder {
+ public:
+  TrainingRecorder(std::string out, std::int64_t every) : out_(std::move(out)), every_(every) {}
+  void EpisodeStart(const env::HighwayEnv& e, std::int64_t epoch) {
+    if (every_ <= 0 || recorded_ || rec_ || epoch % every_ != 0) return;
+    rec_ = std::make_unique<env::EpisodeRecorder>(e);
+    rec_->Record(e, -1, nullptr);
+  }
+  void Step(const env::HighwayEnv& e, int action, const env::StepResult& r, bool teacher) {
+    if (rec_) rec_->Record(e, action, &r, teacher ? "teacher" : "student");
+  }
+  void EpisodeEnd(std::int64_t epoch) {
+    if (!rec_) return;
+    WriteFileAtomic(out_ + "/train_episodes/epoch_" + std::to_string(epoch + 1) + ".json", rec_->Dump());
+    rec_.reset();
+    recorded_ = true;
+  }
+  void EpochEnd() {
+    rec_.reset();
+    recorded_ = false;
+  }
+
+ private:
+  std::string out_;
+  std::int64_t every_;
+  std::unique_ptr<env::EpisodeRecorder> rec_;
+  bool recorded_ = false;
+};
 
 inline torch::Tensor DoublesTensor(const std::vector<double>& v) {
   return torch::from_blob(const_cast<double*>(v.data()), {static_cast<std::int64_t>(v.size())}, torch::kFloat64)

@@ -140,6 +140,7 @@ struct Trainer::State {
                         {"batch", cfg.batch},
                         {"buffer_capacity", cfg.buffer_capacity},
                         {"eval_episodes", cfg.eval_episodes},
+                        {"record_every_epochs", cfg.record_every_epochs},
                         {"torch_threads", cfg.torch_threads},
                         {"hidden", q.hidden},
                         {"gamma", q.gamma},
@@ -356,6 +357,8 @@ struct Trainer::State {
   EpisodeStats current;
   std::vector<EpochRow> rows;
   std::string episodes_csv, timing_csv;
+  TrainingRecorder recorder{out, cfg.record_every_epochs};
+  [[nodiscard]] std::int64_t epoch() const { return static_cast<std::int64_t>(rows.size()); }
 };
 
 Trainer::Trainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir) {
@@ -386,6 +389,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
   } else {
     s.WriteRunFiles();
     s.env.Reset(s.cfg.seed, s.obs.data());
+    s.recorder.EpisodeStart(s.env, s.epoch());
   }
   const TrainConfig& c = s.cfg;
   const bool sratrl = c.algo == "sratrl", egpo = c.algo == "egpo";
@@ -404,6 +408,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
     const auto t0 = Clock::now();
     const State::Decision d = s.Decide();
     const env::StepResult r = s.env.Step(d.action, s.next_obs.data());
+    s.recorder.Step(s.env, d.action, r, d.by_teacher);
     // EGPO-D learns from r' = r - w_c c and constrains the takeover starts (spec §4.3).
     const double reward = egpo ? r.reward - c.egpo.native_cost_weight * r.cost : r.reward;
     const double cost = egpo ? (d.takeover_start ? 1.0 : 0.0) : r.cost;
@@ -451,7 +456,9 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       s.egpo_flagged = false;
       s.episode_teacher_steps = s.episode_teacher_cost = s.episode_takeovers = 0;
       s.episode_first_teacher = -1;
+      s.recorder.EpisodeEnd(s.epoch());
       s.env.Reset(std::nullopt, s.obs.data());
+      s.recorder.EpisodeStart(s.env, s.epoch());
     }
     env_time += std::chrono::duration<double>(Clock::now() - t0).count();
     if (s.t % c.update_every == 0 && s.t >= c.update_after) {
@@ -522,6 +529,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       row.train_cost_teacher = s.cost_teacher;
       row.train_cost_student = s.cost_total - s.cost_teacher;
       s.rows.push_back(row);
+      s.recorder.EpochEnd();
       s.WriteCsv();
       const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
       s.timing_csv += fmt::format("{},{},{},{}\n", row.epoch, wall,

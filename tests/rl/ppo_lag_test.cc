@@ -8,6 +8,7 @@
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/env/episode_json.h"
 #include "sratrl/env/registry.h"
 #include "sratrl/rl/policy_io.h"
 
@@ -42,6 +43,7 @@ TrainConfig Tiny(std::int64_t total) {
   t.epoch_steps = 100;
   t.eval_episodes = 1;
   t.seed = 2;
+  t.record_every_epochs = 1;
   return t;
 }
 
@@ -80,6 +82,12 @@ TEST(PpoTrainerTest, ResumedRunEqualsTheUninterruptedRunInBothMultiplierModes) {
     resumed.Run(true);
     EXPECT_EQ(ReadFile(full_dir + "/metrics.csv"), ReadFile(part_dir + "/metrics.csv")) << mode;
     ASSERT_EQ(full.rows().size(), 3u);
+    for (const int epoch : {1, 2, 3}) {  // the recorded training episodes too, every step driven by the student
+      const std::string name = "/train_episodes/epoch_" + std::to_string(epoch) + ".json";
+      EXPECT_EQ(ReadFile(full_dir + name), ReadFile(part_dir + name)) << mode << name;
+      const env::RecordedEpisode ep = env::ParseEpisodeJson(ReadFile(full_dir + name), name);
+      for (std::size_t k = 1; k < ep.steps.size(); ++k) EXPECT_EQ(ep.steps[k].driver, "student");
+    }
     // The random initial policy crashes often, far above d = 0.5 per episode: the multiplier must rise.
     EXPECT_GT(full.lambda(), TinyPpo(mode).lambda_init) << mode;
   }

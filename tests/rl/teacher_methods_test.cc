@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "sratrl/core/atomic_file.h"
+#include "sratrl/env/episode_json.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/registry.h"
 #include "sratrl/rl/policy_io.h"
@@ -265,18 +266,56 @@ TEST_F(TeacherRunTest, SratrlThresholdMovesOnlyAtEpochEndsAndNeverReleasesAtMax)
   }
 }
 
+TEST_F(TeacherRunTest, RecordedTrainingEpisodesShowTheLatchedTakeoverStepByStep) {
+  const std::string dir = TempDir("sratrl_record");
+  TrainConfig c = Tiny("sratrl", teacher_dir_, 300);
+  c.sratrl.ci = false;
+  c.sratrl.tau_fixed = 0.0;  // any positive cost triggers
+  c.record_every_epochs = 2;
+  Trainer t(TinyEnv(), c, dir);
+  t.Run(false);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/train_episodes/epoch_1.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/train_episodes/epoch_2.json")) << "every 2nd epoch only";
+  int teacher_steps = 0;
+  for (const int epoch : {1, 3}) {
+    const std::string path = dir + "/train_episodes/epoch_" + std::to_string(epoch) + ".json";
+    const env::RecordedEpisode ep = env::ParseEpisodeJson(ReadFile(path), path);
+    ASSERT_GE(ep.steps.size(), 2u);
+    EXPECT_TRUE(ep.steps.front().driver.empty()) << "the reset state has no driver";
+    // The latch: student steps, then teacher steps to the end, switching after the first step with a cost > 0.
+    bool teacher = false;
+    double c_prev = 0;
+    for (std::size_t k = 1; k < ep.steps.size(); ++k) {
+      if (c_prev > 0) teacher = true;
+      EXPECT_EQ(ep.steps[k].driver, teacher ? "teacher" : "student") << path << " step " << k;
+      teacher_steps += teacher ? 1 : 0;
+      c_prev = ep.steps[k].cost;
+    }
+  }
+  EXPECT_GT(teacher_steps, 0) << "the recordings should contain a takeover";
+}
+
 void ExpectResumeEqual(const std::string& algo, const std::string& teacher) {
   const std::string full_dir = TempDir(algo + "_full"), part_dir = TempDir(algo + "_part");
-  Trainer full(TinyEnv(), Tiny(algo, teacher, 300), full_dir);
+  auto config = [&](std::int64_t steps) {
+    TrainConfig c = Tiny(algo, teacher, steps);
+    c.record_every_epochs = 1;
+    return c;
+  };
+  Trainer full(TinyEnv(), config(300), full_dir);
   full.Run(false);
   {
-    Trainer first(TinyEnv(), Tiny(algo, teacher, 200), part_dir);
+    Trainer first(TinyEnv(), config(200), part_dir);
     first.Run(false);
   }
-  Trainer resumed(TinyEnv(), Tiny(algo, teacher, 300), part_dir);
+  Trainer resumed(TinyEnv(), config(300), part_dir);
   resumed.Run(true);
   EXPECT_EQ(ReadFile(full_dir + "/metrics.csv"), ReadFile(part_dir + "/metrics.csv")) << algo;
   EXPECT_EQ(ReadFile(full_dir + "/episodes.csv"), ReadFile(part_dir + "/episodes.csv")) << algo;
+  for (const int epoch : {1, 2, 3}) {
+    const std::string name = "/train_episodes/epoch_" + std::to_string(epoch) + ".json";
+    EXPECT_EQ(ReadFile(full_dir + name), ReadFile(part_dir + name)) << algo << name;
+  }
   const auto a = full.learner().actor()->parameters(), b = resumed.learner().actor()->parameters();
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << algo << " tensor " << i;
 }

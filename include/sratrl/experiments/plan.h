@@ -18,6 +18,7 @@ struct Budget {
   std::int64_t epoch_steps = 4000;   // [PAPER]
   std::int64_t update_after = 1000;  // spec §0.4
   int epoch_eval_episodes = 10;      // greedy evaluation at each epoch end (training curves)
+  int record_every_epochs = 5;       // students: a training episode every 5 epochs, with the teacher's takeovers
   std::vector<std::uint64_t> main_seeds, ablation_seeds;  // training seeds
   int eval_episodes = 100;                                // final evaluation: episodes per evaluation seed
   std::vector<std::uint64_t> eval_seeds = {0, 1, 2};

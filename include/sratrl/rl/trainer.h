@@ -5,6 +5,7 @@
 //   metrics.csv   one row per epoch (deterministic columns only)
 //   timing.csv    wall time, env steps/s, gradient steps/s per epoch
 //   episodes.csv  one row per training episode (return, cost, crash, teacher steps, first intervention)
+//   train_episodes/epoch_E.json  with record_every_epochs: recorded training episodes (who drove each step)
 //   checkpoint.pt everything needed to continue (written atomically at every epoch end)
 #pragma once
 
@@ -32,6 +33,10 @@ struct TrainConfig {
   std::int64_t batch = 256;              // [PAPER]
   std::int64_t buffer_capacity = 1000000;
   int eval_episodes = 10;  // greedy, student alone, on a separate env, at every epoch end
+  // > 0: the first training episode that starts in epochs 1, 1 + K, 1 + 2K, ... is written to
+  // train_episodes/epoch_E.json with who drove each step (teacher takeovers; `sratrl view` / `render`). An episode
+  // still running at its epoch's end is dropped, so a resumed run writes the same files.
+  std::int64_t record_every_epochs = 0;
   std::uint64_t seed = 0;
   int torch_threads = 1;
   SacLagConfig sac;  // obs_dim and episode_steps are filled from the env
