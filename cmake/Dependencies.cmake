@@ -8,6 +8,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(SLEEF REQUIRED IMPORTED_TARGET sleef)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # viz: scene drawing
+find_package(pugixml REQUIRED)  # ngsim: CommonRoad XML (libpugixml-dev)
 if(SRATRL_WITH_TORCH)
   find_package(Torch REQUIRED)  # Debian's libtorch-dev (with libopenblas0-openmp, see scripts/install-deps.sh)
 endif()

@@ -10,7 +10,8 @@ PACKAGES=(
   # Figures of `sratrl report`.
   python3 python3-matplotlib
   # Scene drawing (render(), videos) and the Python package with its tests; python3-torch for load_policy.
-  libcairo2-dev ffmpeg python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
+  # pugixml reads the CommonRoad XML of the NGSIM replay.
+  libcairo2-dev libpugixml-dev ffmpeg python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
   # The HTML viewer is tested in a real headless browser.
   chromium
 )
