@@ -22,7 +22,7 @@ target_link_libraries(sratrl_env PUBLIC sratrl_sim PRIVATE fmt::fmt PkgConfig::T
 sratrl_target_options(sratrl_env)
 
 # ngsim: recorded US-101 traffic (CommonRoad XML via pugixml); data only, below the replay scenario.
-add_library(sratrl_ngsim ngsim/commonroad.cc)
+add_library(sratrl_ngsim ngsim/commonroad.cc ngsim/raw.cc)
 add_library(sratrl::ngsim ALIAS sratrl_ngsim)
 target_link_libraries(sratrl_ngsim PUBLIC sratrl_core PRIVATE pugixml::pugixml fmt::fmt)
 sratrl_target_options(sratrl_ngsim)
