@@ -21,10 +21,11 @@ add_library(sratrl::env ALIAS sratrl_env)
 target_link_libraries(sratrl_env PUBLIC sratrl_sim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl_env)
 
-# ngsim: recorded US-101 traffic (CommonRoad XML via pugixml); data only, below the replay scenario.
-add_library(sratrl_ngsim ngsim/commonroad.cc ngsim/raw.cc)
+# ngsim: recorded US-101 traffic (CommonRoad XML via pugixml, raw NGSIM columns) and the car-following check on
+# the simulator's IDM; below env, which will replay it.
+add_library(sratrl_ngsim ngsim/commonroad.cc ngsim/raw.cc ngsim/car_following.cc)
 add_library(sratrl::ngsim ALIAS sratrl_ngsim)
-target_link_libraries(sratrl_ngsim PUBLIC sratrl_core PRIVATE pugixml::pugixml fmt::fmt)
+target_link_libraries(sratrl_ngsim PUBLIC sratrl_sim PRIVATE pugixml::pugixml fmt::fmt)
 sratrl_target_options(sratrl_ngsim)
 
 # viz: scenes drawn with cairo (render(), episode videos, the report's snapshots); below rl, no LibTorch.

@@ -2,6 +2,7 @@
 // conversion and frame on hand-checked rows, lane mapping, the three file variants giving the same tracks,
 // duplicates and unsorted rows, periods, smoothing, and errors that name the file and the line.
 #include "sratrl/ngsim/raw.h"
+#include "sratrl/ngsim/car_following.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -194,6 +195,47 @@ TEST(NgsimRawTest, SavitzkyGolayKeepsCubicsExactlyAndSmoothingCutsTheImplausible
   std::printf("share of |a| > 3 m/s^2: raw positions %.3f, Savitzky-Golay(21,3) %.3f\n", before, after);
   EXPECT_GT(before, 0.15) << "docs/ngsim.md: 21.5 % from raw finite differences";
   EXPECT_LT(after, before / 3);
+}
+
+// docs/ngsim.md §7: the follower (12) behind the replayed leader (9) under the simulator's IDM, against the
+// recording: 77.9 s with a real stop-and-go. Measured (docs/ngsim-replay.md): with highway-env's IDM (T = 1.5 s,
+// d0 = 10 m centre to centre) the follower tracks the speeds (RMSE ~1 m/s) and never collides, but keeps about
+// 1.7 times the recorded gap (these drivers follow at ~0.8 s); with T = 0.8 s the gap error falls by ~40 %.
+// SRATRL_FOLLOWING_CSV=FILE writes the default trace.
+TEST(NgsimRawTest, IdmBehindTheReplayedLeaderIsCollisionFreeTracksTheSpeedAndKeepsALongerGap) {
+  const RawData d = LoadNgsimRaw(testing::SharedPath(kPair));
+  const FollowingTrace t = FollowRecordedLeader(d.tracks[0], d.tracks[1]);
+  ASSERT_EQ(t.samples.size(), 780u);
+  EXPECT_FALSE(t.collided);
+  EXPECT_GT(t.min_simulated_gap, 1.0);
+  EXPECT_GT(t.min_recorded_gap, 0.0);
+  double min_recorded_speed = 1e9, sim_gap = 0, rec_gap = 0;
+  for (const auto& s : t.samples) {
+    min_recorded_speed = std::min(min_recorded_speed, s.recorded_speed);
+    sim_gap += s.simulated_gap;
+    rec_gap += s.recorded_gap;
+  }
+  EXPECT_LT(min_recorded_speed, 0.1) << "the follower comes to a full stop in the recording";
+  EXPECT_LT(t.speed_rmse, 1.5);
+  EXPECT_GT(sim_gap / rec_gap, 1.3) << "IDM's T = 1.5 s is a longer headway than these drivers keep";
+  sim::IdmParams close;
+  close.time_wanted = 0.8;
+  const FollowingTrace c = FollowRecordedLeader(d.tracks[0], d.tracks[1], close);
+  EXPECT_FALSE(c.collided);
+  EXPECT_LT(c.gap_rmse, 0.7 * t.gap_rmse);
+  std::printf("IDM follower, T = 1.5 s: gap RMSE %.2f m, speed RMSE %.2f m/s, min gap %.2f m (recorded %.2f m), mean "
+              "gap %.2f m (recorded %.2f m)\n", t.gap_rmse, t.speed_rmse, t.min_simulated_gap, t.min_recorded_gap,
+              sim_gap / 780, rec_gap / 780);
+  std::printf("IDM follower, T = 0.8 s: gap RMSE %.2f m, speed RMSE %.2f m/s, min gap %.2f m\n", c.gap_rmse,
+              c.speed_rmse, c.min_simulated_gap);
+  if (const char* out = std::getenv("SRATRL_FOLLOWING_CSV")) {
+    std::string csv = "time,recorded_gap,simulated_gap,recorded_speed,simulated_speed\n";
+    for (const auto& s : t.samples) {
+      csv += fmt::format("{},{},{},{},{}\n", s.time, s.recorded_gap, s.simulated_gap, s.recorded_speed, s.simulated_speed);
+    }
+    WriteFileAtomic(out, csv);
+  }
+  EXPECT_THROW((void)FollowRecordedLeader(d.tracks[0], RawTrack{}), InputError);
 }
 
 std::string ErrorOf(const std::string& text) {
