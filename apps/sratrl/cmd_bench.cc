@@ -124,15 +124,15 @@ Command AddBench(CLI::App& app) {
   sim->add_option("--vehicles", o->vehicles, "IDM cars besides the ego (highway-env traffic)");
   sim->add_option("--sim-hz", o->sim_hz, "simulation frequency [Hz]");
   sim->add_option("--policy-hz", o->policy_hz, "policy frequency [Hz]");
-  sim->add_option("--threads", o->threads, "worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+  sim->add_option("--threads", o->threads, "worker threads")->check(Range(1, 256))->capture_default_str();
   sim->add_option("--envs", o->envs, "environments (default 1 on one thread, 8 per thread otherwise)");
   sim->add_option("--seconds", o->seconds, "seconds per repeat")
-      ->check(CLI::Range(0.01, 3600.0))
+      ->check(Range(0.01, 3600.0))
       ->capture_default_str();
   sim->add_option("--repeats", o->repeats, "repeats (the median is reported)")
-      ->check(CLI::Range(1, 100))
+      ->check(Range(1, 100))
       ->capture_default_str();
-  sim->add_option("--seed", o->seed, "seed")->capture_default_str();
+  sim->add_option("--seed", o->seed, "seed")->check(SeedValue())->capture_default_str();
 #ifdef SRATRL_WITH_TORCH
   const SubCommand sac = AddBenchSac(cmd);
 #else

@@ -101,15 +101,15 @@ SubCommand AddBenchSac(CLI::App* bench) {
   auto o = std::make_shared<BenchSacOptions>();
   CLI::App* cmd = bench->add_subcommand("sac", "SAC-Lag gradient step time vs its FLOP floor, policy latency");
   cmd->add_option("--hidden", o->hidden, "hidden width (two layers)")
-      ->check(CLI::Range(1, 8192))
+      ->check(Range(1, 8192))
       ->capture_default_str();
-  cmd->add_option("--batch", o->batch, "minibatch size")->check(CLI::Range(1, 65536))->capture_default_str();
-  cmd->add_option("--threads", o->threads, "torch threads")->check(CLI::Range(1, 256))->capture_default_str();
+  cmd->add_option("--batch", o->batch, "minibatch size")->check(Range(1, 65536))->capture_default_str();
+  cmd->add_option("--threads", o->threads, "torch threads")->check(Range(1, 256))->capture_default_str();
   cmd->add_option("--seconds", o->seconds, "seconds per repeat")
-      ->check(CLI::Range(0.01, 3600.0))
+      ->check(Range(0.01, 3600.0))
       ->capture_default_str();
   cmd->add_option("--repeats", o->repeats, "repeats (the median is reported)")
-      ->check(CLI::Range(1, 100))
+      ->check(Range(1, 100))
       ->capture_default_str();
   cmd->add_option("--critic-norm", o->critic_norm, "none | layer (the critics' LayerNorm, as in train)")
       ->check(CLI::IsMember({"none", "layer"}))

@@ -3,6 +3,7 @@
 
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
+#include "sratrl/core/check.h"
 #include "sratrl/env/episode_json.h"
 
 namespace sratrl::cli {
@@ -17,10 +18,20 @@ struct CompareOptions {
 
 int Run(const CompareOptions& o) {
   double worst = 0;
+  int bad_files = 0;
   for (const std::string& file : o.files) {
-    const std::string text = ReadFile(file);
-    for (const bool from_seed : {false, true}) {
-      const env::CaseComparison c = env::CompareHighwayEnvCase(text, from_seed, o.math);
+    // A bad file is reported with its name and the others are still compared; the exit status says so.
+    env::CaseComparison runs[2];
+    try {
+      const std::string text = ReadFile(file);
+      runs[0] = env::CompareHighwayEnvCase(text, false, o.math);
+      runs[1] = env::CompareHighwayEnvCase(text, true, o.math);
+    } catch (const InputError& e) {
+      fmt::print(stderr, "error: {}: {}\n", file, e.what());
+      ++bad_files;
+      continue;
+    }
+    for (const env::CaseComparison& c : runs) {
       fmt::print("{} [from {}] max_abs_diff={:.3g}{}\n", file, c.mode, c.max_abs_diff,
                  c.max_abs_diff <= o.tolerance ? "" : "  FAIL");
       for (const auto& f : c.fields) {
@@ -33,6 +44,10 @@ int Run(const CompareOptions& o) {
     }
   }
   fmt::print("max_abs_diff={:.17g}\n", worst);
+  if (bad_files > 0) {
+    fmt::print(stderr, "error: {} of {} files could not be compared\n", bad_files, o.files.size());
+    return 2;
+  }
   return worst <= o.tolerance ? 0 : 1;
 }
 

@@ -115,14 +115,15 @@ Command AddEval(CLI::App& app) {
       ->check(CLI::IsMember(env::ScriptedPolicyNames()));
   cmd->add_option("--scenario", o->scenario, "evaluate on this scenario (default: the run's own)");
   cmd->add_option("--density", o->density, "low | medium | high (default: the run's)");
-  cmd->add_option("--episodes", o->episodes, "episodes per seed")->check(CLI::Range(1, 1000000))->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "episodes per seed")->check(Range(1, 1000000))->capture_default_str();
   cmd->add_option("--seeds", o->seeds, "evaluation seeds (episode k of seed s uses env seed s * 1e6 + k)")
       ->delimiter(',')
+      ->check(SeedValue())
       ->capture_default_str();
   cmd->add_flag("--sample", o->sample, "sample actions from pi instead of the greedy argmax (default)");
   cmd->add_option("--out", o->out, "output path without extension (default: RUN/eval_SCENARIO_DENSITY)");
   cmd->add_option("--record", o->record, "record the first N episodes as episode JSON (sratrl render / view)")
-      ->check(CLI::Range(0, 1000000));
+      ->check(Range(0, 1000000));
   cmd->add_option("--record-dir", o->record_dir, "folder of the recordings (default: OUT_episodes)");
   return {cmd, [o] { return RunEval(*o); }};
 }

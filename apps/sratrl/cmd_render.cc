@@ -132,11 +132,11 @@ Command AddRender(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("render", "draw a recorded episode (rollout/eval --record) as MP4, GIF or PNG frames");
   cmd->add_option("episode", o->episode, "episode JSON (docs/cli.md)")->required();
   cmd->add_option("--out", o->out, "ep.mp4 | ep.gif (ffmpeg) | a folder for frame_NNNNN.png")->required();
-  cmd->add_option("--width", o->view.width, "pixels")->check(CLI::Range(16, 8192))->capture_default_str();
-  cmd->add_option("--height", o->view.height, "pixels")->check(CLI::Range(16, 8192))->capture_default_str();
-  cmd->add_option("--scale", o->view.scale, "pixels per metre")->check(CLI::Range(0.1, 100.0))->capture_default_str();
+  cmd->add_option("--width", o->view.width, "pixels")->check(Range(16, 8192))->capture_default_str();
+  cmd->add_option("--height", o->view.height, "pixels")->check(Range(16, 8192))->capture_default_str();
+  cmd->add_option("--scale", o->view.scale, "pixels per metre")->check(Range(0.1, 100.0))->capture_default_str();
   cmd->add_option("--substeps", o->substeps, "frames per policy step (positions interpolated between steps)")
-      ->check(CLI::Range(1, 60))
+      ->check(Range(1, 60))
       ->capture_default_str();
   return {cmd, [o] { return Run(*o); }};
 }

@@ -262,23 +262,23 @@ Command AddReproduce(CLI::App& app) {
       ->check(CLI::IsMember({"smoke", "quick", "full"}))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output folder (runs/, tables/, figures/, report.md)")->capture_default_str();
-  cmd->add_option("--seeds", o->seeds, "training seeds of the main comparison")->delimiter(',');
-  cmd->add_option("--ablation-seeds", o->ablation_seeds, "training seeds of ablations and sensitivity")->delimiter(',');
-  cmd->add_option("--eval-seeds", o->eval_seeds, "evaluation seeds")->delimiter(',');
-  cmd->add_option("--steps", o->steps, "training steps of every student")->check(CLI::Range(1, 1000000000));
-  cmd->add_option("--teacher-steps", o->teacher_steps, "training steps of the teacher")->check(CLI::Range(1, 1000000000));
-  cmd->add_option("--eval-episodes", o->eval_episodes, "evaluation episodes per seed")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--seeds", o->seeds, "training seeds of the main comparison")->delimiter(',')->check(SeedValue());
+  cmd->add_option("--ablation-seeds", o->ablation_seeds, "training seeds of ablations and sensitivity")->delimiter(',')->check(SeedValue());
+  cmd->add_option("--eval-seeds", o->eval_seeds, "evaluation seeds")->delimiter(',')->check(SeedValue());
+  cmd->add_option("--steps", o->steps, "training steps of every student")->check(Range(1, 1000000000));
+  cmd->add_option("--teacher-steps", o->teacher_steps, "training steps of the teacher")->check(Range(1, 1000000000));
+  cmd->add_option("--eval-episodes", o->eval_episodes, "evaluation episodes per seed")->check(Range(1, 1000000));
   cmd->add_option("--methods", o->methods, "methods of the comparison (sratrl,sac-lag,ppo-lag,egpo,ft)")
       ->delimiter(',');
   cmd->add_flag("--no-ablations", o->no_ablations, "skip the ablations and the r* sensitivity");
-  cmd->add_option("--jobs", o->jobs, "jobs in parallel (default: the number of cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--jobs", o->jobs, "jobs in parallel (default: the number of cores)")->check(Range(1, 1024));
   cmd->add_option("--progress-seconds", o->progress_seconds, "print the running jobs' progress this often")
-      ->check(CLI::Range(0.1, 86400.0))
+      ->check(Range(0.1, 86400.0))
       ->capture_default_str();
   cmd->add_option("--emit-slurm", o->emit_slurm, "write Slurm array scripts to this folder instead of running");
   cmd->add_option("--stage", o->stage, "with --job-index: run one job of this stage (Slurm array tasks)")
-      ->check(CLI::Range(0, 2));
-  cmd->add_option("--job-index", o->job_index, "index of the job within --stage")->check(CLI::Range(0, 1000000));
+      ->check(Range(0, 2));
+  cmd->add_option("--job-index", o->job_index, "index of the job within --stage")->check(Range(0, 1000000));
   cmd->add_flag("--dry-run", o->dry_run, "list the jobs and their commands");
   return {cmd, [o, cmd] {
             // The arguments that define the programme (not where or how it runs), for Slurm tasks and report.md.

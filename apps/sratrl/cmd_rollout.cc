@@ -38,6 +38,10 @@ int Run(const RolloutOptions& o) {
   double sum_return = 0, sum_cost = 0, sum_speed = 0;
   int crashes = 0, goals = 0;
   std::vector<std::vector<double>> episode_costs;
+  if (!o.json_out.empty() && (o.record_episode < 0 || o.record_episode >= o.episodes)) {
+    throw InputError(fmt::format("--record-episode {} is not one of the {} episodes (0 to {})", o.record_episode,
+                                 o.episodes, o.episodes - 1));
+  }
   for (int ep = 0; ep < o.episodes; ++ep) {
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(ep);
     e.Reset(seed, obs.data());
@@ -99,13 +103,13 @@ Command AddRollout(CLI::App& app) {
       ->check(CLI::IsMember(env::ScriptedPolicyNames()))
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "episodes (episode k uses seed S + k)")
-      ->check(CLI::Range(1, 1000000))
+      ->check(Range(1, 1000000))
       ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "base seed")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "base seed")->check(SeedValue())->capture_default_str();
   cmd->add_option("--json-out", o->json_out, "write one episode (all vehicles, every step) as JSON");
   cmd->add_option("--record-episode", o->record_episode, "which episode --json-out records")->capture_default_str();
   cmd->add_option("--record", o->record, "also record the first N episodes as DIR/episode_SEED.json")
-      ->check(CLI::Range(0, 1000000));
+      ->check(Range(0, 1000000));
   cmd->add_option("--record-dir", o->record_dir, "folder of --record")->capture_default_str();
   cmd->add_flag("--latch-curve", o->latch_curve,
                 "also print the intervention rate SRATRL's latch would give this driver at tau = 0, 0.1, ..., 0.9");

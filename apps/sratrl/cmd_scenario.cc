@@ -49,7 +49,7 @@ Command AddScenario(CLI::App& app) {
   auto stats_env = std::make_shared<EnvOptions>();
   stats_env->Register(stats, "lanechange");
   auto resets = std::make_shared<int>(100);
-  stats->add_option("--resets", *resets, "resets to average over")->check(CLI::Range(1, 100000));
+  stats->add_option("--resets", *resets, "resets to average over")->check(Range(1, 100000));
   CLI::App* check = cmd->add_subcommand("check", "parse and validate a TOML config file, print it resolved");
   auto file = std::make_shared<std::string>();
   check->add_option("file", *file, "config file")->required();

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 
 #include "commands.h"
 #include "sratrl/core/check.h"
@@ -77,6 +78,14 @@ int Run(TrainOptions o, const CLI::App& cmd) {
     return 0;
   }
   if (o.out.empty()) throw InputError("--out is required");
+  namespace fs = std::filesystem;
+  if (fs::exists(o.out) && !fs::is_directory(o.out)) {
+    throw InputError(fmt::format("--out '{}' exists and is not a folder", o.out));
+  }
+  if (!o.resume && (fs::exists(o.out + "/metrics.csv") || fs::exists(o.out + "/checkpoint.pt"))) {
+    // Training over a run would silently replace it and leave its evaluations behind for `report`.
+    throw InputError(fmt::format("'{}' already holds a run: --resume continues it, or choose another --out", o.out));
+  }
   o.train.sratrl.ci = !o.no_ci;
   o.train.sratrl.rs = !o.no_rs;
   o.train.sratrl.cw = !o.no_cw;
@@ -152,23 +161,23 @@ Command AddTrain(CLI::App& app) {
   cmd->add_flag("--no-rs", o->no_rs, "sratrl: no teacher-guided value shaping");
   cmd->add_flag("--no-cw", o->no_cw, "sratrl: no compatibility weights");
   cmd->add_option("--r-star", t.sratrl.r_star, "sratrl: reference intervention rate r*")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--kappa", t.sratrl.kappa, "sratrl: threshold step size")
-      ->check(CLI::Range(0.0, 100.0))
+      ->check(Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_option("--tau-fixed", t.sratrl.tau_fixed, "sratrl --no-ci: the fixed threshold")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_flag("--teacher-greedy", t.sratrl.teacher_greedy, "sratrl: the teacher acts greedily (default: sampled)");
   cmd->add_option("--egpo-epsilon", t.egpo.epsilon, "egpo: takeover when pi_T(a_S|s) < epsilon")
-      ->check(CLI::Range(0.0, 0.2))
+      ->check(Range(0.0, 0.2))
       ->capture_default_str();
   cmd->add_option("--alpha-cql", t.egpo.alpha_cql, "egpo: conservative critic weight")
-      ->check(CLI::Range(0.0, 1000.0))
+      ->check(Range(0.0, 1000.0))
       ->capture_default_str();
   cmd->add_option("--takeover-limit", t.egpo.takeover_limit, "egpo: allowed takeover starts per episode")
-      ->check(CLI::Range(0.0, 1000.0))
+      ->check(Range(0.0, 1000.0))
       ->capture_default_str();
   cmd->add_option("--lagrangian", o->ppo.lagrangian, "ppo-lag: naive (projected Adam) | pid (PID-Lagrangian)")
       ->check(CLI::IsMember({"naive", "pid"}))
@@ -181,99 +190,99 @@ Command AddTrain(CLI::App& app) {
   cmd->add_flag("--show-config", o->show_config, "print every option's resolved value as a --train-config file, then exit")
       ->configurable(false);
   cmd->add_flag("--resume", o->resume, "continue the run in --out from its last checkpoint")->configurable(false);
-  cmd->add_option("--seed", t.seed, "seed")->capture_default_str();
-  cmd->add_option("--steps", t.total_steps, "total env steps")->check(CLI::Range(1, 1000000000))->capture_default_str();
+  cmd->add_option("--seed", t.seed, "seed")->check(SeedValue())->capture_default_str();
+  cmd->add_option("--steps", t.total_steps, "total env steps")->check(Range(1, 1000000000))->capture_default_str();
   cmd->add_option("--epoch-steps", t.epoch_steps, "env steps per epoch")
-      ->check(CLI::Range(1, 100000000))
+      ->check(Range(1, 100000000))
       ->capture_default_str();
   cmd->add_option("--update-every", t.update_every, "env steps between update phases")
-      ->check(CLI::Range(1, 1000000))
+      ->check(Range(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--updates-per-phase", t.updates_per_phase, "gradient steps per phase")
-      ->check(CLI::Range(0, 1000000))
+      ->check(Range(0, 1000000))
       ->capture_default_str();
   cmd->add_option("--update-after", t.update_after, "env steps before the first update")->capture_default_str();
-  cmd->add_option("--batch", t.batch, "minibatch size")->check(CLI::Range(1, 65536))->capture_default_str();
+  cmd->add_option("--batch", t.batch, "minibatch size")->check(Range(1, 65536))->capture_default_str();
   cmd->add_option("--buffer", t.buffer_capacity, "replay capacity")
-      ->check(CLI::Range(1, 100000000))
+      ->check(Range(1, 100000000))
       ->capture_default_str();
   cmd->add_option("--hidden", o->hidden, "hidden width of every network (two layers); 0: 256 for the SAC family, 64 for PPO")
-      ->check(CLI::Range(0, 4096))
+      ->check(Range(0, 4096))
       ->capture_default_str();
   cmd->add_option("--hidden-sizes", o->hidden_sizes, "widths of the hidden layers of every network (depth = count), e.g. 256,256,256; overrides --hidden")
       ->delimiter(',')
-      ->check(CLI::Range(1, 4096));
+      ->check(Range(1, 4096));
   // The learning core's hyper-parameters (rl/sac_lag.h, rl/ppo_lag.h; docs/learning.md gives the defaults' sources).
-  cmd->add_option("--gamma", o->gamma, "discount factor (every method)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--gamma", o->gamma, "discount factor (every method)")->check(Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--grad-clip", o->grad_clip, "global gradient-norm clip per network (every method)")
-      ->check(CLI::Range(0.0, 1e9))
+      ->check(Range(0.0, 1e9))
       ->capture_default_str();
   cmd->add_option("--lr-actor", t.sac.lr_actor, "SAC family: actor Adam step size")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--lr-critic", t.sac.lr_critic, "SAC family: reward critics' Adam step size")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--lr-cost-critic", t.sac.lr_cost_critic, "SAC family: cost critic's Adam step size")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--lr-alpha", t.sac.lr_alpha, "SAC family: temperature's Adam step size")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--adam-eps", t.sac.adam_eps, "SAC family: Adam epsilon")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--adam-eps", t.sac.adam_eps, "SAC family: Adam epsilon")->check(Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--polyak", t.sac.polyak, "SAC family: target-network averaging rate per gradient step")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--target-entropy-scale", t.sac.target_entropy_scale,
                   "SAC family: target entropy = scale * ln |A|")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--init-log-alpha", t.sac.init_log_alpha, "SAC family: initial log temperature")
-      ->check(CLI::Range(-20.0, 20.0))
+      ->check(Range(-20.0, 20.0))
       ->capture_default_str();
   cmd->add_option("--ppo-lr", o->ppo.lr, "ppo-lag: Adam step size of the actor and both value networks")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--clip-ratio", o->ppo.clip_ratio, "ppo-lag: PPO clip")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--clip-ratio", o->ppo.clip_ratio, "ppo-lag: PPO clip")->check(Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--target-kl", o->ppo.target_kl, "ppo-lag: early stop of the update passes")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(Range(0.0, 10.0))
       ->capture_default_str();
   cmd->add_option("--entropy-coef", o->ppo.entropy_coef, "ppo-lag: entropy bonus")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(Range(0.0, 10.0))
       ->capture_default_str();
   cmd->add_option("--update-iters", o->ppo.update_iters, "ppo-lag: passes over each epoch's data")
-      ->check(CLI::Range(1, 10000))
+      ->check(Range(1, 10000))
       ->capture_default_str();
   cmd->add_option("--minibatch", o->ppo.minibatch, "ppo-lag: minibatch size")
-      ->check(CLI::Range(1, 1000000))
+      ->check(Range(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--gae-lambda", o->ppo.lambda_gae_reward, "ppo-lag: GAE lambda of the reward (the cost's too)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--lambda-lr", o->ppo.lambda_lr, "ppo-lag naive: the multiplier's Adam step size")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(Range(0.0, 10.0))
       ->capture_default_str();
-  cmd->add_option("--pid-kp", o->ppo.kp, "ppo-lag pid: proportional gain")->check(CLI::Range(0.0, 1e6))->capture_default_str();
-  cmd->add_option("--pid-ki", o->ppo.ki, "ppo-lag pid: integral gain")->check(CLI::Range(0.0, 1e6))->capture_default_str();
-  cmd->add_option("--pid-kd", o->ppo.kd, "ppo-lag pid: derivative gain")->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  cmd->add_option("--pid-kp", o->ppo.kp, "ppo-lag pid: proportional gain")->check(Range(0.0, 1e6))->capture_default_str();
+  cmd->add_option("--pid-ki", o->ppo.ki, "ppo-lag pid: integral gain")->check(Range(0.0, 1e6))->capture_default_str();
+  cmd->add_option("--pid-kd", o->ppo.kd, "ppo-lag pid: derivative gain")->check(Range(0.0, 1e6))->capture_default_str();
   cmd->add_option("--cost-limit", t.sac.cost_limit, "d: allowed expected episode cost (every method)")
-      ->check(CLI::Range(0.0, 1e6))
+      ->check(Range(0.0, 1e6))
       ->capture_default_str();
   cmd->add_option("--lr-beta", t.sac.lr_beta, "mode A: Adam step size of zeta; also the bound on one step of beta")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(Range(0.0, 10.0))
       ->capture_default_str();
   cmd->add_option("--beta-min", t.sac.beta_min, "mode A: floor of beta against the slack wind-up of zeta (0: none)")
-      ->check(CLI::Range(0.0, 1e3))
+      ->check(Range(0.0, 1e3))
       ->capture_default_str();
   cmd->add_option("--dual-adam-eps", t.sac.dual_adam_eps, "mode A: Adam epsilon of zeta")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--cost-estimate", o->cost_estimate,
                   "mode A: rows J_c averages over: all | student (SRATRL's D^S rows only)")
       ->check(CLI::IsMember({"all", "student"}))
       ->capture_default_str();
   cmd->add_option("--window-epochs", t.sratrl.window_epochs, "sratrl: epochs averaged in the intervention rate r-hat")
-      ->check(CLI::Range(1, 100000))
+      ->check(Range(1, 100000))
       ->capture_default_str();
   cmd->add_flag("--no-rho-cost", o->no_rho_cost,
                 "sratrl: rho weights the reward critics only, not the cost critic");
@@ -291,14 +300,14 @@ Command AddTrain(CLI::App& app) {
       ->check(CLI::IsMember({"q_budget", "episode"}))
       ->capture_default_str();
   cmd->add_option("--eval-episodes", t.eval_episodes, "greedy evaluation episodes per epoch")
-      ->check(CLI::Range(0, 100000))
+      ->check(Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--record-every", t.record_every_epochs,
                   "record the first training episode of every K-th epoch to RUN/train_episodes/ (who drove each step; 0: off)")
-      ->check(CLI::Range(0, 1000000))
+      ->check(Range(0, 1000000))
       ->capture_default_str();
   cmd->add_option("--torch-threads", t.torch_threads, "LibTorch threads")
-      ->check(CLI::Range(1, 256))
+      ->check(Range(1, 256))
       ->capture_default_str();
   return {cmd, [o, cmd] {
             if (!o->train_config.empty()) ApplyTrainConfig(cmd, o->train_config);

@@ -33,6 +33,11 @@ struct EnvOptions {
 [[nodiscard]] std::vector<std::pair<std::string, env::RecordedEpisode>> LoadLabelledEpisodes(
     const std::vector<std::string>& files, const std::vector<std::string>& labels);
 
+/// CLI::Range that also refuses NaN (CLI11's Range lets it through: every comparison with NaN is false).
+[[nodiscard]] CLI::Validator Range(double lo, double hi);
+/// A seed: decimal digits that fit in 64 bits (CLI11 2.1 wraps "-1" and truncates "1e23" into unsigned options).
+[[nodiscard]] CLI::Validator SeedValue();
+
 /// A nested subcommand (e.g. `bench sac`).
 using SubCommand = Command;
 

@@ -1,6 +1,9 @@
 // sratrl: highway simulator, safe transfer RL and the paper's experiments behind one command line.
 #include <fmt/format.h>
 
+#include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <iostream>
 
 #include "commands.h"
@@ -25,6 +28,30 @@ env::EnvConfig EnvOptions::Resolve() const {
   for (const auto& kv : overrides) env::ApplyOverride(&c, kv);
   env::Validate(c);
   return c;
+}
+
+CLI::Validator Range(double lo, double hi) {
+  CLI::Validator not_nan(
+      [](std::string& in) -> std::string {
+        double v = 0;
+        if (CLI::detail::lexical_cast(in, v) && std::isnan(v)) return "NaN is not a value";
+        return {};
+      },
+      "");
+  return CLI::Range(lo, hi) & not_nan;
+}
+
+CLI::Validator SeedValue() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        std::uint64_t v = 0;
+        const auto [end, ec] = std::from_chars(in.data(), in.data() + in.size(), v);
+        if (in.empty() || ec != std::errc() || end != in.data() + in.size()) {
+          return "'" + in + "' is not a seed (a whole number from 0 to 2^64 - 1)";
+        }
+        return {};
+      },
+      "SEED");
 }
 
 }  // namespace sratrl::cli

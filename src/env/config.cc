@@ -288,6 +288,36 @@ void ApplyOverride(EnvConfig* c, std::string_view kv) {
 }
 
 void Validate(const EnvConfig& c) {
+  // Every field within its documented range, however the config was built (TOML, --set, a highway-env case file,
+  // Python, code): a config that bypassed the parser must not reach the simulator (lanes = 0 crashed it).
+  for (const Field& f : Fields()) {
+    const FieldInfo& info = f.info;
+    auto range = [&](double v) {
+      if (!(v >= info.lo && v <= info.hi)) {
+        const bool integer = info.type == "int";
+        throw InputError(fmt::format("config: '{}' = {} is out of range [{}, {}]", info.name,
+                                     integer ? fmt::format("{}", v) : FormatDouble(v),
+                                     integer ? fmt::format("{}", info.lo) : FormatDouble(info.lo),
+                                     integer ? fmt::format("{}", info.hi) : FormatDouble(info.hi)));
+      }
+    };
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_cvref_t<decltype(c.*member)>;
+          const T& v = c.*member;
+          if constexpr (std::is_same_v<T, int> || std::is_same_v<T, double>) {
+            range(static_cast<double>(v));
+          } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+            if (v.empty()) throw InputError(fmt::format("config: '{}' must not be empty", info.name));
+            for (const double x : v) range(x);
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            if (!info.choices.empty() && std::find(info.choices.begin(), info.choices.end(), v) == info.choices.end()) {
+              throw InputError(fmt::format("config: '{}' = '{}' (expected {})", info.name, v, fmt::join(info.choices, ", ")));
+            }
+          }
+        },
+        f.member);
+  }
   if (c.policy_frequency > c.simulation_frequency) {
     throw InputError(fmt::format("policy_frequency ({}) must not exceed simulation_frequency ({})", c.policy_frequency,
                                  c.simulation_frequency));

@@ -221,7 +221,11 @@ void CompareVehicles(DiffTable& d, const std::string& prefix, const json& rows, 
   }
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const json& r = rows[k];
-    const auto i = static_cast<std::size_t>(r.at(0).get<int>());
+    const int index = r.at(0).get<int>();
+    if (index < 0 || index >= t.size()) {
+      throw InputError(fmt::format("case: {} row {} names vehicle {} of {}", prefix, k, index, t.size()));
+    }
+    const auto i = static_cast<std::size_t>(index);
     d.Add(prefix + ".x", r.at(1).get<double>(), t.x[i], static_cast<int>(i));
     d.Add(prefix + ".y", r.at(2).get<double>(), t.y[i], static_cast<int>(i));
     d.Add(prefix + ".heading", r.at(3).get<double>(), t.heading[i], static_cast<int>(i));
@@ -298,6 +302,13 @@ CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_see
       }
     });
     const json& steps = doc.at("steps");
+    std::size_t policy_steps = 0;
+    for (const json& s : steps) policy_steps += s.at("t").get<int>() > 0 ? 1 : 0;
+    if (policy_steps == 0) throw InputError("case: 'steps' holds no policy step after t = 0: nothing to compare");
+    if (doc.contains("actions") && doc.at("actions").size() != policy_steps) {
+      throw InputError(fmt::format("case: 'actions' has {} entries, 'steps' {} policy steps", doc.at("actions").size(),
+                                   policy_steps));
+    }
     for (const json& s : steps) {
       const int t_step = s.at("t").get<int>();
       d.SetContext(fmt::format("step {}", t_step));

@@ -37,6 +37,25 @@ sratrl_cli_test(cli_compare_highway_env 0 "^max_abs_diff=0$" $<TARGET_FILE:sratr
 sratrl_cli_test(cli_compare_simd 0 "^max_abs_diff=" $<TARGET_FILE:sratrl> compare-highway-env --math simd ${REF_CASES})
 sratrl_cli_test(cli_compare_rejects_corrupt_file 2 "malformed JSON"
   $<TARGET_FILE:sratrl> compare-highway-env ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+# A bad file among good ones: named, the others still compared, exit 2.
+sratrl_cli_test(cli_compare_names_the_bad_file 2 "CMakeLists.txt: case: malformed JSON"
+  $<TARGET_FILE:sratrl> compare-highway-env ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt ${REF}/case_aggr_d1.5_s0.json)
+sratrl_cli_test(cli_compare_goes_on_after_a_bad_file 2 "case_aggr_d1.5_s0.json \\[from seed\\] max_abs_diff=0"
+  $<TARGET_FILE:sratrl> compare-highway-env ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt ${REF}/case_aggr_d1.5_s0.json)
+# Issue #15's input defects: NaN through a range, a negative or huge seed, --out onto a file or an existing run, a
+# recorded episode that is not run.
+sratrl_cli_test(cli_train_rejects_nan 105 "--cost-limit: NaN is not a value" $<TARGET_FILE:sratrl> train
+  --cost-limit nan --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+sratrl_cli_test(cli_train_rejects_negative_seed 105 "'-1' is not a seed" $<TARGET_FILE:sratrl> train --seed -1
+  --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+sratrl_cli_test(cli_eval_rejects_huge_seed 105 "'1e23' is not a seed" $<TARGET_FILE:sratrl> eval --policy idle
+  --seeds 1e23 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+sratrl_cli_test(cli_train_out_onto_a_file 2 "exists and is not a folder" $<TARGET_FILE:sratrl> train
+  --out ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+sratrl_cli_test(cli_train_refuses_to_overwrite_a_run 2 "already holds a run: --resume continues it" bash -c
+  "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' && '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' >/dev/null && exec '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run'")
+sratrl_cli_test(cli_rollout_record_episode_out_of_range 2 "--record-episode 5 is not one of the 2 episodes"
+  $<TARGET_FILE:sratrl> rollout --episodes 2 --record-episode 5 --json-out ${CMAKE_CURRENT_BINARY_DIR}/never.json)
 sratrl_cli_test(cli_bad_flag 109 "episodez" $<TARGET_FILE:sratrl> rollout --episodez 3)
 sratrl_cli_test(cli_unknown_scenario 2 "unknown scenario 'nope'" $<TARGET_FILE:sratrl> rollout --scenario nope)
 sratrl_cli_test(cli_bad_override 2 "'lanes' = 99.0 is out of range" $<TARGET_FILE:sratrl> rollout --set lanes=99)
@@ -48,6 +67,9 @@ sratrl_cli_test(cli_scenario_list 0 "lanechange" $<TARGET_FILE:sratrl> scenario 
 if(SRATRL_WITH_TORCH)
   set(TINY_TRAIN --epoch-steps 100 --update-after 50 --update-every 25 --updates-per-phase 5 --batch 16
       --hidden 16 --buffer 1000 --eval-episodes 1 --set duration=8 --out ${CMAKE_CURRENT_BINARY_DIR}/tiny_run)
+  # train refuses to write over a run, so a rerun of the suite starts from clean run folders.
+  add_test(NAME cli_train_clean COMMAND bash -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}'/tiny_run*")
+  set_tests_properties(cli_train_clean PROPERTIES LABELS cli FIXTURES_SETUP tiny_runs)
   sratrl_cli_test(cli_train 0 "epoch 2/2" $<TARGET_FILE:sratrl> train ${TINY_TRAIN} --steps 200)
   sratrl_cli_test(cli_train_resume 0 "epoch 3/3" $<TARGET_FILE:sratrl> train ${TINY_TRAIN} --steps 300 --resume)
   set_tests_properties(cli_train_resume PROPERTIES DEPENDS cli_train)
@@ -91,6 +113,8 @@ if(SRATRL_WITH_TORCH)
   set_tests_properties(cli_train_sratrl cli_train_egpo cli_train_ft PROPERTIES DEPENDS cli_train_resume)
   sratrl_cli_test(cli_train_ppo_pid 0 "epoch 1/1" $<TARGET_FILE:sratrl> train --algo ppo-lag --lagrangian pid
     ${TINY_TRAIN}_ppo --steps 100)
+  set_tests_properties(cli_train cli_train_sratrl cli_train_egpo cli_train_ft cli_train_ppo_pid PROPERTIES
+                       FIXTURES_REQUIRED tiny_runs)
   sratrl_cli_test(cli_train_sratrl_needs_teacher 2 "needs --teacher" $<TARGET_FILE:sratrl> train --algo sratrl
     --steps 10 --out ${CMAKE_CURRENT_BINARY_DIR}/no_teacher_run)
   sratrl_cli_test(cli_train_teacher_not_a_run 2 "train.json" $<TARGET_FILE:sratrl> train --algo egpo

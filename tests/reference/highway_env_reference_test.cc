@@ -2,6 +2,8 @@
 // reward and flag, at every step and recorded frame, from the recorded initial state and from the seed alone.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "../support/test_data.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/episode_json.h"
@@ -47,6 +49,35 @@ TEST(HighwayEnvReference, ExactMathIsBitIdentical) {
 TEST(HighwayEnvReference, MalformedCaseIsAnInputError) {
   EXPECT_THROW((void)CompareHighwayEnvCase("{", false, "exact"), InputError);
   EXPECT_THROW((void)CompareHighwayEnvCase("{\"env_id\": \"merge-v0\"}", false, "exact"), InputError);
+}
+
+// Issue #15's findings: a case whose config bypasses the TOML parser (lanes_count 0 segfaulted; 1e9 / -5 cars
+// ended in bad_alloc / vector::reserve) or that holds nothing to compare (it printed max_abs_diff=0) is an
+// InputError naming the problem.
+TEST(HighwayEnvReference, ImpossibleConfigsAndEmptyCasesAreInputErrorsNamingTheProblem) {
+  const nlohmann::json good = testing::LoadSharedJson("reference/highway/case_aggr_d1.5_s0.json");
+  auto error_of = [&](const std::function<void(nlohmann::json&)>& edit) -> std::string {
+    nlohmann::json doc = good;
+    edit(doc);
+    try {
+      (void)CompareHighwayEnvCase(doc.dump(), false, "exact");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  EXPECT_EQ(error_of([](auto& d) { d["config"]["lanes_count"] = 0; }), "config: 'lanes' = 0 is out of range [1, 16]");
+  EXPECT_EQ(error_of([](auto& d) { d["config"]["vehicles_count"] = 1000000000; }),
+            "config: 'vehicles_count' = 1000000000 is out of range [0, 1000]");
+  EXPECT_EQ(error_of([](auto& d) { d["config"]["vehicles_count"] = -5; }),
+            "config: 'vehicles_count' = -5 is out of range [0, 1000]");
+  EXPECT_EQ(error_of([](auto& d) { d["steps"] = nlohmann::json::array(); }),
+            "case: 'steps' holds no policy step after t = 0: nothing to compare");
+  EXPECT_EQ(error_of([](auto& d) { d["steps"] = nlohmann::json::array({d["steps"][0]}); }),
+            "case: 'steps' holds no policy step after t = 0: nothing to compare");
+  EXPECT_EQ(error_of([](auto& d) { d["actions"] = nlohmann::json::array(); }), "case: 'actions' has 0 entries, 'steps' 40 policy steps");
+  EXPECT_EQ(error_of([](auto& d) { d["steps"][1]["vehicles"][0][0] = 99; }), "case: vehicle row 0 names vehicle 99 of 21");
+  EXPECT_EQ(error_of([](auto&) {}), "(no error)");
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, HighwayEnvReference, ::testing::ValuesIn(Cases()), [](const auto& param_info) {
