@@ -121,11 +121,13 @@ Command AddBench(CLI::App& app) {
   auto o = std::make_shared<BenchSimOptions>();
   CLI::App* sim = cmd->add_subcommand("sim", "simulator env steps per second");
   o->env.Register(sim, "highway-v0");
-  sim->add_option("--vehicles", o->vehicles, "IDM cars besides the ego (highway-env traffic)");
-  sim->add_option("--sim-hz", o->sim_hz, "simulation frequency [Hz]");
-  sim->add_option("--policy-hz", o->policy_hz, "policy frequency [Hz]");
+  // Ranges as the config's (a value outside them used to be ignored silently).
+  sim->add_option("--vehicles", o->vehicles, "IDM cars besides the ego (highway-env traffic)")->check(Range(0, 1000));
+  sim->add_option("--sim-hz", o->sim_hz, "simulation frequency [Hz]")->check(Range(1.0, 1000.0));
+  sim->add_option("--policy-hz", o->policy_hz, "policy frequency [Hz]")->check(Range(0.01, 1000.0));
   sim->add_option("--threads", o->threads, "worker threads")->check(Range(1, 256))->capture_default_str();
-  sim->add_option("--envs", o->envs, "environments (default 1 on one thread, 8 per thread otherwise)");
+  sim->add_option("--envs", o->envs, "environments (default 1 on one thread, 8 per thread otherwise)")
+      ->check(Range(1, 100000));
   sim->add_option("--seconds", o->seconds, "seconds per repeat")
       ->check(Range(0.01, 3600.0))
       ->capture_default_str();

@@ -25,6 +25,7 @@ struct EnvOptions {
   std::string config_file;
   std::string density;
   std::vector<std::string> overrides;
+  CLI::Option* scenario_option = nullptr;  // to tell a given --scenario from the default
   void Register(CLI::App* cmd, const std::string& default_scenario);
   [[nodiscard]] env::EnvConfig Resolve() const;
 };
@@ -33,8 +34,13 @@ struct EnvOptions {
 [[nodiscard]] std::vector<std::pair<std::string, env::RecordedEpisode>> LoadLabelledEpisodes(
     const std::vector<std::string>& files, const std::vector<std::string>& labels);
 
-/// CLI::Range that also refuses NaN (CLI11's Range lets it through: every comparison with NaN is false).
-[[nodiscard]] CLI::Validator Range(double lo, double hi);
+/// Refuses NaN (CLI11's Range lets it through: every comparison with NaN is false).
+[[nodiscard]] CLI::Validator NotNan();
+/// CLI::Range that also refuses NaN; the bounds' type is the option's (integer bounds print as integers).
+template <typename T>
+[[nodiscard]] CLI::Validator Range(T lo, T hi) {
+  return CLI::Range(lo, hi) & NotNan();
+}
 /// A seed: decimal digits that fit in 64 bits (CLI11 2.1 wraps "-1" and truncates "1e23" into unsigned options).
 [[nodiscard]] CLI::Validator SeedValue();
 

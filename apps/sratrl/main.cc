@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <iostream>
 
 #include "commands.h"
@@ -15,30 +16,43 @@ namespace sratrl::cli {
 
 void EnvOptions::Register(CLI::App* cmd, const std::string& default_scenario) {
   scenario = default_scenario;
-  cmd->add_option("--scenario", scenario, "registered scenario (see `sratrl scenario list`)")->capture_default_str();
+  scenario_option =
+      cmd->add_option("--scenario", scenario, "registered scenario (see `sratrl scenario list`)")->capture_default_str();
   cmd->add_option("--config", config_file, "TOML env config file (overrides the scenario preset)");
   cmd->add_option("--density", density, "traffic density preset: low, medium or high");
   cmd->add_option("--set", overrides, "override one config key: --set key=value (repeatable)");
 }
 
 env::EnvConfig EnvOptions::Resolve() const {
-  env::EnvConfig c =
-      config_file.empty() ? env::ScenarioDefaults(scenario) : env::ParseEnvConfig(ReadFile(config_file), config_file);
+  env::EnvConfig c;
+  if (config_file.empty()) {
+    c = env::ScenarioDefaults(scenario);
+  } else {
+    if (std::filesystem::is_directory(config_file)) {
+      throw InputError(fmt::format("--config '{}' is a folder, not a TOML file", config_file));
+    }
+    // A file without `scenario` applies to --scenario's preset; a file naming another one than a given
+    // --scenario is a contradiction, not a silent choice.
+    c = env::ParseEnvConfig(ReadFile(config_file), config_file, scenario);
+    if (scenario_option != nullptr && scenario_option->count() > 0 && c.scenario != scenario) {
+      throw InputError(fmt::format("--config '{}' is for scenario '{}', --scenario says '{}'", config_file, c.scenario,
+                                   scenario));
+    }
+  }
   if (!density.empty()) env::ApplyOverride(&c, "density=" + density);
   for (const auto& kv : overrides) env::ApplyOverride(&c, kv);
   env::Validate(c);
   return c;
 }
 
-CLI::Validator Range(double lo, double hi) {
-  CLI::Validator not_nan(
+CLI::Validator NotNan() {
+  return CLI::Validator(
       [](std::string& in) -> std::string {
         double v = 0;
         if (CLI::detail::lexical_cast(in, v) && std::isnan(v)) return "NaN is not a value";
         return {};
       },
       "");
-  return CLI::Range(lo, hi) & not_nan;
 }
 
 CLI::Validator SeedValue() {

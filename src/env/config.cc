@@ -232,12 +232,12 @@ void ApplyDensityPreset(EnvConfig* c, const std::string& name) {
   c->density = name;
 }
 
-EnvConfig ParseEnvConfig(std::string_view toml_text, const std::string& source) {
+EnvConfig ParseEnvConfig(std::string_view toml_text, const std::string& source, const std::string& base_scenario) {
   const toml::table table = ParseToml(toml_text, source);
   for (const auto& [key, node] : table) {
     if (FindField(key.str()) == nullptr) throw InputError(fmt::format("{}: unknown key '{}'", source, key.str()));
   }
-  EnvConfig c;
+  EnvConfig c = base_scenario.empty() ? EnvConfig{} : ScenarioDefaults(base_scenario);
   if (const toml::node* s = table.get("scenario")) {
     EnvConfig tmp;
     SetField(&tmp, *FindField("scenario"), *s, source);

@@ -56,6 +56,17 @@ sratrl_cli_test(cli_train_refuses_to_overwrite_a_run 2 "already holds a run: --r
   "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' && '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' >/dev/null && exec '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run'")
 sratrl_cli_test(cli_rollout_record_episode_out_of_range 2 "--record-episode 5 is not one of the 2 episodes"
   $<TARGET_FILE:sratrl> rollout --episodes 2 --record-episode 5 --json-out ${CMAKE_CURRENT_BINARY_DIR}/never.json)
+sratrl_cli_test(cli_bench_sim_rejects_zero_hz 105 "--sim-hz: Value 0 not in range" $<TARGET_FILE:sratrl> bench sim
+  --sim-hz 0)
+sratrl_cli_test(cli_config_folder 2 "is a folder, not a TOML file" $<TARGET_FILE:sratrl> rollout --config
+  ${CMAKE_CURRENT_SOURCE_DIR})
+# A config file without `scenario` applies to --scenario's preset (it meant highway-v0 whatever --scenario said).
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/no_scenario.toml "duration = 8\n")
+sratrl_cli_test(cli_config_without_scenario_uses_the_given_one 0 "scenario=lanechange density=medium"
+  $<TARGET_FILE:sratrl> rollout --scenario lanechange --config ${CMAKE_CURRENT_BINARY_DIR}/no_scenario.toml --episodes 1)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/highway.toml "scenario = \"highway-v0\"\n")
+sratrl_cli_test(cli_config_contradicts_scenario 2 "is for scenario 'highway-v0', --scenario says 'lanechange'"
+  $<TARGET_FILE:sratrl> rollout --scenario lanechange --config ${CMAKE_CURRENT_BINARY_DIR}/highway.toml)
 sratrl_cli_test(cli_bad_flag 109 "episodez" $<TARGET_FILE:sratrl> rollout --episodez 3)
 sratrl_cli_test(cli_unknown_scenario 2 "unknown scenario 'nope'" $<TARGET_FILE:sratrl> rollout --scenario nope)
 sratrl_cli_test(cli_bad_override 2 "'lanes' = 99.0 is out of range" $<TARGET_FILE:sratrl> rollout --set lanes=99)

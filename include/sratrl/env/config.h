@@ -79,9 +79,11 @@ struct FieldInfo {
 /// Prints every field as TOML, in field-table order; ParseEnvConfig(ToToml(c)) == c.
 [[nodiscard]] std::string ToToml(const EnvConfig& c);
 
-/// Parses TOML text: starts from the preset named by `scenario` (default `base`), then applies `density`,
-/// then every other key. Unknown keys, wrong types and out-of-range values throw InputError naming the key.
-[[nodiscard]] EnvConfig ParseEnvConfig(std::string_view toml_text, const std::string& source = "config");
+/// Parses TOML text: starts from the preset named by `scenario` (without one: `base_scenario`'s, or the base
+/// config), then applies `density`, then every other key. Unknown keys, wrong types and out-of-range values throw
+/// InputError naming the key.
+[[nodiscard]] EnvConfig ParseEnvConfig(std::string_view toml_text, const std::string& source = "config",
+                                       const std::string& base_scenario = "");
 
 /// Applies one `key=value` override (value in TOML syntax; bare words are taken as strings).
 void ApplyOverride(EnvConfig* c, std::string_view key_equals_value);
