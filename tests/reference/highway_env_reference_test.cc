@@ -4,6 +4,7 @@
 
 #include <functional>
 
+#include "../support/input_error.h"
 #include "../support/test_data.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/episode_json.h"
@@ -56,15 +57,10 @@ TEST(HighwayEnvReference, MalformedCaseIsAnInputError) {
 // InputError naming the problem.
 TEST(HighwayEnvReference, ImpossibleConfigsAndEmptyCasesAreInputErrorsNamingTheProblem) {
   const nlohmann::json good = testing::LoadSharedJson("reference/highway/case_aggr_d1.5_s0.json");
-  auto error_of = [&](const std::function<void(nlohmann::json&)>& edit) -> std::string {
+  auto error_of = [&](const std::function<void(nlohmann::json&)>& edit) {
     nlohmann::json doc = good;
     edit(doc);
-    try {
-      (void)CompareHighwayEnvCase(doc.dump(), false, "exact");
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    return "(no error)";
+    return testing::InputErrorOf([&] { (void)CompareHighwayEnvCase(doc.dump(), false, "exact"); });
   };
   EXPECT_EQ(error_of([](auto& d) { d["config"]["lanes_count"] = 0; }), "config: 'lanes' = 0 is out of range [1, 16]");
   EXPECT_EQ(error_of([](auto& d) { d["config"]["vehicles_count"] = 1000000000; }),

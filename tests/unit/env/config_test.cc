@@ -5,17 +5,14 @@
 #include "sratrl/core/check.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/registry.h"
+#include "../../support/input_error.h"
 
 namespace sratrl::env {
 namespace {
 
 std::string ErrorOf(const std::string& toml) {
-  try {
-    (void)ParseEnvConfig(toml, "test.toml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  const std::string e = testing::InputErrorOf([&] { (void)ParseEnvConfig(toml, "test.toml"); });
+  return e == "(no error)" ? "" : e;
 }
 
 TEST(EnvConfigTest, EveryScenarioRoundTripsThroughText) {

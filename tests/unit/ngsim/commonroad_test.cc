@@ -13,6 +13,7 @@
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "../../support/input_error.h"
 #include "../../support/test_data.h"
 
 namespace sratrl::ngsim {
@@ -153,12 +154,7 @@ std::string Minimal(const std::string& obstacle_state) {
 }
 
 std::string MessageOf(const std::string& xml) {
-  try {
-    (void)ParseCommonRoad(xml, "bad.xml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return testing::InputErrorOf([&] { (void)ParseCommonRoad(xml, "bad.xml"); });
 }
 
 TEST(CommonRoadTest, MalformedInputNamesTheFileTheElementOrLineAndTheProblem) {

@@ -14,6 +14,7 @@
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "../../support/input_error.h"
 #include "../../support/test_data.h"
 
 namespace sratrl::ngsim {
@@ -239,12 +240,7 @@ TEST(NgsimRawTest, IdmBehindTheReplayedLeaderIsCollisionFreeTracksTheSpeedAndKee
 }
 
 std::string ErrorOf(const std::string& text) {
-  try {
-    (void)ParseNgsimRaw(text, "bad.csv");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return testing::InputErrorOf([&] { (void)ParseNgsimRaw(text, "bad.csv"); });
 }
 
 TEST(NgsimRawTest, MalformedFilesNameTheFileTheLineAndTheProblem) {
