@@ -263,7 +263,9 @@ Command AddReproduce(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", o->out, "output folder (runs/, tables/, figures/, report.md)")->capture_default_str();
   cmd->add_option("--seeds", o->seeds, "training seeds of the main comparison")->delimiter(',')->check(SeedValue());
-  cmd->add_option("--ablation-seeds", o->ablation_seeds, "training seeds of ablations and sensitivity")->delimiter(',')->check(SeedValue());
+  cmd->add_option("--ablation-seeds", o->ablation_seeds, "training seeds of ablations and sensitivity")
+      ->delimiter(',')
+      ->check(SeedValue());
   cmd->add_option("--eval-seeds", o->eval_seeds, "evaluation seeds")->delimiter(',')->check(SeedValue());
   cmd->add_option("--steps", o->steps, "training steps of every student")->check(Range(1, 1000000000));
   cmd->add_option("--teacher-steps", o->teacher_steps, "training steps of the teacher")->check(Range(1, 1000000000));
