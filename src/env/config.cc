@@ -104,14 +104,17 @@ std::string FormatDouble(double v) {
   return s;
 }
 
+/// InputError unless lo <= v <= hi (NaN fails); integer fields print as integers.
+void CheckRange(const FieldInfo& info, double v, const std::string& where) {
+  if (v >= info.lo && v <= info.hi) return;
+  const auto show = [&](double x) { return info.type == "int" ? fmt::format("{}", x) : FormatDouble(x); };
+  throw InputError(fmt::format("{}: '{}' = {} is out of range [{}, {}]", where, info.name, show(v), show(info.lo),
+                               show(info.hi)));
+}
+
 void SetField(EnvConfig* c, const Field& f, const toml::node& node, const std::string& where) {
   const std::string& name = f.info.name;
-  auto range_check = [&](double v) {
-    if (!(v >= f.info.lo && v <= f.info.hi)) {
-      throw InputError(fmt::format("{}: '{}' = {} is out of range [{}, {}]", where, name, FormatDouble(v),
-                                   FormatDouble(f.info.lo), FormatDouble(f.info.hi)));
-    }
-  };
+  auto range_check = [&](double v) { CheckRange(f.info, v, where); };
   std::visit(
       [&](auto member) {
         using T = std::remove_reference_t<decltype(c->*member)>;
@@ -292,15 +295,7 @@ void Validate(const EnvConfig& c) {
   // Python, code): a config that bypassed the parser must not reach the simulator (lanes = 0 crashed it).
   for (const Field& f : Fields()) {
     const FieldInfo& info = f.info;
-    auto range = [&](double v) {
-      if (!(v >= info.lo && v <= info.hi)) {
-        const bool integer = info.type == "int";
-        throw InputError(fmt::format("config: '{}' = {} is out of range [{}, {}]", info.name,
-                                     integer ? fmt::format("{}", v) : FormatDouble(v),
-                                     integer ? fmt::format("{}", info.lo) : FormatDouble(info.lo),
-                                     integer ? fmt::format("{}", info.hi) : FormatDouble(info.hi)));
-      }
-    };
+    auto range = [&](double v) { CheckRange(info, v, "config"); };
     std::visit(
         [&](auto member) {
           using T = std::remove_cvref_t<decltype(c.*member)>;

@@ -1,9 +1,8 @@
 #include "sratrl/experiments/plan.h"
 
-#include <algorithm>
-
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>

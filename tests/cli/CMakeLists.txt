@@ -69,7 +69,7 @@ sratrl_cli_test(cli_config_contradicts_scenario 2 "is for scenario 'highway-v0',
   $<TARGET_FILE:sratrl> rollout --scenario lanechange --config ${CMAKE_CURRENT_BINARY_DIR}/highway.toml)
 sratrl_cli_test(cli_bad_flag 109 "episodez" $<TARGET_FILE:sratrl> rollout --episodez 3)
 sratrl_cli_test(cli_unknown_scenario 2 "unknown scenario 'nope'" $<TARGET_FILE:sratrl> rollout --scenario nope)
-sratrl_cli_test(cli_bad_override 2 "'lanes' = 99.0 is out of range" $<TARGET_FILE:sratrl> rollout --set lanes=99)
+sratrl_cli_test(cli_bad_override 2 "'lanes' = 99 is out of range \\[1, 16\\]" $<TARGET_FILE:sratrl> rollout --set lanes=99)
 sratrl_cli_test(cli_bench_sim 0 "\"env_steps_per_s\"" $<TARGET_FILE:sratrl> bench sim --scenario lanechange
   --seconds 0.2 --repeats 1)
 sratrl_cli_test(cli_bench_sim_batched 0 "\"threads\":2" $<TARGET_FILE:sratrl> bench sim --vehicles 50 --sim-hz 10

@@ -38,7 +38,7 @@ TEST(EnvConfigTest, FileStartsFromItsScenarioAndAppliesDensityThenKeys) {
 TEST(EnvConfigTest, BadInputIsRejectedWithTheKeyNamed) {
   EXPECT_NE(ErrorOf("lanez = 3").find("unknown key 'lanez'"), std::string::npos);
   EXPECT_NE(ErrorOf("lanes = \"four\"").find("'lanes' must be an integer"), std::string::npos);
-  EXPECT_NE(ErrorOf("lanes = 0").find("'lanes' = 0.0 is out of range"), std::string::npos);
+  EXPECT_NE(ErrorOf("lanes = 0").find("'lanes' = 0 is out of range [1, 16]"), std::string::npos);
   EXPECT_NE(ErrorOf("duration = -1").find("'duration'"), std::string::npos);
   EXPECT_NE(ErrorOf("reward = \"fast\"").find("'reward' = \"fast\" is not one of"), std::string::npos);
   EXPECT_NE(ErrorOf("scenario = \"nope\"").find("unknown scenario 'nope'"), std::string::npos);
