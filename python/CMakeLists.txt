@@ -6,7 +6,7 @@ set_target_properties(sratrl_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_
 target_link_libraries(sratrl_python PRIVATE sratrl::env sratrl::viz fmt::fmt)
 sratrl_target_options(sratrl_python)
 # The layers under the module are static libraries; it is a shared object, so they must be position-independent.
-set_target_properties(sratrl_core sratrl_sim sratrl_env sratrl_viz PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(sratrl_core sratrl_sim sratrl_ngsim sratrl_env sratrl_viz PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB SRATRL_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sratrl/*.py)
 set(SRATRL_PY_COPIES)

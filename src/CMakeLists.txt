@@ -1,4 +1,4 @@
-# core <- sim <- env <- rl: only rl links LibTorch.
+# core <- sim <- (ngsim) <- env <- rl: only rl links LibTorch.
 add_library(sratrl_core core/rng.cc core/atomic_file.cc core/runtime.cc)
 add_library(sratrl::core ALIAS sratrl_core)
 target_include_directories(sratrl_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
@@ -15,18 +15,19 @@ sratrl_target_options(sratrl_sim)
 set_source_files_properties(sim/math_kernels_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2")
 set_source_files_properties(sim/math_kernels_avx512.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mavx512f")
 
-add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batched_env.cc env/episode_json.cc
-  env/scripted_policy.cc)
-add_library(sratrl::env ALIAS sratrl_env)
-target_link_libraries(sratrl_env PUBLIC sratrl_sim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb nlohmann_json::nlohmann_json)
-sratrl_target_options(sratrl_env)
-
-# ngsim: recorded US-101 traffic (CommonRoad XML via pugixml, raw NGSIM columns) and the car-following check on
-# the simulator's IDM; below env, which will replay it.
-add_library(sratrl_ngsim ngsim/commonroad.cc ngsim/raw.cc ngsim/car_following.cc)
+# ngsim: recorded US-101 traffic (CommonRoad XML via pugixml, raw NGSIM columns), its straight-road replay scene
+# and the car-following check on the simulator's IDM; below env, which replays it.
+add_library(sratrl_ngsim ngsim/commonroad.cc ngsim/raw.cc ngsim/car_following.cc ngsim/replay_scene.cc)
 add_library(sratrl::ngsim ALIAS sratrl_ngsim)
 target_link_libraries(sratrl_ngsim PUBLIC sratrl_sim PRIVATE pugixml::pugixml fmt::fmt)
 sratrl_target_options(sratrl_ngsim)
+
+add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batched_env.cc env/episode_json.cc
+  env/scripted_policy.cc env/replay.cc)
+add_library(sratrl::env ALIAS sratrl_env)
+target_link_libraries(sratrl_env PUBLIC sratrl_sim sratrl_ngsim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb
+  nlohmann_json::nlohmann_json)
+sratrl_target_options(sratrl_env)
 
 # viz: scenes drawn with cairo (render(), episode videos, the report's snapshots); below rl, no LibTorch.
 add_library(sratrl_viz viz/render.cc)

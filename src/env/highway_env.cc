@@ -54,7 +54,11 @@ int HighwayEnv::max_episode_steps() const {
 StepInfo HighwayEnv::Reset(std::optional<std::uint64_t> seed, float* obs) {
   if (seed) rng_ = Pcg64(*seed);
   std::vector<sim::VehicleInit> vehicles;
-  if (config_.traffic == "highway-env") {
+  if (scene_) {
+    vehicles = ReplayStart();
+    mode_.assign(vehicles.size(), 0);
+    replay_stats_ = {};
+  } else if (config_.traffic == "highway-env") {
     sim::HighwayEnvSpawn s;
     s.vehicles_count = config_.vehicles_count;
     s.vehicles_density = config_.vehicles_density;
@@ -97,7 +101,13 @@ StepResult HighwayEnv::Step(int action, float* obs) {
   time_ += 1 / config_.policy_frequency;
   world_.ApplyEgoAction(static_cast<sim::MetaAction>(action));
   for (int f = 0; f < frames_; ++f) {
-    world_.Frame();
+    if (scene_) {
+      ReplayPoses((total_frames_ + 1) * params_.dt);
+      world_.Frame(poses_);
+      AfterReplayFrame();
+    } else {
+      world_.Frame();
+    }
     ++total_frames_;
     if (frame_observer_) frame_observer_(total_frames_);
   }
@@ -136,7 +146,7 @@ double HighwayEnv::CurrentCost() const {
     const sim::Neighbours nb = world_.FindNeighbours(0, lane);
     for (const int v : {nb.front, nb.rear}) {
       if (v < 0) continue;
-      const double gap = std::abs(t.x[v] - t.x[0]) - params_.body.length;
+      const double gap = std::abs(t.x[v] - t.x[0]) - (t.length[0] + t.length[v]) / 2;  // bumper to bumper
       cost = std::max(cost, ThwCost(gap, t.speed[0], config_.t_safe, config_.cost_eps));
     }
   };
@@ -252,6 +262,7 @@ void ForEachArray(sim::Traffic& t, Fn fn) {
 }  // namespace
 
 std::vector<double> HighwayEnv::GetState() const {
+  if (scene_) throw InputError("a replay episode has no checkpoint state");
   // uint64 words (generator) are stored bit-cast into doubles: exact.
   std::vector<double> out;
   for (const std::uint64_t w : rng_.GetState()) out.push_back(std::bit_cast<double>(w));

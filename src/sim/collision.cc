@@ -39,17 +39,17 @@ Polygon VehiclePolygon(double x, double y, double c, double s, double length, do
   return p;
 }
 
-bool SeparatedAlongLateralAxis(const CarPose& a, const CarPose& b, double length, double width, double dt) {
-  // On a's lateral normal n = (-sin h_a, cos h_a) (its second edge's), a spans its centre +- W/2, b spans its centre
-  // +- (W/2 |cos(h_b - h_a)| + L/2 |sin(h_b - h_a)|), and the sweep narrows the gap by at most |rel . n|. The 1e-6 m
+bool SeparatedAlongLateralAxis(const CarPose& a, const CarPose& b, double dt) {
+  // On a's lateral normal n = (-sin h_a, cos h_a) (its second edge's), a spans its centre +- W_a/2, b spans its
+  // centre +- (W_b/2 |cos(h_b - h_a)| + L_b/2 |sin(h_b - h_a)|), and the sweep narrows the gap by at most |rel . n|. The 1e-6 m
   // margin is far above the rounding of the SAT's own arithmetic (~1e-11 m at x ~ 1e4 m).
   const double along = std::abs(-a.sin_h * (b.x - a.x) + a.cos_h * (b.y - a.y));
-  const double half_b = width / 2 * std::abs(a.cos_h * b.cos_h + a.sin_h * b.sin_h) +
-                        length / 2 * std::abs(a.cos_h * b.sin_h - a.sin_h * b.cos_h);
+  const double half_b = b.width / 2 * std::abs(a.cos_h * b.cos_h + a.sin_h * b.sin_h) +
+                        b.length / 2 * std::abs(a.cos_h * b.sin_h - a.sin_h * b.cos_h);
   const double rel_x = (a.speed * a.cos_h - b.speed * b.cos_h) * dt;
   const double rel_y = (a.speed * a.sin_h - b.speed * b.sin_h) * dt;
   const double sweep = std::abs(-a.sin_h * rel_x + a.cos_h * rel_y);
-  return along - width / 2 - half_b - sweep > 1e-6;
+  return along - a.width / 2 - half_b - sweep > 1e-6;
 }
 
 CollisionResult ArePolygonsIntersecting(const Polygon& a, const Polygon& b, Vec2 disp_a, Vec2 disp_b) {

@@ -5,7 +5,7 @@ namespace sratrl::sim {
 void Traffic::Resize(int n) {
   const auto m = static_cast<std::size_t>(n);
   for (auto* v : {&x, &y, &heading, &speed, &cos_h, &sin_h, &target_speed, &timer, &delta, &steering, &acceleration,
-                  &impact_x, &impact_y}) {
+                  &impact_x, &impact_y, &length, &width}) {
     v->assign(m, 0.0);
   }
   lane.assign(m, 0);

@@ -41,6 +41,8 @@ void World::Reset(std::span<const VehicleInit> vehicles, int ego_speed_index) {
     t.timer[i] = v.timer;
     t.delta[i] = v.delta;
     t.check_collisions[i] = v.check_collisions ? 1 : 0;
+    t.length[i] = v.length;
+    t.width[i] = v.width;
   }
   t.ego_speed_index = ego_speed_index;
   Refresh();
@@ -51,6 +53,14 @@ void World::Refresh() {
   const int n = t.size();
   all_idx_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) all_idx_[i] = i;
+  diagonal_.resize(static_cast<std::size_t>(n));
+  max_diagonal_ = 0;
+  for (int i = 0; i < n; ++i) {
+    if (t.length[i] == 0) t.length[i] = params_.body.length;
+    if (t.width[i] == 0) t.width[i] = params_.body.width;
+    diagonal_[i] = std::sqrt(t.length[i] * t.length[i] + t.width[i] * t.width[i]);
+    max_diagonal_ = std::max(max_diagonal_, diagonal_[i]);
+  }
   BatchSinCos(params_.exact_math, n, all_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
   order_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) order_[i] = i;
@@ -84,9 +94,9 @@ void World::ApplyEgoAction(MetaAction action) {
   }
 }
 
-void World::Frame() {
+void World::Frame(std::span<const ScriptedPose> scripted) {
   ComputeCommands();
-  Integrate();
+  Integrate(scripted);
   SortAndIndex(true);
   HandleCollisions();
 }
@@ -332,7 +342,7 @@ SRATRL_HOT void MoveAll(int n, double dt, double* __restrict x, double* __restri
 
 }  // namespace
 
-SRATRL_HOT void World::Integrate() {
+SRATRL_HOT void World::Integrate(std::span<const ScriptedPose> scripted) {
   Traffic& t = traffic_;
   const int n = t.size();
   const auto m = static_cast<std::size_t>(n);
@@ -344,8 +354,9 @@ SRATRL_HOT void World::Integrate() {
   const BicycleInputs in{t.steering.data(), half_tan_.data(), t.heading.data(),
                          t.cos_h.data(),    t.sin_h.data(),   t.speed.data()};
   BatchBicycleRates(params_.exact_math, body.length / 2, n, in, vx_.data(), vy_.data(), w_.data());
-  changed_idx_.resize(m);
-  moved_idx_.resize(m);
+  // A car can be listed twice (moved, then pushed by an impact or placed by the caller): room for that.
+  changed_idx_.resize(2 * m);
+  moved_idx_.resize(3 * m);
   move_flags_.resize(m);
   int changed = 0, moved = 0;
   MoveAll(n, dt, t.x.data(), t.y.data(), t.heading.data(), t.speed.data(), vx_.data(), vy_.data(), w_.data(),
@@ -372,6 +383,15 @@ SRATRL_HOT void World::Integrate() {
       moved_idx_[moved++] = i;  // may repeat a car: the lane updates below are idempotent
     }
     pending_impacts_ = false;
+  }
+  for (const ScriptedPose& p : scripted) {
+    const auto i = static_cast<std::size_t>(p.vehicle);
+    t.x[i] = p.x;
+    t.y[i] = p.y;
+    t.heading[i] = p.heading;
+    t.speed[i] = p.speed;
+    changed_idx_[static_cast<std::size_t>(changed++)] = p.vehicle;
+    moved_idx_[static_cast<std::size_t>(moved++)] = p.vehicle;
   }
   BatchSinCos(params_.exact_math, changed, changed_idx_.data(), t.heading.data(), t.cos_h.data(), t.sin_h.data());
   moved_count_ = moved;  // on_state_update (the closest lane) follows in SortAndIndex, which knows the x range
@@ -509,11 +529,12 @@ SRATRL_HOT void World::RebuildLanes() {
 
 SRATRL_HOT void World::HandleCollisions() {
   Traffic& t = traffic_;
-  const auto Pose = [&t](int i) { return CarPose{t.x[i], t.y[i], t.cos_h[i], t.sin_h[i], t.speed[i]}; };
+  const auto Pose = [&t](int i) {
+    return CarPose{t.x[i], t.y[i], t.cos_h[i], t.sin_h[i], t.speed[i], t.length[i], t.width[i]};
+  };
   const int n = t.size();
-  const BodyParams& body = params_.body;
   const double dt = params_.dt;
-  const double diagonal = std::sqrt(body.length * body.length + body.width * body.width);
+  const double diagonal = max_diagonal_;
   double max_lane[4] = {0, 0, 0, 0};  // four independent maxima: no serial dependency through one register
   int k = 0;
   for (; k + 4 <= n; k += 4) {
@@ -524,7 +545,6 @@ SRATRL_HOT void World::HandleCollisions() {
   // Any pair that can pass the pre-check has |dx| <= diagonal + speed * dt <= bound.
   const double bound = diagonal + max_speed * dt;
   pairs_.clear();
-  const double pre_check = (diagonal + diagonal) / 2;
   for (std::size_t a = 0; a < order_.size(); ++a) {
     for (std::size_t b = a + 1; b < order_.size(); ++b) {
       if (sorted_x_[b] - sorted_x_[a] > bound) break;
@@ -532,17 +552,17 @@ SRATRL_HOT void World::HandleCollisions() {
       if (!(t.check_collisions[i] || t.check_collisions[j])) continue;
       // Cars side by side in adjacent lanes (most candidates) are settled without polygons; the others go through
       // _is_colliding's pre-check, with the lower index's speed, then the SAT.
-      if (SeparatedAlongLateralAxis(Pose(i), Pose(j), body.length, body.width, dt)) continue;
+      if (SeparatedAlongLateralAxis(Pose(i), Pose(j), dt)) continue;
       const double dx = t.x[j] - t.x[i], dy = t.y[j] - t.y[i];
-      if (std::sqrt(dx * dx + dy * dy) > pre_check + t.speed[i] * dt) continue;
+      if (std::sqrt(dx * dx + dy * dy) > (diagonal_[i] + diagonal_[j]) / 2 + t.speed[i] * dt) continue;
       pairs_.emplace_back(i, j);
     }
   }
   // highway-env visits pairs in (i, j > i) order, and a later pair overwrites an earlier impact.
   std::sort(pairs_.begin(), pairs_.end());
   for (const auto& [i, j] : pairs_) {
-    const Polygon pa = VehiclePolygon(t.x[i], t.y[i], t.cos_h[i], t.sin_h[i], body.length, body.width);
-    const Polygon pb = VehiclePolygon(t.x[j], t.y[j], t.cos_h[j], t.sin_h[j], body.length, body.width);
+    const Polygon pa = VehiclePolygon(t.x[i], t.y[i], t.cos_h[i], t.sin_h[i], t.length[i], t.width[i]);
+    const Polygon pb = VehiclePolygon(t.x[j], t.y[j], t.cos_h[j], t.sin_h[j], t.length[j], t.width[j]);
     const Vec2 da{t.speed[i] * t.cos_h[i] * dt, t.speed[i] * t.sin_h[i] * dt};
     const Vec2 db{t.speed[j] * t.cos_h[j] * dt, t.speed[j] * t.sin_h[j] * dt};
     const CollisionResult res = ArePolygonsIntersecting(pa, pb, da, db);

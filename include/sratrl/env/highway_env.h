@@ -5,12 +5,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
 
 #include "sratrl/core/rng.h"
 #include "sratrl/env/config.h"
+#include "sratrl/env/replay.h"
 #include "sratrl/sim/world.h"
 
 namespace sratrl::env {
@@ -42,6 +44,8 @@ struct StepResult {
 class HighwayEnv {
  public:
   explicit HighwayEnv(const EnvConfig& config, std::uint64_t seed = 0);
+  /// The replay of a recorded window (env/replay.h) with `base`'s task on the scene's road.
+  HighwayEnv(const EnvConfig& base, std::shared_ptr<const ngsim::ReplayScene> scene, const ReplayOptions& options);
 
   /// New episode; with a seed the generator is re-seeded (as gymnasium), without it the stream continues.
   StepInfo Reset(std::optional<std::uint64_t> seed, float* obs);
@@ -51,7 +55,7 @@ class HighwayEnv {
   StepResult Step(int action, float* obs);
 
   /// The complete episode state (traffic, generator, clock) as plain numbers, for checkpoints; SetState restores
-  /// it so that the episode continues bit-identically.
+  /// it so that the episode continues bit-identically. Not for a replay (InputError).
   [[nodiscard]] std::vector<double> GetState() const;
   void SetState(const std::vector<double>& state);
 
@@ -75,10 +79,18 @@ class HighwayEnv {
   [[nodiscard]] double CurrentCost() const;
   /// Whether every vehicle's state is finite.
   [[nodiscard]] bool StateFinite() const;
+  /// The replayed window, or null.
+  [[nodiscard]] const ngsim::ReplayScene* replay_scene() const { return scene_.get(); }
+  [[nodiscard]] const ReplayStats& replay_stats() const { return replay_stats_; }
+  /// Replay: whether vehicle i (>= 1) is still replayed (not switched to IDM/MOBIL).
+  [[nodiscard]] bool replayed(int i) const { return scene_ && mode_[static_cast<std::size_t>(i)] == 0; }
 
  private:
   StepInfo MakeInfo(double* reward_out) const;
   [[nodiscard]] bool EgoOnRoad() const;
+  std::vector<sim::VehicleInit> ReplayStart() const;
+  void ReplayPoses(double t);  // poses_ of the replayed cars at time t (switching expired tracks in continue mode)
+  void AfterReplayFrame();     // the reactive switch and crash attribution
 
   EnvConfig config_;
   sim::SimParams params_;
@@ -91,6 +103,12 @@ class HighwayEnv {
   double obs_y_range_ = 16;
   int total_frames_ = 0;
   std::function<void(int)> frame_observer_;
+  // Replay (null scene: synthetic traffic).
+  std::shared_ptr<const ngsim::ReplayScene> scene_;
+  ReplayOptions replay_options_;
+  std::vector<std::uint8_t> mode_;  // per vehicle: 0 replayed, 1 switched (IDM/MOBIL)
+  std::vector<sim::ScriptedPose> poses_;
+  ReplayStats replay_stats_;
 };
 
 /// SimParams that an EnvConfig implies.

@@ -20,16 +20,16 @@ struct CollisionResult {
   Vec2 translation;  // valid when will_intersect
 };
 
-/// One car's pose, speed and direction vector (cos h, sin h as the polygon is built from).
+/// One car's pose, speed, direction vector (cos h, sin h as the polygon is built from) and body size.
 struct CarPose {
   double x = 0, y = 0, cos_h = 1, sin_h = 0, speed = 0;
+  double length = 5, width = 2;
 };
 
 /// A cheap exact cull: true only when a's lateral edge normal, one of the SAT's axes, separates the two rectangles
 /// now and after the sweep by more than 1e-6 m, so ArePolygonsIntersecting(a, b, ...) would report neither overlap
 /// nor impact. False means nothing (run the SAT).
-[[nodiscard]] bool SeparatedAlongLateralAxis(const CarPose& a, const CarPose& b, double length, double width,
-                                             double dt);
+[[nodiscard]] bool SeparatedAlongLateralAxis(const CarPose& a, const CarPose& b, double dt);
 
 /// Whether a and b overlap now, and whether they will within one step given their displacements.
 [[nodiscard]] CollisionResult ArePolygonsIntersecting(const Polygon& a, const Polygon& b, Vec2 disp_a, Vec2 disp_b);

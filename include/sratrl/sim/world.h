@@ -15,6 +15,12 @@
 
 namespace sratrl::sim {
 
+/// A car moved by the caller, not by its own model (a replayed recording): its state after the frame's move.
+struct ScriptedPose {
+  int vehicle = 0;
+  double x = 0, y = 0, heading = 0, speed = 0;
+};
+
 /// Front and rear neighbour indices in a lane (-1 when there is none).
 struct Neighbours {
   int front = -1;
@@ -33,7 +39,11 @@ class World {
 
   /// One simulation frame of length params().dt: act (ego, then IDM/MOBIL cars in order, all on the pre-frame
   /// state, and clip_actions), move every car, refresh lane lists, then the pairwise collision pass.
-  void Frame();
+  void Frame() { Frame({}); }
+  /// The same with `scripted` cars placed at their given state after the move, before the lane update and the
+  /// collision pass (their own commands are computed and discarded). The caller keeps them from deciding lane
+  /// changes (target lane = lane, timer 0).
+  void Frame(std::span<const ScriptedPose> scripted);
 
   /// Road.neighbour_vehicles(vehicle, lane): nearest member ahead (equal x counts as ahead) and behind.
   [[nodiscard]] Neighbours FindNeighbours(int vehicle, int lane) const;
@@ -58,7 +68,7 @@ class World {
   void ChangeLanePolicy(int i);
   void ComputeCommands();
   void OwnLaneAcceleration();
-  void Integrate();
+  void Integrate(std::span<const ScriptedPose> scripted);
   void HandleCollisions();
   void SortAndIndex(bool after_move);
   void RebuildLanes();
@@ -67,6 +77,8 @@ class World {
 
   SimParams params_;
   double two_sqrt_ab_;      // 2 sqrt(a b) of the IDM desired gap
+  double max_diagonal_ = 0;      // the largest car's diagonal (bounds the collision candidates' x distance)
+  std::vector<double> diagonal_;  // Vehicle.diagonal of each car (all equal in the synthetic scenarios)
   bool simd_;               // the SIMD kernels are available on this CPU
   bool act_phase_ = false;  // inside ComputeCommands: free_road_ and log_ratio_ are this frame's
   bool pending_impacts_ = true;  // some car has a predicted-collision push to apply at the next step

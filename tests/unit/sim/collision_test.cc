@@ -41,13 +41,20 @@ TEST(CollisionTest, LateralAxisCullNeverContradictsTheSat) {
   for (int k = 0; k < 200000; ++k) {
     const double scale = k % 2 == 0 ? 1.0 : 1e-7;  // also nearly straight cars, as after a lane change
     const double ha = (u(rng) - 0.5) * 1.2 * scale, hb = (u(rng) - 0.5) * 1.2 * scale;
-    const CarPose a{9000 * u(rng), 4.0 * static_cast<int>(4 * u(rng)), std::cos(ha), std::sin(ha), 30 * u(rng)};
+    CarPose a{9000 * u(rng), 4.0 * static_cast<int>(4 * u(rng)), std::cos(ha), std::sin(ha), 30 * u(rng)};
     CarPose b{a.x + (u(rng) - 0.5) * 16, a.y + (u(rng) - 0.5) * 10, std::cos(hb), std::sin(hb), 30 * u(rng)};
     if (k % 3 == 0) b.y = a.y + (u(rng) < 0.5 ? -4.0 : 4.0);  // the adjacent lane's centre
+    if (k % 4 == 2) {  // recorded traffic: every car its own size (a compact car beside a truck, ...)
+      for (CarPose* p : {&a, &b}) {
+        p->length = 3.5 + 16 * u(rng);
+        p->width = 1.5 + 1.2 * u(rng);
+      }
+    }
     const double dt = 0.1;
-    const bool cull = SeparatedAlongLateralAxis(a, b, 5, 2, dt);
+    const bool cull = SeparatedAlongLateralAxis(a, b, dt);
     const CollisionResult r = ArePolygonsIntersecting(
-        VehiclePolygon(a.x, a.y, a.cos_h, a.sin_h, 5, 2), VehiclePolygon(b.x, b.y, b.cos_h, b.sin_h, 5, 2),
+        VehiclePolygon(a.x, a.y, a.cos_h, a.sin_h, a.length, a.width),
+        VehiclePolygon(b.x, b.y, b.cos_h, b.sin_h, b.length, b.width),
         {a.speed * a.cos_h * dt, a.speed * a.sin_h * dt}, {b.speed * b.cos_h * dt, b.speed * b.sin_h * dt});
     if (cull) {
       ++culled;
