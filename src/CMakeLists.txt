@@ -1,5 +1,5 @@
 # core <- sim <- (ngsim) <- env <- rl: only rl links LibTorch.
-add_library(sratrl_core core/rng.cc core/atomic_file.cc core/runtime.cc)
+add_library(sratrl_core core/rng.cc core/atomic_file.cc core/runtime.cc core/stats.cc)
 add_library(sratrl::core ALIAS sratrl_core)
 target_include_directories(sratrl_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_definitions(sratrl_core PUBLIC SRATRL_VERSION="${PROJECT_VERSION}")

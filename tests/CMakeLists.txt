@@ -1,6 +1,6 @@
 set(SRATRL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "the read-only shared folder (reference data)")
 
-sratrl_add_test(core_unit_test SOURCES unit/core/rng_test.cc LIBS sratrl::core nlohmann_json::nlohmann_json)
+sratrl_add_test(core_unit_test SOURCES unit/core/rng_test.cc unit/core/stats_test.cc LIBS sratrl::core nlohmann_json::nlohmann_json)
 sratrl_add_test(sim_unit_test
   SOURCES unit/sim/idm_test.cc unit/sim/bicycle_test.cc unit/sim/mobil_test.cc unit/sim/collision_test.cc
     unit/sim/math_kernels_test.cc
@@ -19,7 +19,7 @@ sratrl_add_test(determinism_test SOURCES determinism/determinism_test.cc LIBS sr
 add_subdirectory(cli)
 
 sratrl_add_test(experiments_test SOURCES experiments/experiments_test.cc
-  LIBS sratrl::experiments nlohmann_json::nlohmann_json LABELS experiments)
+  LIBS sratrl::experiments nlohmann_json::nlohmann_json fmt::fmt LABELS experiments)
 if(SRATRL_WITH_TORCH)
   # A real smoke reproduction (teacher, SRATRL, SAC-Lag, evaluations, report), then its tables checked against the
   # per-run files.

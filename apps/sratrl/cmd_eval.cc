@@ -7,7 +7,9 @@
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/stats.h"
 #include "sratrl/env/registry.h"
+#include "sratrl/ngsim/replay_scene.h"
 #include "sratrl/env/scripted_policy.h"
 #include "sratrl/rl/policy_io.h"
 
@@ -25,6 +27,9 @@ struct EvalOptions {
   std::string out;
   int record = 0;
   std::string record_dir;
+  std::vector<std::string> ngsim;  // recorded windows instead of the synthetic traffic
+  std::vector<std::string> overrides;  // --set KEY=VALUE on the evaluation env
+  bool pure_replay = false;
 };
 
 struct MeanStd {
@@ -40,6 +45,91 @@ MeanStd Stats(const std::vector<double>& v) {
   return m;
 }
 
+nlohmann::json IntervalJson(const Interval& i) { return {{"mean", i.mean}, {"lo", i.lo}, {"hi", i.hi}}; }
+
+// The paper's four metrics over replay episodes with 95 % intervals (t over episodes; Wilson for ratios), plus the
+// replay's own counts.
+nlohmann::json ReplaySummary(const std::vector<const rl::ReplayEpisode*>& eps) {
+  std::vector<double> ret, cost, vel, per_step, steps, switches;
+  std::size_t crashes = 0, by_replayed = 0, goals = 0, on_goal = 0, expired = 0;
+  for (const rl::ReplayEpisode* e : eps) {
+    ret.push_back(e->result.ret);
+    cost.push_back(e->result.cost);
+    vel.push_back(e->result.velocity);
+    per_step.push_back(e->result.ret / e->result.steps);
+    steps.push_back(e->result.steps);
+    switches.push_back(e->switches);
+    crashes += e->result.crashed ? 1 : 0;
+    by_replayed += e->cause == env::CrashCause::kReplayed ? 1 : 0;
+    goals += e->result.goal ? 1 : 0;
+    on_goal += e->started_on_goal ? 1 : 0;
+    expired += static_cast<std::size_t>(e->expired);
+  }
+  return {{"episodes", eps.size()},
+          {"average_reward", IntervalJson(MeanInterval(ret))},
+          {"average_cost", IntervalJson(MeanInterval(cost))},
+          {"crash_ratio", IntervalJson(WilsonInterval(crashes, eps.size()))},
+          {"average_velocity", IntervalJson(MeanInterval(vel))},
+          {"goal_ratio", IntervalJson(WilsonInterval(goals, eps.size()))},
+          {"reward_per_step", IntervalJson(MeanInterval(per_step))},
+          {"steps", IntervalJson(MeanInterval(steps))},
+          {"switches_per_episode", IntervalJson(MeanInterval(switches))},
+          {"crashes", crashes},
+          {"crashes_caused_by_replayed_cars", by_replayed},
+          {"started_on_goal_lane", on_goal},
+          {"expired_tracks", expired}};
+}
+
+const char* CauseName(env::CrashCause c) {
+  return c == env::CrashCause::kNone ? "none" : c == env::CrashCause::kEgo ? "ego" : "replayed";
+}
+
+// eval --ngsim: every window in both episode modes (the recording's length; continued to the task's duration).
+int RunReplayEval(const EvalOptions& o, const rl::EvalPolicy& policy, const env::EnvConfig& base,
+                  const std::string& out_base) {
+  std::vector<std::shared_ptr<const ngsim::ReplayScene>> scenes;
+  for (const std::string& f : ngsim::ListWindows(o.ngsim)) {
+    scenes.push_back(std::make_shared<ngsim::ReplayScene>(ngsim::BuildReplayScene(ngsim::LoadCommonRoad(f))));
+  }
+  std::string csv = "mode,window,seed,return,cost,crashed,crash_cause,velocity,steps,goal,started_on_goal,switches,"
+                    "expired,duration,lanes\n";
+  nlohmann::json j = {{"run", o.run},
+                      {"policy", o.policy.empty() ? "trained" : o.policy},
+                      {"actions", o.sample ? "sampled" : "greedy"},
+                      {"windows", scenes.size()},
+                      {"seeds", o.seeds},
+                      {"reactive", !o.pure_replay},
+                      {"long_window_s", 4.8}};
+  for (const bool cont : {false, true}) {
+    env::ReplayOptions opt;
+    opt.continue_after_end = cont;
+    opt.reactive = !o.pure_replay;
+    const auto eps = rl::EvaluateReplay(policy, base, scenes, opt, o.seeds);
+    const char* mode = cont ? "continue" : "recording";
+    std::vector<const rl::ReplayEpisode*> all, long_only;
+    for (const auto& e : eps) {
+      all.push_back(&e);
+      if (e.duration >= 4.8 - 1e-9) long_only.push_back(&e);
+      csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", mode, e.window, e.result.seed / 1000000,
+                         e.result.ret, e.result.cost, e.result.crashed ? 1 : 0, CauseName(e.cause), e.result.velocity,
+                         e.result.steps, e.result.goal ? 1 : 0, e.started_on_goal ? 1 : 0, e.switches, e.expired,
+                         e.duration, e.lanes);
+    }
+    j[mode] = {{"all", ReplaySummary(all)}, {"long", ReplaySummary(long_only)}};
+    const nlohmann::json& a = j[mode]["all"];
+    fmt::print("ngsim ({}, {} windows x {} seeds): reward {:.3f}, cost {:.3f}, crash {:.3f} ({} by replayed cars), "
+               "velocity {:.2f}, goal {:.3f}, switches {:.2f}/episode\n",
+               mode, scenes.size(), o.seeds.size(), a["average_reward"]["mean"].get<double>(),
+               a["average_cost"]["mean"].get<double>(), a["crash_ratio"]["mean"].get<double>(),
+               a["crashes_caused_by_replayed_cars"].get<int>(), a["average_velocity"]["mean"].get<double>(),
+               a["goal_ratio"]["mean"].get<double>(), a["switches_per_episode"]["mean"].get<double>());
+  }
+  WriteFileAtomic(out_base + ".csv", csv);
+  WriteFileAtomic(out_base + ".json", j.dump(2) + "\n");
+  fmt::print("# wrote {}.csv and {}.json\n", out_base, out_base);
+  return 0;
+}
+
 int RunEval(const EvalOptions& o) {
   if (o.run.empty() == o.policy.empty()) throw InputError("give exactly one of --run and --policy");
   const bool greedy = !o.sample;
@@ -50,6 +140,14 @@ int RunEval(const EvalOptions& o) {
     if (o.scenario.empty()) env = trained->info().env;
   }
   if (!o.density.empty()) env::ApplyOverride(&env, "density=" + o.density);
+  for (const std::string& kv : o.overrides) env::ApplyOverride(&env, kv);
+  env::Validate(env);
+  if (!o.ngsim.empty()) {
+    if (o.out.empty() && o.run.empty()) throw InputError("--out is required with --policy");
+    if (o.record > 0) throw InputError("--record is not available with --ngsim");
+    const auto policy = trained ? rl::TrainedPolicy(*trained, greedy) : rl::ScriptedPolicy(o.policy);
+    return RunReplayEval(o, policy, env, o.out.empty() ? o.run + "/eval_ngsim" : o.out);
+  }
   rl::EvalRecording recording{o.record, {}};
   const auto results = trained ? rl::EvaluateEpisodes(*trained, env, o.seeds, o.episodes, greedy, &recording)
                                : rl::EvaluateEpisodes(rl::ScriptedPolicy(o.policy), env, o.seeds, o.episodes, &recording);
@@ -125,6 +223,11 @@ Command AddEval(CLI::App& app) {
   cmd->add_option("--record", o->record, "record the first N episodes as episode JSON (sratrl render / view)")
       ->check(Range(0, 1000000));
   cmd->add_option("--record-dir", o->record_dir, "folder of the recordings (default: OUT_episodes)");
+  cmd->add_option("--ngsim", o->ngsim,
+                  "recorded US-101 windows (CommonRoad .xml files or folders): evaluate on their replay instead "
+                  "(both episode modes; default out RUN/eval_ngsim)");
+  cmd->add_flag("--pure-replay", o->pure_replay, "--ngsim: recorded cars never switch to IDM/MOBIL");
+  cmd->add_option("--set", o->overrides, "KEY=VALUE override of the evaluation env (e.g. target_speeds=[0,5,10])");
   return {cmd, [o] { return RunEval(*o); }};
 }
 

@@ -20,6 +20,15 @@ constexpr std::uint8_t kReplayed = 0, kSwitched = 1;
 // Where a car that is not on the road waits: far behind it, 20 m apart (out of every lane, sensor and pair test).
 sim::ScriptedPose Parked(int i) { return {i, -1e5 - 20.0 * i, 0.0, 0.0, 0.0}; }
 
+// Who ran into whom, for a recorded car j that cannot react: overlapping laterally (a rear-end), the car behind;
+// side by side (a side-swipe), the car moving faster toward the other.
+bool ReplayedCarAtFault(const sim::Traffic& t, int j) {
+  const double dy = t.y[j] - t.y[0];
+  if (std::abs(dy) < (t.width[0] + t.width[j]) / 2) return t.x[j] < t.x[0];
+  const double toward = dy > 0 ? -1.0 : 1.0;  // the direction from j to the ego
+  return toward * t.speed[j] * t.sin_h[j] > -toward * t.speed[0] * t.sin_h[0];
+}
+
 }  // namespace
 
 bool UnsafeGap(const sim::IdmParams& idm, double gap, double speed, double leader_speed) {
@@ -127,7 +136,7 @@ void HighwayEnv::AfterReplayFrame() {
   if (t.crashed[0] && replay_stats_.crash == CrashCause::kNone) {
     replay_stats_.crash = CrashCause::kEgo;
     for (int j = 1; j < t.size(); ++j) {
-      if (t.crashed[j] && mode_[j] == kReplayed && t.x[j] < t.x[0]) replay_stats_.crash = CrashCause::kReplayed;
+      if (t.crashed[j] && mode_[j] == kReplayed && ReplayedCarAtFault(t, j)) replay_stats_.crash = CrashCause::kReplayed;
     }
   }
 }

@@ -186,6 +186,34 @@ std::vector<Job> Plan(const Budget& b) {
       jobs.push_back(std::move(e));
     }
   }
+  // Table III: the methods' final policies (greedy: one pass over the windows), the expert and random on the
+  // recorded windows.
+  if (!b.ngsim.empty()) {
+    for (const char* policy : {"expert", "random"}) {
+      Job e;
+      e.run = fmt::format("scripted-{}", policy);
+      e.name = fmt::format("eval {} ngsim", e.run);
+      const std::string base = fmt::format("runs/{}/eval_ngsim", e.run);
+      const std::string seeds = std::string(policy) == "random" ? SeedList(b.eval_seeds) : "0";
+      e.args = {"eval", "--policy", policy, "--ngsim", b.ngsim, "--seeds", seeds, "--out", base};
+      e.weight = std::string(policy) == "expert" ? 50 : 5;
+      e.output = base + ".json";
+      jobs.push_back(std::move(e));
+    }
+    for (std::size_t k = 0; k < n_train; ++k) {
+      const Job t = jobs[k];
+      if (!t.is_train || std::find(b.methods.begin(), b.methods.end(), RunVariant(t.run)) == b.methods.end()) continue;
+      Job e;
+      e.name = fmt::format("eval {} ngsim", t.run);
+      e.run = t.run;
+      e.args = {"eval", "--run", "runs/" + t.run, "--ngsim", b.ngsim, "--seeds", "0"};
+      e.deps = {t.name};
+      e.stage = 2;
+      e.weight = 5;
+      e.output = fmt::format("runs/{}/eval_ngsim.json", t.run);
+      jobs.push_back(std::move(e));
+    }
+  }
   return jobs;
 }
 

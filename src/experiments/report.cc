@@ -9,9 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/stats.h"
 #include "sratrl/env/episode_json.h"
 #include "sratrl/experiments/plan.h"
 #include "sratrl/viz/render.h"
@@ -53,6 +55,51 @@ std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& pat
     }
   }
   return columns;
+}
+
+// eval_ngsim.csv: columns by header name; the mode and crash cause are words.
+std::vector<NgsimEpisode> ReadNgsimCsv(const std::string& path) {
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, std::size_t> col;
+  {
+    std::istringstream header(line);
+    std::size_t k = 0;
+    for (std::string c; std::getline(header, c, ','); ++k) col[c] = k;
+  }
+  for (const char* need : {"mode", "return", "cost", "crashed", "crash_cause", "velocity", "goal", "switches",
+                           "duration"}) {
+    if (col.count(need) == 0) throw InputError(fmt::format("malformed '{}': no column '{}'", path, need));
+  }
+  std::vector<NgsimEpisode> out;
+  for (int row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    std::vector<std::string> v;
+    std::istringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) v.push_back(c);
+    if (v.size() != col.size()) throw InputError(fmt::format("malformed '{}': line {} has {} cells", path, row, v.size()));
+    auto num = [&](const char* name) {
+      try {
+        return std::stod(v[col.at(name)]);
+      } catch (const std::exception&) {
+        throw InputError(fmt::format("malformed '{}': line {}: {} '{}' is not a number", path, row, name,
+                                     v[col.at(name)]));
+      }
+    };
+    NgsimEpisode e;
+    e.mode = v[col.at("mode")];
+    e.ret = num("return");
+    e.cost = num("cost");
+    e.velocity = num("velocity");
+    e.duration = num("duration");
+    e.switches = num("switches");
+    e.crashed = num("crashed") != 0;
+    e.goal = num("goal") != 0;
+    e.by_replayed = v[col.at("crash_cause")] == "replayed";
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 Cell Summarise(const std::vector<double>& v) {
@@ -195,6 +242,66 @@ Table CardTable(const std::vector<RunData>& runs, const std::vector<std::pair<st
   return t;
 }
 
+// Table III: the recorded US-101 windows, in the two episode modes and for the long windows alone. Every cell is a
+// mean with its 95 % interval over the pooled episodes of the variant's runs (windows x evaluation seeds x training
+// seeds): Student's t for the means, Wilson's for the ratios.
+Table NgsimTable(const std::vector<RunData>& runs, const std::vector<std::pair<std::string, std::string>>& rows) {
+  struct Mode {
+    const char* key;
+    const char* mode;
+    double min_duration;
+    const char* title;
+  };
+  constexpr Mode kModes[] = {{"ngsim", "recording", 0.0, "all windows, recording length"},
+                             {"ngsim-long", "recording", 4.8, "windows >= 4.8 s"},
+                             {"ngsim-continue", "continue", 0.0, "all, continued to 30 s"}};
+  const std::pair<const char*, const char*> cols[] = {{"average_reward", "Average Reward"},
+                                                      {"average_cost", "Average Cost"},
+                                                      {"crash_ratio", "Crash Ratio"},
+                                                      {"average_velocity", "Average Velocity (m/s)"},
+                                                      {"goal_ratio", "goal reached"},
+                                                      {"switches_per_episode", "IDM switches / episode"}};
+  Table t;
+  t.md = HeaderRows("Method | episodes of", cols);
+  t.md.insert(t.md.find('\n'), " crashes by replayed cars | episodes (runs) |");
+  t.md.insert(t.md.rfind('\n'), "---|---|");
+  t.csv = "table,method,metric,density,mean,lo,hi,n\n";
+  for (const Mode& m : kModes) {
+    for (const auto& [variant, label] : rows) {
+      std::vector<double> ret, cost, vel, switches;
+      std::size_t crashes = 0, goals = 0, by_replayed = 0, n_runs = 0;
+      for (const RunData& r : runs) {
+        if (r.variant != variant || r.ngsim.empty()) continue;
+        ++n_runs;
+        for (const NgsimEpisode& e : r.ngsim) {
+          if (e.mode != m.mode || e.duration < m.min_duration - 1e-9) continue;
+          ret.push_back(e.ret);
+          cost.push_back(e.cost);
+          vel.push_back(e.velocity);
+          switches.push_back(e.switches);
+          crashes += e.crashed ? 1 : 0;
+          goals += e.goal ? 1 : 0;
+          by_replayed += e.by_replayed ? 1 : 0;
+        }
+      }
+      if (ret.empty()) continue;
+      const Interval cells[] = {MeanInterval(ret), MeanInterval(cost), WilsonInterval(crashes, ret.size()),
+                                MeanInterval(vel), WilsonInterval(goals, ret.size()), MeanInterval(switches)};
+      t.md += fmt::format("| {} | {} |", label, m.title);
+      for (std::size_t k = 0; k < std::size(cols); ++k) {
+        const std::string key = cols[k].first;
+        const int digits = key == "crash_ratio" || key == "goal_ratio" ? 3 : 2;
+        t.md += fmt::format(" {:.{}f} [{:.{}f}, {:.{}f}] |", cells[k].mean, digits, cells[k].lo, digits, cells[k].hi,
+                            digits);
+        t.csv += fmt::format("ngsim,{},{},{},{},{},{},{}\n", variant, key, m.key, cells[k].mean, cells[k].lo,
+                             cells[k].hi, ret.size());
+      }
+      t.md += fmt::format(" {} | {} ({}) |\n", by_replayed, ret.size(), n_runs);
+    }
+  }
+  return t;
+}
+
 Table SafetyTable(const std::vector<RunData>& runs, const std::vector<std::pair<std::string, std::string>>& rows) {
   const std::pair<const char*, const char*> cols[] = {{"train_crashes_total", "Training crashes"},
                                                       {"train_cost_total", "Training cost"},
@@ -310,6 +417,7 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
         throw InputError("malformed '" + e.string() + "': " + ex.what());
       }
     }
+    if (const fs::path e = p / "eval_ngsim.csv"; fs::exists(e)) r.ngsim = ReadNgsimCsv(e.string());
     runs.push_back(std::move(r));
   }
   return runs;
@@ -409,6 +517,9 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
     if (row.first != "sratrl" && row.first != "sratrl-no-ci") all_students.push_back(row);
   }
   tables.emplace_back("training_safety", SafetyTable(runs, all_students));
+  if (std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.ngsim.empty(); })) {
+    tables.emplace_back("ngsim", NgsimTable(runs, methods));
+  }
   for (const auto& [name, t] : tables) {
     WriteFileAtomic(fmt::format("{}/tables/{}.md", dir, name), t.md);
     WriteFileAtomic(fmt::format("{}/tables/{}.csv", dir, name), t.csv);
@@ -448,6 +559,15 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   section("Difficulty card: scripted drivers on the same evaluation episodes", "difficulty", "");
   section("Comparison (Table II)", "comparison", "comparison");
   section("Training-time safety", "training_safety", "");
+  section("NGSIM US-101 replay (Table III)", "ngsim", "");
+  if (std::any_of(tables.begin(), tables.end(), [](const auto& t) { return t.first == "ngsim"; })) {
+    md += "Every final policy, greedy, on the recorded US-101 windows replayed on a "
+          "straight-road approximation of their lanes (docs/ngsim-replay.md): recorded cars replayed, switching to "
+          "IDM/MOBIL when the ego (or a switched car) ahead makes their gap unsafe; the lanechange task's "
+          "observation, actions, reward and THW cost. Cells: mean [95 % interval] over the pooled episodes (windows × "
+          "evaluation seeds × training seeds; t for means, Wilson for ratios). Rewards and costs are "
+          "sums over an episode, so the recording-length rows (2–16 steps) are not on the scale of Table II.\n\n";
+  }
   section("Progressive ablation (Table IV)", "ablation_progressive", "ablation_progressive");
   section("Per-component ablation (Table V)", "ablation_components", "ablation_components");
   section("Teacher and student in the target task, medium density (Table VI)", "teacher", "");

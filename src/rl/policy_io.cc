@@ -12,6 +12,7 @@
 #include "sratrl/env/episode_json.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/scripted_policy.h"
+#include "sratrl/ngsim/replay_scene.h"
 #include "run_common.h"
 
 namespace sratrl::rl {
@@ -109,6 +110,38 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
   return learner;
 }
 
+namespace {
+
+// One episode from a reset with `seed`; recorded into `rec` when given.
+EpisodeResult RunEpisode(const EvalPolicy& policy, env::HighwayEnv& e, std::uint64_t seed, std::vector<float>& obs,
+                         std::optional<env::EpisodeRecorder>* rec) {
+  EpisodeResult r;
+  r.seed = seed;
+  e.Reset(seed, obs.data());
+  if (policy.begin_episode) policy.begin_episode(seed);
+  if (rec != nullptr) {
+    rec->emplace(e);
+    (*rec)->Record(e, -1, nullptr);
+  }
+  env::StepResult s;
+  double speed = 0;
+  do {
+    const int a = policy.act(obs.data(), e);
+    s = e.Step(a, obs.data());
+    if (rec != nullptr) (*rec)->Record(e, a, &s);
+    r.ret += s.reward;
+    r.cost += s.cost;
+    speed += s.info.speed;
+    ++r.steps;
+  } while (!s.terminated && !s.truncated);
+  r.crashed = s.info.crashed;
+  r.goal = s.info.on_goal_lane && !s.info.crashed;
+  r.velocity = speed / r.steps;
+  return r;
+}
+
+}  // namespace
+
 std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env::EnvConfig& env_config,
                                             const std::vector<std::uint64_t>& seeds, int episodes,
                                             EvalRecording* recording) {
@@ -117,31 +150,11 @@ std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env:
   std::vector<EpisodeResult> out;
   for (const std::uint64_t seed : seeds) {
     for (int k = 0; k < episodes; ++k) {
-      EpisodeResult r;
-      r.seed = seed * 1000000ULL + static_cast<std::uint64_t>(k);
-      e.Reset(r.seed, obs.data());
-      if (policy.begin_episode) policy.begin_episode(r.seed);
+      const std::uint64_t episode_seed = seed * 1000000ULL + static_cast<std::uint64_t>(k);
       std::optional<env::EpisodeRecorder> rec;
-      if (recording != nullptr && static_cast<int>(out.size()) < recording->episodes) {
-        rec.emplace(e);
-        rec->Record(e, -1, nullptr);
-      }
-      env::StepResult s;
-      double speed = 0;
-      do {
-        const int a = policy.act(obs.data(), e);
-        s = e.Step(a, obs.data());
-        if (rec) rec->Record(e, a, &s);
-        r.ret += s.reward;
-        r.cost += s.cost;
-        speed += s.info.speed;
-        ++r.steps;
-      } while (!s.terminated && !s.truncated);
-      r.crashed = s.info.crashed;
-      r.goal = s.info.on_goal_lane && !s.info.crashed;
-      r.velocity = speed / r.steps;
-      if (rec) recording->json.emplace_back(r.seed, rec->Dump());
-      out.push_back(r);
+      const bool record = recording != nullptr && static_cast<int>(out.size()) < recording->episodes;
+      out.push_back(RunEpisode(policy, e, episode_seed, obs, record ? &rec : nullptr));
+      if (record) recording->json.emplace_back(episode_seed, rec->Dump());
     }
   }
   return out;
@@ -150,6 +163,10 @@ std::vector<EpisodeResult> EvaluateEpisodes(const EvalPolicy& policy, const env:
 std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::EnvConfig& env_config,
                                             const std::vector<std::uint64_t>& seeds, int episodes, bool greedy,
                                             EvalRecording* recording) {
+  return EvaluateEpisodes(TrainedPolicy(policy, greedy), env_config, seeds, episodes, recording);
+}
+
+EvalPolicy TrainedPolicy(FrozenPolicy& policy, bool greedy) {
   auto generator = std::make_shared<torch::Generator>(torch::make_generator<torch::CPUGeneratorImpl>(0));
   EvalPolicy p;
   p.begin_episode = [generator](std::uint64_t episode_seed) {
@@ -158,7 +175,30 @@ std::vector<EpisodeResult> EvaluateEpisodes(FrozenPolicy& policy, const env::Env
   p.act = [&policy, generator, greedy](const float* obs, const env::HighwayEnv&) {
     return static_cast<int>(policy.Act(obs, greedy, *generator));
   };
-  return EvaluateEpisodes(p, env_config, seeds, episodes, recording);
+  return p;
+}
+
+std::vector<ReplayEpisode> EvaluateReplay(const EvalPolicy& policy, const env::EnvConfig& base,
+                                          const std::vector<std::shared_ptr<const ngsim::ReplayScene>>& scenes,
+                                          const env::ReplayOptions& options, const std::vector<std::uint64_t>& seeds) {
+  std::vector<ReplayEpisode> out;
+  for (const std::uint64_t seed : seeds) {
+    for (std::size_t k = 0; k < scenes.size(); ++k) {
+      env::HighwayEnv e(base, scenes[k], options);
+      std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
+      ReplayEpisode ep;
+      ep.result = RunEpisode(policy, e, seed * 1000000ULL + k, obs, nullptr);
+      ep.window = scenes[k]->name;
+      ep.duration = scenes[k]->duration;
+      ep.lanes = scenes[k]->lanes;
+      ep.started_on_goal = scenes[k]->starts_on_goal();
+      ep.switches = e.replay_stats().switches;
+      ep.expired = e.replay_stats().expired;
+      ep.cause = e.replay_stats().crash;
+      out.push_back(std::move(ep));
+    }
+  }
+  return out;
 }
 
 EvalPolicy ScriptedPolicy(const std::string& name) {

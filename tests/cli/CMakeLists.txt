@@ -112,6 +112,18 @@ if(SRATRL_WITH_TORCH)
     --seeds 0 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_keep_right)
   sratrl_cli_test(cli_eval_needs_one_source 2 "exactly one of --run and --policy" $<TARGET_FILE:sratrl> eval
     --episodes 2)
+  # NGSIM replay (Table III): a trained policy and the expert on real windows, both episode modes; bad input named.
+  set(WINDOWS ${SRATRL_SHARED_DIR}/data/ngsim/commonroad)
+  sratrl_cli_test(cli_eval_ngsim 0 "ngsim \\(continue, 2 windows x 1 seeds\\)" $<TARGET_FILE:sratrl> eval
+    --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --ngsim ${WINDOWS}/USA_US101-6_2_T-1.xml ${WINDOWS}/NGSIM_US101_1.xml
+    --seeds 0 --out ${CMAKE_CURRENT_BINARY_DIR}/tiny_ngsim)
+  set_tests_properties(cli_eval_ngsim PROPERTIES DEPENDS cli_train_resume)
+  sratrl_cli_test(cli_eval_ngsim_expert 0 "ngsim \\(recording, 1 windows x 1 seeds\\)" $<TARGET_FILE:sratrl> eval
+    --policy expert --ngsim ${WINDOWS}/USA_US101-8_1_T-1.xml --seeds 0 --out ${CMAKE_CURRENT_BINARY_DIR}/expert_ngsim)
+  sratrl_cli_test(cli_eval_ngsim_missing 2 "nowhere.xml: no such file or folder" $<TARGET_FILE:sratrl> eval
+    --policy idle --ngsim ${CMAKE_CURRENT_BINARY_DIR}/nowhere.xml --out ${CMAKE_CURRENT_BINARY_DIR}/none)
+  sratrl_cli_test(cli_eval_ngsim_malformed 2 "bad_window.xml: line 1: XML error" bash -c
+    "printf '<commonRoad><lanelet id=\\\"1\\\">' > '${CMAKE_CURRENT_BINARY_DIR}/bad_window.xml' && exec '$<TARGET_FILE:sratrl>' eval --policy idle --ngsim '${CMAKE_CURRENT_BINARY_DIR}/bad_window.xml' --out '${CMAKE_CURRENT_BINARY_DIR}/none'")
 endif()
 if(SRATRL_WITH_TORCH)
   # The teacher-guided methods and PPO through the CLI, with the tiny run above as the teacher.

@@ -1,6 +1,7 @@
 // The experiment programme and its report: the plan's jobs and dependencies, completion and resume checks, Slurm
 // emission, and tables that agree with the per-run files they aggregate (hand-made runs with known numbers), plus
 // the same check on a real smoke reproduction when SRATRL_SMOKE_DIR names one (the CLI fixture sets it).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -168,6 +169,50 @@ TEST(ReportTest, TablesAreMeanAndStdOverSeedsOfTheRunFiles) {
   EXPECT_NE(curves.find("sratrl,200,avg_return,22,2,2"), std::string::npos) << curves;
 }
 
+// eval --ngsim's episodes of one run: two windows (3 s and 8 s) in both modes, returns r and r + 2, one crash.
+void WriteNgsim(const std::string& dir, const std::string& name, double r) {
+  std::string csv = "mode,window,seed,return,cost,crashed,crash_cause,velocity,steps,goal,started_on_goal,switches,"
+                    "expired,duration,lanes\n";
+  for (const char* mode : {"recording", "continue"}) {
+    csv += fmt::format("{},a,0,{},1,1,replayed,10,3,0,0,1,0,3.1,5\n", mode, r);
+    csv += fmt::format("{},b,0,{},1,0,none,12,8,1,0,3,0,8.0,6\n", mode, r + 2);
+  }
+  WriteFileAtomic(dir + "/runs/" + name + "/eval_ngsim.csv", csv);
+}
+
+TEST(ReportTest, NgsimTablePoolsTheReplayEpisodesOfEveryRun) {
+  const std::string dir = TempDir("report_ngsim");
+  WriteRun(dir, "sratrl_s0", "sratrl", 0, 20.0, 5);
+  WriteRun(dir, "sratrl_s1", "sratrl", 1, 24.0, 7);
+  WriteRun(dir, "sac-lag_s0", "sac-lag", 0, 10.0, 30);
+  WriteNgsim(dir, "sratrl_s0", 3.0);
+  WriteNgsim(dir, "sratrl_s1", 5.0);
+  const std::string report = WriteReport(dir, {});
+  std::map<std::string, std::vector<double>> t;  // "method metric mode" -> mean, lo, hi, n
+  std::istringstream in(ReadFile(dir + "/tables/ngsim.csv"));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> v;
+    std::istringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) v.push_back(c);
+    t[v[1] + " " + v[2] + " " + v[3]] = {std::stod(v[4]), std::stod(v[5]), std::stod(v[6]), std::stod(v[7])};
+  }
+  // Returns 3, 5, 5, 7: mean 5, s = 1.633, t(3) = 3.182 -> 5 +- 2.598.
+  EXPECT_DOUBLE_EQ(t.at("sratrl average_reward ngsim")[0], 5.0);
+  EXPECT_NEAR(t.at("sratrl average_reward ngsim")[2] - 5.0, 3.182 * std::sqrt(8.0 / 3.0) / 2, 1e-9);
+  EXPECT_EQ(t.at("sratrl average_reward ngsim")[3], 4);
+  EXPECT_DOUBLE_EQ(t.at("sratrl crash_ratio ngsim")[0], 0.5);
+  EXPECT_DOUBLE_EQ(t.at("sratrl crash_ratio ngsim-long")[0], 0.0) << "only the 8-s window is long";
+  EXPECT_EQ(t.at("sratrl average_reward ngsim-long")[3], 2);
+  EXPECT_DOUBLE_EQ(t.at("sratrl goal_ratio ngsim-continue")[0], 0.5);
+  EXPECT_EQ(t.count("sac-lag average_reward ngsim"), 0u) << "runs without a replay evaluation are left out";
+  const std::string md = ReadFile(report);
+  EXPECT_NE(md.find("## NGSIM US-101 replay (Table III)"), std::string::npos);
+  EXPECT_NE(md.find("| SRATRL | all windows, recording length | 5.00 ["), std::string::npos) << md;
+  EXPECT_NE(md.find(" 2 | 4 (2) |"), std::string::npos) << "crashes by replayed cars, episodes (runs)";
+}
+
 TEST(ReportTest, MalformedRunFilesAreInputErrors) {
   const std::string dir = TempDir("malformed");
   WriteRun(dir, "sratrl_s0", "sratrl", 0, 20.0, 5);
@@ -207,6 +252,15 @@ TEST(SmokeReportTest, TablesAreCompleteAndAgreeWithThePerRunEvaluations) {
   EXPECT_EQ(ReadFile(dir + "/tables/comparison.md").find("n/a"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir + "/tables/teacher.md"));
   EXPECT_TRUE(fs::exists(dir + "/tables/training_safety.md"));
+  // Table III: each method's and the expert's replay evaluation (one run each: the table's ratio is the run's).
+  const std::string ngsim = ReadFile(dir + "/tables/ngsim.csv");
+  for (const char* run : {"sratrl_s0", "sac-lag_s0", "scripted-expert"}) {
+    const auto j = nlohmann::json::parse(ReadFile(dir + "/runs/" + run + "/eval_ngsim.json"));
+    EXPECT_EQ(j["windows"], 48) << run;
+    const double crash = j["recording"]["all"]["crash_ratio"]["mean"];
+    EXPECT_NE(ngsim.find(fmt::format("ngsim,{},crash_ratio,ngsim,{},", RunVariant(run), crash)), std::string::npos)
+        << run << "\n" << ngsim;
+  }
   // The lane-change snapshots: every evaluation recorded its first episode, and the report draws and shows them.
   for (const char* d : {"low", "medium", "high"}) {
     EXPECT_TRUE(fs::exists(dir + "/figures/snapshots_" + std::string(d) + ".png")) << d;

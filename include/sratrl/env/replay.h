@@ -23,7 +23,9 @@ struct ReplayOptions {
   double idm_time_headway = 1.5;  // T of the switched cars' IDM [s]: highway-env's (recorded drivers: ~0.8 s)
 };
 
-enum class CrashCause { kNone, kEgo, kReplayed };  // kReplayed: a non-reactive replayed car ran into the ego
+/// kReplayed: a replayed car, which cannot react, ran into the ego: from behind (overlapping laterally), or from the
+/// side moving toward it faster than the ego moved toward the car (a cut-in). Every other crash is the ego's.
+enum class CrashCause { kNone, kEgo, kReplayed };
 
 struct ReplayStats {
   int switches = 0;  // replayed cars switched to IDM/MOBIL by the reactive rule

@@ -1,6 +1,7 @@
 // The paper's experimental programme (sections VII-VIII) as a list of independent jobs: the teacher on `source`,
 // the initial student, SRATRL and the four baselines on `lanechange` medium, the ablations, the r* sensitivity, and
-// the evaluation of every final policy on low / medium / high density with identical episodes. Each job is one
+// the evaluation of every final policy on low / medium / high density with identical episodes, and of the
+// methods' final policies on the recorded US-101 windows (Table III). Each job is one
 // `sratrl` command line with its own run directory; a job is done when its output is complete, so a killed
 // programme resumes where it stopped. No LibTorch here: the plan, the scheduler and the report read files only.
 #pragma once
@@ -24,6 +25,7 @@ struct Budget {
   std::vector<std::uint64_t> eval_seeds = {0, 1, 2};
   bool ablations = true;  // progressive and per-component ablations, r* sensitivity
   std::vector<std::string> methods = {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft"};
+  std::string ngsim;  // folder of recorded US-101 windows (absolute): Table III evaluations; empty: none
 };
 
 /// The named budgets: smoke (minutes, CI), quick (about an hour on 2 cores), full (the paper's 5e5 steps).

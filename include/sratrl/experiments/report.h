@@ -11,6 +11,13 @@
 
 namespace sratrl::experiments {
 
+/// One episode of `eval --ngsim` (a row of eval_ngsim.csv).
+struct NgsimEpisode {
+  std::string mode;  // "recording" | "continue"
+  double ret = 0, cost = 0, velocity = 0, duration = 0, switches = 0;
+  bool crashed = false, goal = false, by_replayed = false;
+};
+
 /// One run directory as the report sees it.
 struct RunData {
   std::string name, variant, algo;
@@ -18,6 +25,7 @@ struct RunData {
   std::map<std::string, std::vector<double>> curves;  // metrics.csv columns (by header name)
   std::map<std::string, std::map<std::string, double>> eval;  // density -> metric -> mean over evaluation seeds
   double wall_s = 0;                                          // sum of timing.csv
+  std::vector<NgsimEpisode> ngsim;                            // eval_ngsim.csv (Table III)
 };
 
 /// Reads every run under dir/runs (InputError for a malformed file).

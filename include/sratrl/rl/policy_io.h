@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,25 @@ struct EvalRecording {
                                                           bool greedy, EvalRecording* recording = nullptr);
 /// A scripted driver of env/scripted_policy.h ("idle", "random", "keep-right", "expert") as an EvalPolicy.
 [[nodiscard]] EvalPolicy ScriptedPolicy(const std::string& name);
+/// A trained policy as an EvalPolicy: greedy, or sampled with a generator re-seeded from each episode's seed.
+[[nodiscard]] EvalPolicy TrainedPolicy(FrozenPolicy& policy, bool greedy);
+
+/// One episode on a recorded window (env/replay.h).
+struct ReplayEpisode {
+  EpisodeResult result;
+  std::string window;    // benchmark id
+  double duration = 0;   // the recording's length [s]
+  int lanes = 0;
+  bool started_on_goal = false;
+  int switches = 0, expired = 0;
+  env::CrashCause cause = env::CrashCause::kNone;
+};
+
+/// Every window once per seed (episode seed = seed * 1'000'000 + window index), `base`'s task on each window's road.
+[[nodiscard]] std::vector<ReplayEpisode> EvaluateReplay(
+    const EvalPolicy& policy, const env::EnvConfig& base,
+    const std::vector<std::shared_ptr<const ngsim::ReplayScene>>& scenes, const env::ReplayOptions& options,
+    const std::vector<std::uint64_t>& seeds);
 
 /// Writes a TorchScript module: forward(obs[B, D]) -> logits[B, 5], probabilities(obs), act(obs) -> argmax.
 void ExportTorchScript(Mlp& actor, const std::string& path);
