@@ -13,7 +13,7 @@ target_include_directories(sratrl PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # GCC 12 reports false -Wrestrict positives on std::string concatenation (GCC bug 105329).
 target_compile_options(sratrl PRIVATE -Wno-restrict)
 if(SRATRL_WITH_TORCH)
-  target_sources(sratrl PRIVATE sratrl/cmd_bench_sac.cc sratrl/cmd_train.cc sratrl/cmd_eval.cc)
+  target_sources(sratrl PRIVATE sratrl/cmd_bench_sac.cc sratrl/cmd_train.cc sratrl/cmd_eval.cc sratrl/cmd_bound.cc)
   target_link_libraries(sratrl PRIVATE sratrl::rl)
   target_compile_definitions(sratrl PRIVATE SRATRL_WITH_TORCH)
 endif()

@@ -37,4 +37,5 @@ if(SRATRL_WITH_TORCH)
   sratrl_add_test(rl_lagrange_test SOURCES rl/lagrange_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_teacher_methods_test SOURCES rl/teacher_methods_test.cc
     LIBS sratrl::rl nlohmann_json::nlohmann_json LABELS learning)
+  sratrl_add_test(rl_bound_test SOURCES rl/bound_test.cc LIBS sratrl::rl LABELS learning)
 endif()

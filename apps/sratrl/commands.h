@@ -61,6 +61,7 @@ SubCommand AddBenchSac(CLI::App* bench);
 Command AddTrain(CLI::App& app);
 Command AddEval(CLI::App& app);
 Command AddExport(CLI::App& app);
+Command AddBound(CLI::App& app);
 #endif
 
 }  // namespace sratrl::cli

@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   commands.push_back(sratrl::cli::AddTrain(app));
   commands.push_back(sratrl::cli::AddEval(app));
   commands.push_back(sratrl::cli::AddExport(app));
+  commands.push_back(sratrl::cli::AddBound(app));
 #endif
   try {
     app.parse(argc, argv);

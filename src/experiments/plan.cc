@@ -186,6 +186,20 @@ std::vector<Job> Plan(const Budget& b) {
       jobs.push_back(std::move(e));
     }
   }
+  // Theorem 1 for every SRATRL run of the comparison.
+  for (std::size_t k = 0; k < n_train; ++k) {
+    const Job t = jobs[k];
+    if (!t.is_train || RunVariant(t.run) != "sratrl") continue;
+    Job e;
+    e.name = fmt::format("bound {}", t.run);
+    e.run = t.run;
+    e.args = {"bound", "--run", "runs/" + t.run, "--episodes", std::to_string(b.eval_episodes)};
+    e.deps = {t.name, "train " + teacher};
+    e.stage = 2;
+    e.weight = static_cast<double>(b.eval_episodes) * 1.5;
+    e.output = fmt::format("runs/{}/bound.json", t.run);
+    jobs.push_back(std::move(e));
+  }
   // Table III: the methods' final policies (greedy: one pass over the windows), the expert and random on the
   // recorded windows.
   if (!b.ngsim.empty()) {

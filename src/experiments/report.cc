@@ -302,6 +302,44 @@ Table NgsimTable(const std::vector<RunData>& runs, const std::vector<std::pair<s
   return t;
 }
 
+// Theorem 1 per SRATRL run (`sratrl bound`): the bound's inputs, the measured returns and gap, the bound over the gap.
+Table BoundTable(const std::vector<RunData>& runs) {
+  Table t;
+  t.md = "| Run | tau | omega | delta (min) | delta (1 % quantile) | R_max | J(pi_mix) | J(pi_T) | gap | bound | bound / gap "
+         "| before Pinsker | H^2 for (1-gamma)^-2 | episodes |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  t.csv = "run,tau,omega,delta_min,delta_q01,r_max,j_mix,j_teacher,gap,gap_lo,gap_hi,bound,bound_over_gap,lemma_bound,"
+          "finite_horizon_bound,episodes\n";
+  for (const RunData& r : runs) {
+    if (r.bound_json.empty()) continue;
+    try {
+      const auto j = nlohmann::json::parse(r.bound_json);
+      auto ci = [&](const char* k) {
+        return fmt::format("{:.2f} [{:.2f}, {:.2f}]", j.at(k).at("mean").get<double>(), j.at(k).at("lo").get<double>(),
+                           j.at(k).at("hi").get<double>());
+      };
+      t.md += fmt::format("| {} | {:.3f} | {:.3f} | {:.2g} | {:.2g} | {:.2f} | {} | {} | {} | {:.3g} | {:.3g} | {:.3g} | "
+                          "{:.3g} | {} |\n",
+                          r.name, j.at("tau").get<double>(), j.at("omega").get<double>(),
+                          j.at("delta").at("min").get<double>(), j.at("delta").at("q0.01").get<double>(),
+                          j.at("r_max").get<double>(), ci("j_mix"), ci("j_teacher"), ci("gap"),
+                          j.at("bound").get<double>(), j.at("bound_over_gap").get<double>(),
+                          j.at("lemma_bound").get<double>(), j.at("finite_horizon_bound").get<double>(),
+                          j.at("episodes").get<int>());
+      t.csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.name, j.at("tau").get<double>(),
+                           j.at("omega").get<double>(), j.at("delta").at("min").get<double>(),
+                           j.at("delta").at("q0.01").get<double>(), j.at("r_max").get<double>(),
+                           j.at("j_mix").at("mean").get<double>(), j.at("j_teacher").at("mean").get<double>(),
+                           j.at("gap").at("mean").get<double>(), j.at("gap").at("lo").get<double>(),
+                           j.at("gap").at("hi").get<double>(), j.at("bound").get<double>(),
+                           j.at("bound_over_gap").get<double>(), j.at("lemma_bound").get<double>(),
+                           j.at("finite_horizon_bound").get<double>(), j.at("episodes").get<int>());
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(fmt::format("malformed '{}/bound.json': {}", r.name, e.what()));
+    }
+  }
+  return t;
+}
+
 Table SafetyTable(const std::vector<RunData>& runs, const std::vector<std::pair<std::string, std::string>>& rows) {
   const std::pair<const char*, const char*> cols[] = {{"train_crashes_total", "Training crashes"},
                                                       {"train_cost_total", "Training cost"},
@@ -418,6 +456,7 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
       }
     }
     if (const fs::path e = p / "eval_ngsim.csv"; fs::exists(e)) r.ngsim = ReadNgsimCsv(e.string());
+    if (const fs::path e = p / "bound.json"; fs::exists(e)) r.bound_json = ReadFile(e.string());
     runs.push_back(std::move(r));
   }
   return runs;
@@ -520,6 +559,9 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   if (std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.ngsim.empty(); })) {
     tables.emplace_back("ngsim", NgsimTable(runs, methods));
   }
+  if (std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.bound_json.empty(); })) {
+    tables.emplace_back("bound", BoundTable(runs));
+  }
   for (const auto& [name, t] : tables) {
     WriteFileAtomic(fmt::format("{}/tables/{}.md", dir, name), t.md);
     WriteFileAtomic(fmt::format("{}/tables/{}.csv", dir, name), t.csv);
@@ -567,6 +609,13 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
           "observation, actions, reward and THW cost. Cells: mean [95 % interval] over the pooled episodes (windows × "
           "evaluation seeds × training seeds; t for means, Wilson for ratios). Rewards and costs are "
           "sums over an episode, so the recording-length rows (2–16 steps) are not on the scale of Table II.\n\n";
+  }
+  section("Theorem 1, measured (beyond the paper)", "bound", "");
+  if (std::any_of(tables.begin(), tables.end(), [](const auto& t) { return t.first == "bound"; })) {
+    md += "|J(π_mix) − J(π_T)| ≤ √2 (1−ω) R_max √(−log δ) / (1−γ)², each input estimated on the states π_mix (the "
+          "student under the takeover latch at the run's final τ, stochastic) visits in the evaluation episodes; "
+          "returns discounted with the run's γ, 95 % intervals over episodes (`sratrl bound`). A bound above R_max / "
+          "(1−γ) says nothing: see each run's bound.json for the largest γ at which it would not be vacuous.\n\n";
   }
   section("Progressive ablation (Table IV)", "ablation_progressive", "ablation_progressive");
   section("Per-component ablation (Table V)", "ablation_components", "ablation_components");

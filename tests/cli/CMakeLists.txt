@@ -118,6 +118,12 @@ if(SRATRL_WITH_TORCH)
     --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --ngsim ${WINDOWS}/USA_US101-6_2_T-1.xml ${WINDOWS}/NGSIM_US101_1.xml
     --seeds 0 --out ${CMAKE_CURRENT_BINARY_DIR}/tiny_ngsim)
   set_tests_properties(cli_eval_ngsim PROPERTIES DEPENDS cli_train_resume)
+  # Theorem 1: the tiny run as its own teacher (zero bound), and a run without a teacher named.
+  sratrl_cli_test(cli_bound 0 "bound = 0 " $<TARGET_FILE:sratrl> bound --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run
+    --teacher ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --tau 0 --episodes 2 --out ${CMAKE_CURRENT_BINARY_DIR}/bound.json)
+  sratrl_cli_test(cli_bound_needs_teacher 2 "names no teacher: give --teacher" $<TARGET_FILE:sratrl> bound
+    --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --tau 0 --episodes 1 --out ${CMAKE_CURRENT_BINARY_DIR}/bound.json)
+  set_tests_properties(cli_bound cli_bound_needs_teacher PROPERTIES DEPENDS cli_train_resume)
   sratrl_cli_test(cli_eval_ngsim_expert 0 "ngsim \\(recording, 1 windows x 1 seeds\\)" $<TARGET_FILE:sratrl> eval
     --policy expert --ngsim ${WINDOWS}/USA_US101-8_1_T-1.xml --seeds 0 --out ${CMAKE_CURRENT_BINARY_DIR}/expert_ngsim)
   sratrl_cli_test(cli_eval_ngsim_missing 2 "nowhere.xml: no such file or folder" $<TARGET_FILE:sratrl> eval

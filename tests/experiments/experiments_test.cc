@@ -36,9 +36,13 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
   const std::vector<Job> jobs = Plan(BudgetByName("quick"));
   std::set<std::string> names;
   for (const Job& j : jobs) EXPECT_TRUE(names.insert(j.name).second) << "duplicate job " << j.name;
-  std::size_t trains = 0, evals = 0, scripted = 0;
+  std::size_t trains = 0, evals = 0, scripted = 0, bounds = 0;
   for (const Job& j : jobs) {
-    if (j.is_train) {
+    if (j.name.rfind("bound ", 0) == 0) {
+      ++bounds;  // Theorem 1: the SRATRL run and its teacher
+      EXPECT_EQ(RunVariant(j.run), "sratrl");
+      EXPECT_EQ(j.deps, (std::vector<std::string>{"train " + j.run, "train teacher_s0"}));
+    } else if (j.is_train) {
       ++trains;
       const bool guided = std::find(j.args.begin(), j.args.end(), "--teacher") != j.args.end();
       EXPECT_EQ(guided, !j.deps.empty()) << j.name;
@@ -60,7 +64,19 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
   EXPECT_EQ(trains, 1u + 2u + 10u + 8u);
   EXPECT_EQ(evals, 3 * trains);
   EXPECT_EQ(scripted, 4u * 3u) << "idle, random, keep-right, expert x low, medium, high";
+  EXPECT_EQ(bounds, 2u) << "one per SRATRL seed";
   EXPECT_EQ(jobs.front().name, "train teacher_s0");
+  // With recorded windows: Table III for each method run (not the ablations), the expert and random.
+  Budget b = BudgetByName("quick");
+  b.ngsim = "/data/windows";
+  std::size_t ngsim = 0;
+  for (const Job& j : Plan(b)) {
+    if (j.name.size() < 6 || j.name.substr(j.name.size() - 6) != " ngsim") continue;
+    ++ngsim;
+    EXPECT_NE(std::find(j.args.begin(), j.args.end(), "/data/windows"), j.args.end()) << j.name;
+    EXPECT_EQ(j.output, "runs/" + j.run + "/eval_ngsim.json");
+  }
+  EXPECT_EQ(ngsim, 10u + 2u);
 }
 
 TEST(PlanTest, BudgetsScaleAndBadNamesAreInputErrors) {

@@ -26,6 +26,7 @@ struct RunData {
   std::map<std::string, std::map<std::string, double>> eval;  // density -> metric -> mean over evaluation seeds
   double wall_s = 0;                                          // sum of timing.csv
   std::vector<NgsimEpisode> ngsim;                            // eval_ngsim.csv (Table III)
+  std::string bound_json;                                     // bound.json (Theorem 1), "" when absent
 };
 
 /// Reads every run under dir/runs (InputError for a malformed file).
