@@ -13,6 +13,7 @@ option(SRATRL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SRATRL_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(SRATRL_WITH_TORCH "Build the learning layer (rl) on LibTorch" ON)
 option(SRATRL_BUILD_PYTHON "Build the Python package (pybind11 module over the env layer)" ON)
+option(SRATRL_BUILD_FUZZ "Build the libFuzzer harnesses (clang; see the fuzz preset)" OFF)
 
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
@@ -27,6 +28,9 @@ if(SRATRL_BUILD_TESTS)
 endif()
 if(SRATRL_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SRATRL_BUILD_FUZZ OR SRATRL_BUILD_TESTS)
+  add_subdirectory(fuzz)  # libFuzzer harnesses, or (tests) the same harnesses over their regression inputs
 endif()
 if(SRATRL_BUILD_PYTHON)
   add_subdirectory(python)  # after enable_testing(): it registers the pytest suite

@@ -11,7 +11,7 @@ configure_file(sratrl/viewer/viewer_html.h.in ${CMAKE_CURRENT_BINARY_DIR}/genera
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS sratrl/viewer/viewer.html)
 target_include_directories(sratrl PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # GCC 12 reports false -Wrestrict positives on std::string concatenation (GCC bug 105329).
-target_compile_options(sratrl PRIVATE -Wno-restrict)
+target_compile_options(sratrl PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(SRATRL_WITH_TORCH)
   target_sources(sratrl PRIVATE sratrl/cmd_bench_sac.cc sratrl/cmd_train.cc sratrl/cmd_eval.cc sratrl/cmd_bound.cc)
   target_link_libraries(sratrl PRIVATE sratrl::rl)

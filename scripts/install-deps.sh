@@ -14,6 +14,8 @@ PACKAGES=(
   libcairo2-dev libpugixml-dev ffmpeg python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
   # The HTML viewer is tested in a real headless browser.
   chromium
+  # libFuzzer harnesses under ASan + UBSan (the fuzz preset; llvm-16 for symbolized reports).
+  clang-16 libclang-rt-16-dev llvm-16
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -42,7 +42,7 @@ add_library(sratrl::experiments ALIAS sratrl_experiments)
 target_link_libraries(sratrl_experiments PUBLIC sratrl_core PRIVATE sratrl_viz fmt::fmt nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl_experiments)
 # GCC 12 reports false -Wrestrict positives on std::string concatenation (GCC bug 105329).
-target_compile_options(sratrl_experiments PRIVATE -Wno-restrict)
+target_compile_options(sratrl_experiments PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 # rl: the only layer that links LibTorch.
 if(SRATRL_WITH_TORCH)

@@ -67,7 +67,10 @@ int RunBound(const BoundCliOptions& o) {
   b.episodes = o.episodes;
   b.seeds = o.seeds;
   b.tau = o.tau >= 0 ? o.tau : FinalThreshold(o.run);
-  b.gamma = !j_train.is_discarded() && j_train.contains("gamma") ? j_train["gamma"].get<double>() : 0.99;
+  if (j_train.is_discarded() || !j_train.contains("gamma") || !j_train["gamma"].is_number()) {
+    throw InputError(fmt::format("'{}/train.json' has no numeric gamma", o.run));
+  }
+  b.gamma = j_train["gamma"].get<double>();
   const rl::BoundResult r = rl::MeasureBound(student, teacher, student.info().env, b);
   auto iv = [](const Interval& i) { return nlohmann::json{{"mean", i.mean}, {"lo", i.lo}, {"hi", i.hi}, {"n", i.n}}; };
   const double ratio = r.bound / std::max(std::abs(r.gap.mean), 1e-12);

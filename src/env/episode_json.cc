@@ -98,7 +98,7 @@ RecordedEpisode ParseEpisodeJson(const std::string& json_text, const std::string
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw InputError(fmt::format("{}: not valid JSON ({})", source, e.what()));
   }
   if (!doc.is_object()) throw InputError(fmt::format("{}: not an episode (expected a JSON object)", source));
@@ -259,7 +259,7 @@ CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_see
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw InputError(fmt::format("case: malformed JSON: {}", e.what()));
   }
   try {

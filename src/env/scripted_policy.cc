@@ -15,7 +15,7 @@
 namespace sratrl::env {
 namespace {
 
-constexpr int kLaneLeft = 0, kIdle = 1, kLaneRight = 2, kFaster = 3, kSlower = 4;
+constexpr int kIdle = 1, kLaneRight = 2, kFaster = 3, kSlower = 4;  // LANE_LEFT is 0
 
 class Idle final : public ScriptedPolicy {
  public:

@@ -63,10 +63,12 @@ std::vector<NgsimEpisode> ReadNgsimCsv(const std::string& path) {
   std::string line;
   std::getline(in, line);
   std::map<std::string, std::size_t> col;
+  std::size_t columns = 0;
   {
     std::istringstream header(line);
-    std::size_t k = 0;
-    for (std::string c; std::getline(header, c, ','); ++k) col[c] = k;
+    for (std::string c; std::getline(header, c, ','); ++columns) {
+      if (!col.emplace(c, columns).second) throw InputError(fmt::format("malformed '{}': column '{}' twice", path, c));
+    }
   }
   for (const char* need : {"mode", "return", "cost", "crashed", "crash_cause", "velocity", "goal", "switches",
                            "duration"}) {
@@ -78,7 +80,7 @@ std::vector<NgsimEpisode> ReadNgsimCsv(const std::string& path) {
     std::vector<std::string> v;
     std::istringstream cells(line);
     for (std::string c; std::getline(cells, c, ',');) v.push_back(c);
-    if (v.size() != col.size()) throw InputError(fmt::format("malformed '{}': line {} has {} cells", path, row, v.size()));
+    if (v.size() != columns) throw InputError(fmt::format("malformed '{}': line {} has {} cells", path, row, v.size()));
     auto num = [&](const char* name) {
       try {
         return std::stod(v[col.at(name)]);

@@ -3,7 +3,9 @@
 // times slower here), so the results are identical to the AVX2 kernel's, only faster.
 // GCC 12's AVX-512 intrinsics pass _mm512_undefined_pd() as the unused merge source, which -Wmaybe-uninitialized
 // flags inside the header (GCC bug 105593).
+#if !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <immintrin.h>
 #include <sleef.h>
 

@@ -18,7 +18,12 @@ namespace sratrl::sim {
 
 // The per-frame passes are also compiled for AVX2 and picked at load time (GCC ifunc); the arithmetic is the same
 // IEEE operations without contraction, so both clones give identical results.
+// Clang (the fuzzing and sanitizer builds) cannot clone member functions defined after their first use: one version.
+#if defined(__clang__)
+#define SRATRL_HOT
+#else
 #define SRATRL_HOT [[gnu::target_clones("avx2", "default")]]
+#endif
 
 World::World(const SimParams& params)
     : params_(params),

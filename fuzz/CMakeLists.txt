@@ -1,0 +1,20 @@
+# libFuzzer harnesses for every parser of outside input (issue #15). SRATRL_BUILD_FUZZ (the `fuzz` preset: clang-16,
+# ASan + UBSan, libraries instrumented with -fsanitize=fuzzer-no-link) builds them for scripts/fuzz.sh; otherwise
+# each harness is built with replay_main.cc and CTest runs it over its regression inputs in tests/fuzz-regressions/.
+set(SRATRL_FUZZ_HARNESSES env_config override episode_json reference_json commonroad ngsim_raw run_files)
+foreach(h ${SRATRL_FUZZ_HARNESSES})
+  if(SRATRL_BUILD_FUZZ)
+    add_executable(fuzz_${h} ${h}.cc)
+    target_compile_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(fuzz_${h} ${h}.cc replay_main.cc)
+    set(dir ${PROJECT_SOURCE_DIR}/tests/fuzz-regressions/${h})
+    if(EXISTS ${dir})
+      add_test(NAME fuzz_regressions_${h} COMMAND fuzz_${h} ${dir})
+      set_tests_properties(fuzz_regressions_${h} PROPERTIES LABELS fuzz)
+    endif()
+  endif()
+  target_link_libraries(fuzz_${h} PRIVATE sratrl::env sratrl::ngsim sratrl::experiments)
+  sratrl_target_options(fuzz_${h})
+endforeach()
