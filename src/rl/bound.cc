@@ -33,13 +33,8 @@ enum class Driver { kMix, kTeacher, kStudent };
 BoundResult MeasureBound(FrozenPolicy& student, FrozenPolicy& teacher, const env::EnvConfig& env_config,
                          const BoundOptions& o) {
   env::HighwayEnv e(env_config);
-  for (const auto& [p, name] : {std::pair{&student, "student"}, std::pair{&teacher, "teacher"}}) {
-    const auto width = p->actor()->parameters().front().size(1);
-    if (width != e.obs_size()) {
-      throw InputError(fmt::format("the {} reads {} observation values, the environment gives {}", name, width,
-                                   e.obs_size()));
-    }
-  }
+  student.RequireObsDim(e.obs_size(), "the student");
+  teacher.RequireObsDim(e.obs_size(), "the teacher");
   BoundResult r;
   r.tau = o.tau;
   r.gamma = o.gamma;

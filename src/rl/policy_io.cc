@@ -56,6 +56,14 @@ FrozenPolicy::FrozenPolicy(const std::string& run_dir) : info_(ReadRunInfo(run_d
   }
   Freeze(*actor_);
   actor_->eval();
+  obs_dim_ = actor_->parameters().front().size(1);
+}
+
+void FrozenPolicy::RequireObsDim(std::int64_t dim, const std::string& what) const {
+  if (obs_dim_ != dim) {
+    throw InputError(fmt::format("{} reads {} observation values per state, the environment gives {} (another "
+                                 "observation_vehicles)", what, obs_dim_, dim));
+  }
 }
 
 torch::Tensor FrozenPolicy::Probabilities(const torch::Tensor& obs) {
@@ -172,7 +180,8 @@ EvalPolicy TrainedPolicy(FrozenPolicy& policy, bool greedy) {
   p.begin_episode = [generator](std::uint64_t episode_seed) {
     *generator = torch::make_generator<torch::CPUGeneratorImpl>(DeriveSeed(episode_seed, 0xe7a1));
   };
-  p.act = [&policy, generator, greedy](const float* obs, const env::HighwayEnv&) {
+  p.act = [&policy, generator, greedy](const float* obs, const env::HighwayEnv& e) {
+    policy.RequireObsDim(e.obs_size(), "the policy");
     return static_cast<int>(policy.Act(obs, greedy, *generator));
   };
   return p;

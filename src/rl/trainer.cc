@@ -79,6 +79,7 @@ struct Trainer::State {
     learner = std::make_unique<SacLag>(cfg.sac, DeriveSeed(c.seed, 0x1ea7));
     if (cfg.algo == "sratrl" || cfg.algo == "egpo") {
       teacher = std::make_unique<FrozenPolicy>(cfg.teacher);
+      teacher->RequireObsDim(env.obs_size(), fmt::format("the teacher '{}'", cfg.teacher));
     } else if (cfg.algo == "ft") {
       const std::unique_ptr<SacLag> source = LoadLearner(cfg.teacher);
       if (source->config().critic_layer_norm != cfg.sac.critic_layer_norm ||

@@ -140,6 +140,14 @@ if(SRATRL_WITH_TORCH)
   sratrl_cli_test(cli_train_ft 0 "epoch 1/1" $<TARGET_FILE:sratrl> train --algo ft
     --teacher ${CMAKE_CURRENT_BINARY_DIR}/tiny_run ${TINY_TRAIN}_ft --steps 100)
   set_tests_properties(cli_train_sratrl cli_train_egpo cli_train_ft PROPERTIES DEPENDS cli_train_resume)
+  # A teacher that reads another observation width is refused, not read past the student's buffer (issue #15).
+  set(NARROW ${CMAKE_CURRENT_BINARY_DIR}/teacher_3_vehicles)
+  sratrl_cli_test(cli_train_teacher_obs_width 2 "reads 15 observation values per state, the environment gives 25"
+    bash -c "rm -rf '${NARROW}' && '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --hidden 16 --set observation_vehicles=3 --out '${NARROW}' >/dev/null && rm -rf '${NARROW}_student' && exec '$<TARGET_FILE:sratrl>' train --algo sratrl --teacher '${NARROW}' --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --hidden 16 --out '${NARROW}_student'")
+  sratrl_cli_test(cli_eval_policy_obs_width 2 "the policy reads 25 observation values per state, the environment gives 15"
+    $<TARGET_FILE:sratrl> eval --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --episodes 1 --seeds 0
+    --set observation_vehicles=3 --out ${CMAKE_CURRENT_BINARY_DIR}/narrow_eval)
+  set_tests_properties(cli_eval_policy_obs_width PROPERTIES DEPENDS cli_train_resume)
   sratrl_cli_test(cli_train_ppo_pid 0 "epoch 1/1" $<TARGET_FILE:sratrl> train --algo ppo-lag --lagrangian pid
     ${TINY_TRAIN}_ppo --steps 100)
   set_tests_properties(cli_train cli_train_sratrl cli_train_egpo cli_train_ft cli_train_ppo_pid PROPERTIES

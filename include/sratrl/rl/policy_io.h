@@ -43,10 +43,16 @@ class FrozenPolicy {
   [[nodiscard]] ActionProbs LogProbs(const float* obs);
   [[nodiscard]] const RunInfo& info() const { return info_; }
   Mlp& actor() { return actor_; }
+  /// Observation values the actor reads per state.
+  [[nodiscard]] std::int64_t obs_dim() const { return obs_dim_; }
+  /// InputError unless the actor reads exactly `dim` values (a policy of another observation_vehicles would read
+  /// past, or short of, the environment's observation).
+  void RequireObsDim(std::int64_t dim, const std::string& what) const;
 
  private:
   RunInfo info_;
   Mlp actor_;
+  std::int64_t obs_dim_ = 0;
 };
 
 /// The whole SAC-Lag learner of a run (networks, critics, temperature), for Fine-tuning; InputError if the run is
