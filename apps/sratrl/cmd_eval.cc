@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -29,6 +30,8 @@ struct EvalOptions {
   std::string record_dir;
   std::vector<std::string> ngsim;  // recorded windows instead of the synthetic traffic
   std::vector<std::string> overrides;  // --set KEY=VALUE on the evaluation env
+  int raw_egos = 20;                   // raw NGSIM files: recorded vehicles taken as the ego, spread over the candidates
+  double raw_duration = 10;            // raw NGSIM files: window length [s]
   bool pure_replay = false;
 };
 
@@ -89,7 +92,25 @@ int RunReplayEval(const EvalOptions& o, const rl::EvalPolicy& policy, const env:
                   const std::string& out_base) {
   std::vector<std::shared_ptr<const ngsim::ReplayScene>> scenes;
   for (const std::string& f : ngsim::ListWindows(o.ngsim)) {
-    scenes.push_back(std::make_shared<ngsim::ReplayScene>(ngsim::BuildReplayScene(ngsim::LoadCommonRoad(f))));
+    if (std::filesystem::path(f).extension() == ".xml") {
+      scenes.push_back(std::make_shared<ngsim::ReplayScene>(ngsim::BuildReplayScene(ngsim::LoadCommonRoad(f))));
+      continue;
+    }
+    // Raw NGSIM columns: one window, each of up to --raw-egos recorded vehicles in turn as the ego.
+    ngsim::RawOptions raw_options;
+    raw_options.smooth = true;
+    const ngsim::RawData raw = ngsim::LoadNgsimRaw(f, raw_options);
+    ngsim::RawReplayOptions window;
+    window.duration = o.raw_duration;
+    const std::vector<int> egos = ngsim::RawEgoCandidates(raw, window);
+    if (egos.empty()) throw InputError(fmt::format("{}: no vehicle is on the road throughout a {} s window", f, o.raw_duration));
+    const std::size_t n = std::min(egos.size(), static_cast<std::size_t>(o.raw_egos));
+    const std::string stem = std::filesystem::path(f).stem().string();
+    for (std::size_t k = 0; k < n; ++k) {
+      const int id = egos[k * egos.size() / n];
+      scenes.push_back(std::make_shared<ngsim::ReplayScene>(
+          ngsim::BuildRawReplayScene(raw, id, fmt::format("{}#{}", stem, id), window)));
+    }
   }
   std::string csv = "mode,window,seed,return,cost,crashed,crash_cause,velocity,steps,goal,started_on_goal,switches,"
                     "expired,duration,lanes\n";
@@ -227,6 +248,12 @@ Command AddEval(CLI::App& app) {
                   "recorded US-101 windows (CommonRoad .xml files or folders): evaluate on their replay instead "
                   "(both episode modes; default out RUN/eval_ngsim)");
   cmd->add_flag("--pure-replay", o->pure_replay, "--ngsim: recorded cars never switch to IDM/MOBIL");
+  cmd->add_option("--raw-egos", o->raw_egos, "--ngsim raw NGSIM files (.csv/.txt): vehicles taken as the ego")
+      ->check(Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--raw-duration", o->raw_duration, "--ngsim raw NGSIM files: window length in seconds")
+      ->check(Range(1.0, 3600.0))
+      ->capture_default_str();
   cmd->add_option("--set", o->overrides, "KEY=VALUE override of the evaluation env (e.g. target_speeds=[0,5,10])");
   return {cmd, [o] { return RunEval(*o); }};
 }

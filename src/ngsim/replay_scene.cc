@@ -216,6 +216,91 @@ ReplayScene BuildReplayScene(const Recording& rec, const ReplaySceneOptions& opt
   return sc;
 }
 
+namespace {
+
+constexpr double kRawLaneWidth = kLaneWidthFeet * kFeet;
+
+// The window's start for `ego`: the given one, or 1 s after the ego's first record (past NGSIM's entry rows).
+std::int64_t RawStart(const RawTrack& ego, const RawReplayOptions& o) {
+  return o.start_ms >= 0 ? o.start_ms : ego.states.front().time_ms + 1000;
+}
+
+bool OnRawRoad(double y, int lanes) { return y >= -kRawLaneWidth / 2 && y <= (lanes - 0.5) * kRawLaneWidth; }
+
+// The track's state at exactly `time_ms`, or null.
+const RawState* RawStateAt(const RawTrack& t, std::int64_t time_ms) {
+  const auto it = std::lower_bound(t.states.begin(), t.states.end(), time_ms,
+                                   [](const RawState& s, std::int64_t v) { return s.time_ms < v; });
+  return it != t.states.end() && it->time_ms == time_ms ? &*it : nullptr;
+}
+
+}  // namespace
+
+std::vector<int> RawEgoCandidates(const RawData& data, const RawReplayOptions& o) {
+  std::vector<int> out;
+  if (data.tracks.empty()) return out;
+  for (const RawTrack& t : data.tracks) {
+    if (t.period_t0_ms != data.tracks.front().period_t0_ms || t.states.empty()) continue;
+    const std::int64_t start = RawStart(t, o);
+    const RawState* s = RawStateAt(t, start);
+    if (s == nullptr || !OnRawRoad(s->y, o.lanes)) continue;
+    if (t.states.back().time_ms < start + static_cast<std::int64_t>(std::llround(o.duration * 1000))) continue;
+    out.push_back(t.vehicle_id);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+ReplayScene BuildRawReplayScene(const RawData& data, int ego_vehicle, const std::string& name,
+                                const RawReplayOptions& o) {
+  const std::vector<int> candidates = RawEgoCandidates(data, o);
+  if (std::find(candidates.begin(), candidates.end(), ego_vehicle) == candidates.end()) {
+    throw InputError(fmt::format("{}: vehicle {} is not on the road throughout the window (candidates: {})", name,
+                                 ego_vehicle, candidates.size()));
+  }
+  const std::int64_t period = data.tracks.front().period_t0_ms;
+  const RawTrack* ego = nullptr;
+  for (const RawTrack& t : data.tracks) {
+    if (t.period_t0_ms == period && t.vehicle_id == ego_vehicle) ego = &t;
+  }
+  const std::int64_t start = RawStart(*ego, o);
+  const auto end = start + static_cast<std::int64_t>(std::llround(o.duration * 1000));
+  ReplayScene sc;
+  sc.name = name;
+  sc.path = name;
+  sc.lanes = o.lanes;
+  sc.lane_width = kRawLaneWidth;
+  sc.lane_widths.assign(static_cast<std::size_t>(o.lanes), kRawLaneWidth);
+  sc.centre_errors.assign(static_cast<std::size_t>(o.lanes), 0.0);  // the raw frame's lanes are exactly 12 ft
+  sc.duration = static_cast<double>(end - start) / 1000;
+  const RawState& e = *RawStateAt(*ego, start);
+  const double shift = o.ego_x - e.x;
+  sc.ego_x = o.ego_x;
+  sc.ego_y = e.y;
+  sc.ego_heading = e.heading;  // the raw frame's headings already point along x with y to the right
+  sc.ego_speed = e.speed;
+  sc.ego_lane = std::clamp(static_cast<int>(std::lround(e.y / kRawLaneWidth)), 0, o.lanes - 1);
+  for (const RawTrack& t : data.tracks) {
+    if (t.period_t0_ms != period || &t == ego) continue;
+    ReplayTrack out;
+    out.id = t.vehicle_id;
+    out.length = std::isfinite(t.length) ? t.length : 0.0;  // 0: the simulator's body
+    out.width = std::isfinite(t.width) ? t.width : 0.0;
+    for (const RawState& s : t.states) {
+      if (s.time_ms < start || s.time_ms > end) continue;
+      if (!OnRawRoad(s.y, o.lanes)) {
+        ++sc.dropped_states;
+        continue;
+      }
+      out.states.push_back({static_cast<double>(s.time_ms - start) / 1000, s.x + shift, s.y, s.heading, s.speed});
+      out.max_speed = std::max(out.max_speed, s.speed);
+    }
+    if (out.states.empty()) continue;  // not in the window (or never on the road in it)
+    sc.tracks.push_back(std::move(out));
+  }
+  return sc;
+}
+
 bool StateAt(const ReplayTrack& track, double t, RoadState* out) {
   const auto& s = track.states;
   if (s.empty() || t < s.front().t - 1e-9 || t > s.back().t + 1e-9) return false;

@@ -126,6 +126,9 @@ if(SRATRL_WITH_TORCH)
   set_tests_properties(cli_bound cli_bound_needs_teacher PROPERTIES DEPENDS cli_train_resume)
   sratrl_cli_test(cli_eval_ngsim_expert 0 "ngsim \\(recording, 1 windows x 1 seeds\\)" $<TARGET_FILE:sratrl> eval
     --policy expert --ngsim ${WINDOWS}/USA_US101-8_1_T-1.xml --seeds 0 --out ${CMAKE_CURRENT_BINARY_DIR}/expert_ngsim)
+  sratrl_cli_test(cli_eval_ngsim_raw 0 "ngsim \\(recording, 2 windows x 1 seeds\\)" $<TARGET_FILE:sratrl> eval
+    --policy expert --ngsim ${SRATRL_SHARED_DIR}/data/ngsim/us101_leader_follower_pair.csv --raw-egos 2 --seeds 0
+    --out ${CMAKE_CURRENT_BINARY_DIR}/raw_ngsim)
   sratrl_cli_test(cli_eval_ngsim_missing 2 "nowhere.xml: no such file or folder" $<TARGET_FILE:sratrl> eval
     --policy idle --ngsim ${CMAKE_CURRENT_BINARY_DIR}/nowhere.xml --out ${CMAKE_CURRENT_BINARY_DIR}/none)
   sratrl_cli_test(cli_eval_ngsim_malformed 2 "bad_window.xml: line 1: XML error" bash -c

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sratrl/ngsim/commonroad.h"
+#include "sratrl/ngsim/raw.h"
 
 namespace sratrl::ngsim {
 
@@ -50,6 +51,22 @@ struct ReplaySceneOptions {
 /// Builds the replay of a loaded window; InputError naming the file for a map it cannot straighten (no lanelets,
 /// bounds of unequal point counts, a lane chain that loops, lanes not side by side).
 [[nodiscard]] ReplayScene BuildReplayScene(const Recording& recording, const ReplaySceneOptions& options = {});
+
+/// A window of raw NGSIM tracks (ngsim/raw.h, already in the road frame: x along, y from lane 1's centre) with one
+/// recorded vehicle as the ego (SMARTS-style: it is removed from the traffic and starts at its recorded state).
+struct RawReplayOptions {
+  double ego_x = 200.0;       // [m] as ReplaySceneOptions
+  double duration = 10.0;     // [s] of the window
+  std::int64_t start_ms = -1;  // window start (Global_Time); -1: 1 s after the ego's first record (its entry rows)
+  int lanes = 5;              // US-101's mainline lanes 1-5 (the auxiliary lane 6 and the ramps are off the road)
+};
+
+/// The vehicles that can be the ego: on the road at their window's start and recorded throughout it, in the first
+/// period of the file, by vehicle id.
+[[nodiscard]] std::vector<int> RawEgoCandidates(const RawData& data, const RawReplayOptions& options = {});
+/// The window with `ego_vehicle` as the ego; InputError if it is not a candidate. `name` names the scene.
+[[nodiscard]] ReplayScene BuildRawReplayScene(const RawData& data, int ego_vehicle, const std::string& name,
+                                              const RawReplayOptions& options = {});
 
 /// Recorded states linearly interpolated at time t (heading on the circle); false when t is outside the track or
 /// inside a gap of more than 0.5 s.

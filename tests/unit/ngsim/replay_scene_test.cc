@@ -154,3 +154,56 @@ TEST(ReplaySceneTest, EveryRealWindowStraightensWithinStatedTolerances) {
 
 }  // namespace
 }  // namespace sratrl::ngsim
+
+namespace sratrl::ngsim {
+namespace {
+
+// Raw NGSIM (SMARTS-style: a recorded vehicle becomes the ego at its state 1 s after its first record). On the
+// leader/follower pair: the follower as the ego has the leader ahead at the recorded centre distance.
+TEST(RawReplaySceneTest, FollowerAsEgoHasTheLeaderAheadAtTheRecordedDistance) {
+  RawOptions smooth;
+  smooth.smooth = true;
+  const RawData pair = LoadNgsimRaw(testing::SharedPath("data/ngsim/us101_leader_follower_pair.csv"), smooth);
+  const std::vector<int> egos = RawEgoCandidates(pair);
+  ASSERT_EQ(egos, (std::vector<int>{9, 12}));
+  RawReplayOptions o;
+  const ReplayScene s = BuildRawReplayScene(pair, 12, "pair#12", o);
+  EXPECT_EQ(s.lanes, 5);
+  EXPECT_NEAR(s.lane_width, 12 * 0.3048, 1e-12);
+  EXPECT_EQ(s.ego_lane, 0);  // lane 1
+  EXPECT_NEAR(s.duration, 10.0, 1e-12);
+  ASSERT_EQ(s.tracks.size(), 1U);
+  EXPECT_EQ(s.tracks[0].id, 9);  // the ego's own track is not replayed
+  const RawTrack& follower = pair.tracks[0].vehicle_id == 12 ? pair.tracks[0] : pair.tracks[1];
+  const RawTrack& leader = pair.tracks[0].vehicle_id == 9 ? pair.tracks[0] : pair.tracks[1];
+  const std::int64_t start = follower.states.front().time_ms + 1000;
+  const auto at = [&](const RawTrack& t) {
+    return *std::find_if(t.states.begin(), t.states.end(), [&](const RawState& r) { return r.time_ms == start; });
+  };
+  EXPECT_NEAR(s.ego_speed, at(follower).speed, 1e-12);
+  EXPECT_NEAR(s.tracks[0].states.front().x - s.ego_x, at(leader).x - at(follower).x, 1e-9);
+  EXPECT_NEAR(s.tracks[0].states.front().t, 0.0, 1e-12);
+  EXPECT_NEAR(s.tracks[0].states.back().t, 10.0, 1e-12);
+  EXPECT_THROW((void)BuildRawReplayScene(pair, 77, "pair#77", o), InputError);
+}
+
+// The 200-vehicle sample (vehicles scattered over 13 min, at most 11 at once): most vehicles qualify as the ego;
+// one on the auxiliary lane (Local_X > 60 ft) at its start does not.
+TEST(RawReplaySceneTest, SparseSampleGivesAWindowPerVehicleOnTheMainline) {
+  RawOptions smooth;
+  smooth.smooth = true;
+  const RawData d = LoadNgsimRaw(testing::SharedPath("data/ngsim/us101_200veh_149frame_tracks.csv"), smooth);
+  const std::vector<int> egos = RawEgoCandidates(d);
+  EXPECT_GT(egos.size(), 150U);
+  EXPECT_LT(egos.size(), 200U);
+  const ReplayScene s = BuildRawReplayScene(d, egos.front(), "sample", {});
+  EXPECT_GE(s.ego_y, -s.lane_width / 2);
+  EXPECT_LE(s.ego_y, 4.5 * s.lane_width);
+  for (const auto& t : s.tracks) {
+    EXPECT_GE(t.states.front().t, 0.0);
+    EXPECT_LE(t.states.back().t, 10.0 + 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace sratrl::ngsim
