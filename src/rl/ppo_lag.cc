@@ -86,10 +86,9 @@ struct PpoTrainer::State {
 
   [[nodiscard]] double Multiplier() const { return multiplier->value(); }
 
-  void WriteRunFiles() const {
-    std::filesystem::create_directories(out);
-    WriteFileAtomic(out + "/config.toml", env::ToToml(env_config));
-    const nlohmann::json j = {{"version", SRATRL_VERSION},
+  // train.json: the full training configuration.
+  [[nodiscard]] nlohmann::json TrainJson() const {
+    return {{"version", SRATRL_VERSION},
                               {"algo", "ppo-lag"},
                               {"seed", cfg.seed},
                               {"total_steps", cfg.total_steps},
@@ -117,7 +116,6 @@ struct PpoTrainer::State {
                               {"lambda_lr", ppo.lambda_lr},
                               {"episode_window", ppo.episode_window},
                               {"pid", {ppo.kp, ppo.ki, ppo.kd, ppo.d_delay}}};
-    WriteFileAtomic(out + "/train.json", j.dump(2) + "\n");
   }
 
   void SaveCheckpoint() const {
@@ -229,11 +227,8 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
   State& s = *s_;
   const PpoLagConfig& p = s.ppo;
   torch::set_num_threads(s.cfg.torch_threads);
-  if (resume) {
-    s.LoadCheckpoint();
-  } else {
-    s.WriteRunFiles();
-  }
+  WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
+  if (resume) s.LoadCheckpoint();
   const auto d = static_cast<std::size_t>(s.env.obs_size());
   const std::int64_t total_epochs = (s.cfg.total_steps + s.cfg.epoch_steps - 1) / s.cfg.epoch_steps;
   using Clock = std::chrono::steady_clock;

@@ -2,12 +2,16 @@
 // checkpoint state. Private to the rl library.
 #pragma once
 
+#include <fmt/format.h>
 #include <torch/torch.h>
 
 #include <array>
 #include <bit>
 #include <filesystem>
 #include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <vector>
 
 #include "sratrl/core/atomic_file.h"
@@ -18,6 +22,68 @@
 #include "sratrl/rl/trainer.h"
 
 namespace sratrl::rl {
+
+/// A new run writes config.toml and train.json; a resumed run must have been started with the same settings:
+/// every key present in both the stored and the current files must agree, except the version and the step budget
+/// (a run may be extended) and the thread count. The refusal names every differing key with both values. Keys the
+/// stored file lacks (written by an older version) are not compared.
+inline void WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
+                                 const nlohmann::json& train, bool resume) {
+  const std::string toml = env::ToToml(env_config);
+  if (!resume) {
+    std::filesystem::create_directories(out);
+    WriteFileAtomic(out + "/config.toml", toml);
+    WriteFileAtomic(out + "/train.json", train.dump(2) + "\n");
+    return;
+  }
+  if (!std::filesystem::exists(out + "/checkpoint.pt")) throw InputError("--resume: no checkpoint in '" + out + "'");
+  std::vector<std::string> diffs;
+  nlohmann::json stored;
+  try {
+    stored = nlohmann::json::parse(ReadFile(out + "/train.json"));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("--resume: '{}/train.json' is not valid JSON ({})", out, e.what()));
+  }
+  const std::function<void(const nlohmann::json&, const nlohmann::json&, const std::string&)> compare =
+      [&](const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix) {
+        for (const auto& [key, value] : b.items()) {
+          const std::string name = prefix + key;
+          if (name == "version" || name == "total_steps" || name == "torch_threads" || !a.contains(key)) continue;
+          if (a[key].is_object() && value.is_object()) {
+            compare(a[key], value, name + ".");
+          } else if (a[key] != value) {
+            diffs.push_back(fmt::format("{} ({} -> {})", name, a[key].dump(), value.dump()));
+          }
+        }
+      };
+  if (!stored.is_object()) throw InputError(fmt::format("--resume: '{}/train.json' is not an object", out));
+  compare(stored, train, "");
+  // config.toml: one `key = value` line per field.
+  auto lines = [](const std::string& text) {
+    std::map<std::string, std::string> m;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      const auto eq = line.find(" = ");
+      if (eq == std::string::npos || line[0] == '#') continue;
+      std::string value = line.substr(eq + 3);
+      value = value.substr(0, value.find("  #"));  // the field's documentation comment
+      m[line.substr(0, eq)] = value;
+    }
+    return m;
+  };
+  const auto old_env = lines(ReadFile(out + "/config.toml")), new_env = lines(toml);
+  for (const auto& [key, value] : new_env) {
+    const auto it = old_env.find(key);
+    if (it != old_env.end() && it->second != value) diffs.push_back(fmt::format("env {} ({} -> {})", key, it->second, value));
+  }
+  if (!diffs.empty()) {
+    std::string list;
+    for (const std::string& d : diffs) list += (list.empty() ? "" : ", ") + d;
+    throw InputError(fmt::format("--resume: '{}' was started with other settings: {}; resume with the run's own "
+                                 "settings (its train.json and config.toml), or train into a new --out",
+                                 out, list));
+  }
+}
 
 constexpr std::uint64_t kEvalSeedBase = 1000000000ULL;  // evaluation episodes never share seeds with training
 

@@ -125,9 +125,8 @@ struct Trainer::State {
     return c;
   }
 
-  void WriteRunFiles() const {
-    std::filesystem::create_directories(out);
-    WriteFileAtomic(out + "/config.toml", env::ToToml(env_config));
+  // train.json: the full training configuration.
+  [[nodiscard]] nlohmann::json TrainJson() const {
     const SacLagConfig& q = cfg.sac;
     nlohmann::json j = {{"version", SRATRL_VERSION},
                         {"algo", cfg.algo},
@@ -192,7 +191,7 @@ struct Trainer::State {
                    {"native_cost_weight", e.native_cost_weight},
                    {"one_step_delay", e.one_step_delay}};
     }
-    WriteFileAtomic(out + "/train.json", j.dump(2) + "\n");
+    return j;
   }
 
   // Behaviour-policy state that must survive a resume, flattened.
@@ -385,10 +384,10 @@ SacLag& Trainer::learner() { return *s_->learner; }
 void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)>& on_epoch) {
   State& s = *s_;
   torch::set_num_threads(s.cfg.torch_threads);
+  WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
   if (resume) {
     s.LoadCheckpoint();
   } else {
-    s.WriteRunFiles();
     s.env.Reset(s.cfg.seed, s.obs.data());
     s.recorder.EpisodeStart(s.env, s.epoch());
   }

@@ -94,6 +94,13 @@ if(SRATRL_WITH_TORCH)
   sratrl_cli_test(cli_train_config_out_of_range 2 "'gamma'.*not in range" $<TARGET_FILE:sratrl> train
     --train-config ${CMAKE_CURRENT_BINARY_DIR}/range_train_config.toml --out ${CMAKE_CURRENT_BINARY_DIR}/never)
   set(RESUMED ${CMAKE_CURRENT_BINARY_DIR}/resumed_run)
+  # --resume with other settings than the run's is refused, naming each differing key (issue #15).
+  set(MISMATCH ${CMAKE_CURRENT_BINARY_DIR}/resume_mismatch)
+  set(MISMATCH_TRAIN train --epoch-steps 100 --update-after 50 --hidden 16 --batch 16 --eval-episodes 0 --set duration=8)
+  string(REPLACE ";" " " MISMATCH_ARGS "${MISMATCH_TRAIN}")
+  sratrl_cli_test(cli_train_resume_refuses_other_settings 2
+    "started with other settings: algo \\(\"sac-lag\" -> \"sratrl\"\\), buffer_capacity \\(1000000 -> 5000\\), episode_steps \\(8 -> 9\\), seed \\(0 -> 3\\).*env duration \\(8.0 -> 9.0\\)"
+    bash -c "rm -rf '${MISMATCH}' && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --out '${MISMATCH}' >/dev/null && exec '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 200 --algo sratrl --teacher '${MISMATCH}' --buffer 5000 --seed 3 --set duration=9 --out '${MISMATCH}' --resume")
   sratrl_cli_test(cli_train_resume_says_where 0 "continuing at epoch 2 of 2" bash -c "rm -rf '${RESUMED}' && '$<TARGET_FILE:sratrl>' train --epoch-steps 100 --update-after 50 --hidden 16 --batch 16 --eval-episodes 1 --set duration=8 --steps 100 --out '${RESUMED}' >/dev/null && '$<TARGET_FILE:sratrl>' train --epoch-steps 100 --update-after 50 --hidden 16 --batch 16 --eval-episodes 1 --set duration=8 --steps 200 --out '${RESUMED}' --resume")
   sratrl_cli_test(cli_train_resume_without_run 2 "no checkpoint" $<TARGET_FILE:sratrl> train --steps 10
     --out ${CMAKE_CURRENT_BINARY_DIR}/no_such_run --resume)
