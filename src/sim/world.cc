@@ -436,7 +436,7 @@ SRATRL_HOT void World::SortAndIndex(bool after_move) {
   const bool in_range = n > 0 && 0 <= sorted_x_[0] && sorted_x_[n - 1] <= road.length;
   const bool moved_only = after_move && in_range && lanes_in_range_;
   lanes_in_range_ = after_move && in_range;
-  moved_idx_.resize(n);
+  if (moved_idx_.size() < n) moved_idx_.resize(n);  // Integrate may have listed more (repeats): keep them
   if (!moved_only) {
     moved_count_ = static_cast<int>(n);
     for (std::size_t v = 0; v < n; ++v) moved_idx_[v] = static_cast<int>(v);
