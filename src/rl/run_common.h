@@ -38,43 +38,50 @@ inline void WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& e
   }
   if (!std::filesystem::exists(out + "/checkpoint.pt")) throw InputError("--resume: no checkpoint in '" + out + "'");
   std::vector<std::string> diffs;
-  nlohmann::json stored;
-  try {
-    stored = nlohmann::json::parse(ReadFile(out + "/train.json"));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("--resume: '{}/train.json' is not valid JSON ({})", out, e.what()));
-  }
-  const std::function<void(const nlohmann::json&, const nlohmann::json&, const std::string&)> compare =
-      [&](const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix) {
-        for (const auto& [key, value] : b.items()) {
-          const std::string name = prefix + key;
-          if (name == "version" || name == "total_steps" || name == "torch_threads" || !a.contains(key)) continue;
-          if (a[key].is_object() && value.is_object()) {
-            compare(a[key], value, name + ".");
-          } else if (a[key] != value) {
-            diffs.push_back(fmt::format("{} ({} -> {})", name, a[key].dump(), value.dump()));
-          }
-        }
-      };
-  if (!stored.is_object()) throw InputError(fmt::format("--resume: '{}/train.json' is not an object", out));
-  compare(stored, train, "");
-  // config.toml: one `key = value` line per field.
-  auto lines = [](const std::string& text) {
-    std::map<std::string, std::string> m;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) {
-      const auto eq = line.find(" = ");
-      if (eq == std::string::npos || line[0] == '#') continue;
-      std::string value = line.substr(eq + 3);
-      value = value.substr(0, value.find("  #"));  // the field's documentation comment
-      m[line.substr(0, eq)] = value;
+  namespace fs = std::filesystem;
+  if (fs::exists(out + "/train.json")) {  // (a run without it is checked by its checkpoint alone)
+    nlohmann::json stored;
+    try {
+      stored = nlohmann::json::parse(ReadFile(out + "/train.json"));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(fmt::format("--resume: '{}/train.json' is not valid JSON ({})", out, e.what()));
     }
-    return m;
-  };
-  const auto old_env = lines(ReadFile(out + "/config.toml")), new_env = lines(toml);
-  for (const auto& [key, value] : new_env) {
-    const auto it = old_env.find(key);
-    if (it != old_env.end() && it->second != value) diffs.push_back(fmt::format("env {} ({} -> {})", key, it->second, value));
+    const std::function<void(const nlohmann::json&, const nlohmann::json&, const std::string&)> compare =
+        [&](const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix) {
+          for (const auto& [key, value] : b.items()) {
+            const std::string name = prefix + key;
+            if (name == "version" || name == "total_steps" || name == "torch_threads" || !a.contains(key)) continue;
+            if (a[key].is_object() && value.is_object()) {
+              compare(a[key], value, name + ".");
+            } else if (a[key] != value) {
+              diffs.push_back(fmt::format("{} ({} -> {})", name, a[key].dump(), value.dump()));
+            }
+          }
+        };
+    if (!stored.is_object()) throw InputError(fmt::format("--resume: '{}/train.json' is not an object", out));
+    compare(stored, train, "");
+  }
+  if (fs::exists(out + "/config.toml")) {
+    // One `key = value  # doc` line per field.
+    auto lines = [](const std::string& text) {
+      std::map<std::string, std::string> m;
+      std::istringstream in(text);
+      for (std::string line; std::getline(in, line);) {
+        const auto eq = line.find(" = ");
+        if (eq == std::string::npos || line[0] == '#') continue;
+        std::string value = line.substr(eq + 3);
+        value = value.substr(0, value.find("  #"));  // the field's documentation comment
+        m[line.substr(0, eq)] = value;
+      }
+      return m;
+    };
+    const auto old_env = lines(ReadFile(out + "/config.toml")), new_env = lines(toml);
+    for (const auto& [key, value] : new_env) {
+      const auto it = old_env.find(key);
+      if (it != old_env.end() && it->second != value) {
+        diffs.push_back(fmt::format("env {} ({} -> {})", key, it->second, value));
+      }
+    }
   }
   if (!diffs.empty()) {
     std::string list;
