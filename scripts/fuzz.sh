@@ -4,7 +4,9 @@
 # raw NGSIM samples and highway-env reference cases, a recorded episode, plus a few small hand-written inputs.
 # Prints executions and coverage per harness (one TSV line each); exits non-zero on any finding (crash, sanitizer
 # report, leak, timeout, uncaught exception), with the input saved under BUILD/fuzz-artifacts/.
-#   scripts/fuzz.sh [SECONDS] [HARNESS...]      environment: BUILD (build-fuzz), SHARED (../shared), JOBS
+# SEED (default 0: libFuzzer picks one) fixes the mutation sequence, so that a finding of a short run (CI's, with
+# SEED=1) comes back when the same command is run on the same commit.
+#   scripts/fuzz.sh [SECONDS] [HARNESS...]      environment: BUILD (build-fuzz), SHARED (../shared), JOBS, SEED
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECS=${1:-30}
@@ -71,7 +73,7 @@ for h in "${HARNESSES[@]}"; do
   [[ $h == reference_json || $h == commonroad ]] && max_len=262144
   set +e
   "$BUILD/fuzz/fuzz_$h" "$CORPUS/$h" -max_total_time="$SECS" -max_len="$max_len" -timeout=20 -rss_limit_mb=3072 \
-    -print_final_stats=1 -artifact_prefix="$ART/$h-" ${JOBS:+-jobs=$JOBS -workers=$JOBS} > "$log" 2>&1
+    -print_final_stats=1 -seed="${SEED:-0}" -artifact_prefix="$ART/$h-" ${JOBS:+-jobs=$JOBS -workers=$JOBS} > "$log" 2>&1
   rc=$?
   set -e
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
@@ -82,6 +84,8 @@ for h in "${HARNESSES[@]}"; do
   if ((rc != 0)); then
     result="FINDING (rc $rc, see $log)"
     status=1
+    # The report's first lines and the input, so that a CI log alone shows what was found.
+    grep -m 8 -E 'ERROR|runtime error|SUMMARY|uncaught|Test unit written|^Base64' "$log" | sed "s/^/  $h: /" >&2 || true
   fi
   printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$h" "$SECS" "${execs:-?}" "$(( ${execs:-0} / (SECS > 0 ? SECS : 1) ))" \
     "${cov:-?}" "${ft:-?}" "$corpus" "$result"

@@ -11,4 +11,4 @@ bash scripts/check-no-torch.sh
 # Every parser of outside input under libFuzzer + ASan + UBSan, a short fixed time each (docs/reliability.md).
 cmake --preset fuzz > /dev/null
 cmake --build build-fuzz -j"$(nproc)" > build-fuzz.log 2>&1 || { tail -30 build-fuzz.log; exit 1; }
-bash scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
+SEED=${SEED:-1} bash scripts/fuzz.sh "${FUZZ_SECONDS:-20}"

@@ -199,10 +199,12 @@ RawData ParseNgsimRaw(const std::string& text, const std::string& name, const Ra
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    // Blank by isspace's measure (a lone form feed splits into no cells).
+    if (line.find_first_not_of(" \t\f\v\r") == std::string::npos) continue;
     if (!have_layout) {
       comma = line.find(',') != std::string::npos;
       const std::vector<std::string> first = Split(line, comma);
+      if (first.empty()) throw InputError(fmt::format("{}: line {}: no fields", name, line_no));
       have_layout = true;
       fields = first.size();
       if (ParseNumber(first[0])) {  // no header: the original .txt

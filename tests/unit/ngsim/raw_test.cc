@@ -246,6 +246,7 @@ std::string ErrorOf(const std::string& text) {
 TEST(NgsimRawTest, MalformedFilesNameTheFileTheLineAndTheProblem) {
   const std::string h = "vehicle_id,global_time,local_x,local_y\n";
   EXPECT_EQ(ErrorOf(""), "bad.csv: no data rows");
+  EXPECT_EQ(ErrorOf("\f\n\v \t\r\n"), "bad.csv: no data rows");  // blank by isspace (a fuzz finding)
   EXPECT_EQ(ErrorOf("vehicle_id,local_x,local_y\n1,2,3\n"),
             "bad.csv: line 1: no 'global_time' column (names are matched case-insensitively)");
   EXPECT_EQ(ErrorOf(h + "1,1000,6,x\n"), "bad.csv: line 2: column 'local_y': 'x' is not a number");
