@@ -64,6 +64,7 @@ mkdir -p "$CORPUS/run_files"
 # Every input that once found a bug (the CTest regression inputs) seeds its harness too.
 for h in "${HARNESSES[@]}"; do seed "$h" tests/fuzz-regressions/"$h"/*; done
 export ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-/usr/lib/llvm-16/bin/llvm-symbolizer}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
 
 status=0
 printf 'harness\tseconds\texecutions\texec/s\tcoverage\tfeatures\tcorpus\tresult\n'

@@ -32,7 +32,12 @@ def main():
     if len(sys.argv) < 4:
         sys.exit(__doc__)
     out, columns, runs = sys.argv[1], sys.argv[2].split(","), sys.argv[3:]
-    fig, axes = plt.subplots(1, len(columns), figsize=(4.2 * len(columns), 3.4), squeeze=False)
+    ncol = min(len(columns), 4)  # rows of at most four panels
+    nrow = (len(columns) + ncol - 1) // ncol
+    fig, grid = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.4 * nrow), squeeze=False)
+    axes = [[ax for row in grid for ax in row][:len(columns)]]
+    for ax in [ax for row in grid for ax in row][len(columns):]:
+        ax.set_visible(False)
     for run in runs:
         rows, train = read_run(run)
         steps = [float(r["env_steps"]) for r in rows]

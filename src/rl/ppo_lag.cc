@@ -142,7 +142,7 @@ struct PpoTrainer::State {
     a.write("counters", DoublesTensor({static_cast<double>(t), static_cast<double>(episodes),
                                        static_cast<double>(crashes_total), cost_total}));
     a.write("generator_state", generator.get_state());
-    SaveRows(a, rows, episodes_csv);
+    files.Save(a);
     SaveArchiveAtomic(a, out + "/checkpoint.pt");
   }
 
@@ -182,7 +182,7 @@ struct PpoTrainer::State {
       crashes_total = static_cast<std::int64_t>(c.at(2));
       cost_total = c.at(3);
       generator.set_state(read(a, "generator_state"));
-      LoadRows(a, rows, episodes_csv);
+      files.Load(a, out);
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
@@ -190,7 +190,7 @@ struct PpoTrainer::State {
     }
   }
 
-  void WriteCsv() const { WriteRunCsvs(out, rows, episodes_csv); }
+  void WriteCsv() const { files.Write(out); }
 
   env::EnvConfig env_config;
   TrainConfig cfg;
@@ -204,8 +204,7 @@ struct PpoTrainer::State {
   torch::Generator generator;
   std::int64_t t = 0, episodes = 0, crashes_total = 0;
   double cost_total = 0;
-  std::vector<EpochRow> rows;
-  std::string episodes_csv, timing_csv;
+  RunRows files;  // metrics, episodes and timing rows
 };
 
 PpoTrainer::PpoTrainer(const env::EnvConfig& env_config, const TrainConfig& train, const PpoLagConfig& ppo,
@@ -220,7 +219,7 @@ PpoTrainer::PpoTrainer(const env::EnvConfig& env_config, const TrainConfig& trai
 }
 
 PpoTrainer::~PpoTrainer() = default;
-const std::vector<EpochRow>& PpoTrainer::rows() const { return s_->rows; }
+const std::vector<EpochRow>& PpoTrainer::rows() const { return s_->files.epochs; }
 double PpoTrainer::lambda() const { return s_->Multiplier(); }
 
 void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, double)>& on_epoch) {
@@ -228,13 +227,16 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
   const PpoLagConfig& p = s.ppo;
   torch::set_num_threads(s.cfg.torch_threads);
   WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
-  if (resume) s.LoadCheckpoint();
+  if (resume) {
+    s.LoadCheckpoint();
+    s.WriteCsv();  // the checkpoint's rows: heals a kill between the commit and the CSV writes
+  }
   const auto d = static_cast<std::size_t>(s.env.obs_size());
   const std::int64_t total_epochs = (s.cfg.total_steps + s.cfg.epoch_steps - 1) / s.cfg.epoch_steps;
   using Clock = std::chrono::steady_clock;
   while (s.t < s.cfg.total_steps) {
     const auto epoch_start = Clock::now();
-    const std::int64_t epoch = static_cast<std::int64_t>(s.rows.size());
+    const std::int64_t epoch = static_cast<std::int64_t>(s.files.epochs.size());
     const std::int64_t n = std::min(s.cfg.epoch_steps, s.cfg.total_steps - s.t);
     // 1. Rollout; the env is reset at every epoch start (OmniSafe), from a seed of its own so that no env state
     //    needs to be checkpointed.
@@ -301,7 +303,7 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
           s.crashes_total += r.info.crashed ? 1 : 0;
           s.cost_total += ep.cost;
           s.episode_window.Push(ep.cost);
-          s.episodes_csv += fmt::format("{},{},{},{},{},{},{},0,-1,0,0\n", s.episodes, s.t, ep.ret, ep.cost,
+          s.files.episodes_csv += fmt::format("{},{},{},{},{},{},{},0,-1,0,0\n", s.episodes, s.t, ep.ret, ep.cost,
                                         r.info.crashed ? 1 : 0, ep.steps, velocity);
         }
         // Bootstrap: 0 after a terminal step, V(final obs) after a truncation or at the epoch cut (spec §3.3).
@@ -423,13 +425,12 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
     row.train_cost_total = s.cost_total;
     row.train_crashes_student = row.train_crashes_total;
     row.train_cost_student = s.cost_total;
-    s.rows.push_back(row);
-    s.WriteCsv();
+    s.files.epochs.push_back(row);
     const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-    s.timing_csv += fmt::format("{},{},{},{}\n", row.epoch, wall, env_time > 0 ? static_cast<double>(n) / env_time : 0.0,
-                                grad_time > 0 ? static_cast<double>(steps) / grad_time : 0.0);
-    WriteFileAtomic(s.out + "/timing.csv", "epoch,wall_s,env_steps_per_s,grad_steps_per_s\n" + s.timing_csv);
-    s.SaveCheckpoint();
+    s.files.AddTiming(row.epoch, wall, env_time > 0 ? static_cast<double>(n) / env_time : 0.0,
+                      grad_time > 0 ? static_cast<double>(steps) / grad_time : 0.0);
+    s.SaveCheckpoint();  // the epoch's commit (RunRows)
+    s.WriteCsv();
     if (on_epoch) on_epoch(row, wall);
   }
 }

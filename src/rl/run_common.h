@@ -196,32 +196,54 @@ inline void SaveArchiveAtomic(torch::serialize::OutputArchive& a, const std::str
   std::filesystem::rename(tmp, path);
 }
 
-/// metrics.csv and episodes.csv of a run directory, written atomically.
-inline void WriteRunCsvs(const std::string& out, const std::vector<EpochRow>& rows, const std::string& episodes_csv) {
-  std::string csv = EpochCsvHeader();
-  for (const EpochRow& r : rows) csv += EpochCsvLine(r);
-  WriteFileAtomic(out + "/metrics.csv", csv);
-  WriteFileAtomic(out + "/episodes.csv",
-                  "episode,env_steps,return,cost,crashed,steps,velocity,teacher_steps,first_teacher_step,"
-                  "cost_teacher,takeovers\n" +
-                      episodes_csv);
-}
+/// The rows of a run directory's CSV files. The epoch commit is the checkpoint (written atomically, first, and
+/// holding every metrics and episodes row); metrics.csv, episodes.csv and timing.csv are written after it and again
+/// on --resume, so a kill between two writes never leaves a run whose metrics are ahead of its checkpoint
+/// (`reproduce` counts a run as finished by its metrics). Wall times are not state: timing.csv's rows are not in the
+/// checkpoint (which stays identical between identical runs) but kept from the file across a resume.
+struct RunRows {
+  std::vector<EpochRow> epochs;
+  std::string episodes_csv, timing_csv;
 
-/// The rows of both CSVs inside a checkpoint (so a resumed run rewrites them exactly).
-inline void SaveRows(torch::serialize::OutputArchive& a, const std::vector<EpochRow>& rows,
-                     const std::string& episodes_csv) {
-  std::string csv;
-  for (const EpochRow& r : rows) csv += EpochCsvLine(r);
-  a.write("rows", c10::IValue(csv));
-  a.write("episodes_csv", c10::IValue(episodes_csv));
-}
-
-inline void LoadRows(torch::serialize::InputArchive& a, std::vector<EpochRow>& rows, std::string& episodes_csv) {
-  c10::IValue csv;
-  a.read("rows", csv);
-  rows = ParseEpochCsv(csv.toStringRef());
-  a.read("episodes_csv", csv);
-  episodes_csv = csv.toStringRef();
-}
+  void AddTiming(double epoch, double wall_s, double env_steps_per_s, double grad_steps_per_s) {
+    timing_csv += fmt::format("{},{},{},{}\n", epoch, wall_s, env_steps_per_s, grad_steps_per_s);
+  }
+  void Write(const std::string& out) const {
+    std::string csv = EpochCsvHeader();
+    for (const EpochRow& r : epochs) csv += EpochCsvLine(r);
+    WriteFileAtomic(out + "/metrics.csv", csv);
+    WriteFileAtomic(out + "/episodes.csv",
+                    "episode,env_steps,return,cost,crashed,steps,velocity,teacher_steps,first_teacher_step,"
+                    "cost_teacher,takeovers\n" +
+                        episodes_csv);
+    WriteFileAtomic(out + "/timing.csv", std::string(kTimingHeader) + "\n" + timing_csv);
+  }
+  void Save(torch::serialize::OutputArchive& a) const {
+    std::string csv;
+    for (const EpochRow& r : epochs) csv += EpochCsvLine(r);
+    a.write("rows", c10::IValue(csv));
+    a.write("episodes_csv", c10::IValue(episodes_csv));
+  }
+  /// The checkpoint's rows, and timing.csv's rows of the epochs the checkpoint holds (a row that does not parse,
+  /// or of a later epoch, is dropped: those epochs are trained again).
+  void Load(torch::serialize::InputArchive& a, const std::string& out) {
+    c10::IValue csv;
+    a.read("rows", csv);
+    epochs = ParseEpochCsv(csv.toStringRef());
+    a.read("episodes_csv", csv);
+    episodes_csv = csv.toStringRef();
+    timing_csv.clear();
+    std::error_code ec;
+    if (!std::filesystem::exists(out + "/timing.csv", ec)) return;
+    std::istringstream in(ReadFile(out + "/timing.csv"));
+    std::string line;
+    std::getline(in, line);  // the header
+    for (std::size_t k = 1; k <= epochs.size() && std::getline(in, line); ++k) {
+      if (line.rfind(fmt::format("{},", k), 0) != 0) break;
+      timing_csv += line + "\n";
+    }
+  }
+  static constexpr const char* kTimingHeader = "epoch,wall_s,env_steps_per_s,grad_steps_per_s";
+};
 
 }  // namespace sratrl::rl

@@ -255,7 +255,7 @@ struct Trainer::State {
     a.write("episode_window", DoublesTensor(episode_window.State()));
     a.write("guidance", DoublesTensor(GuidanceState()));
     a.write("window", DoublesTensor(window.State()));
-    SaveRows(a, rows, episodes_csv);
+    files.Save(a);
     SaveArchiveAtomic(a, out + "/checkpoint.pt");
   }
 
@@ -290,7 +290,7 @@ struct Trainer::State {
       episode_window.SetState(TensorDoubles(read("episode_window")));
       SetGuidanceState(TensorDoubles(read("guidance")));
       window.SetState(TensorDoubles(read("window")));
-      LoadRows(a, rows, episodes_csv);
+      files.Load(a, out);
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
@@ -298,7 +298,7 @@ struct Trainer::State {
     }
   }
 
-  void WriteCsv() const { WriteRunCsvs(out, rows, episodes_csv); }
+  void WriteCsv() const { files.Write(out); }
 
   /// Who acts at this step, and what goes into the replay row.
   struct Decision {
@@ -355,10 +355,9 @@ struct Trainer::State {
   double cost_total = 0, crashes_teacher = 0, cost_teacher = 0;
   double episode_teacher_steps = 0, episode_teacher_cost = 0, episode_takeovers = 0, episode_first_teacher = -1;
   EpisodeStats current;
-  std::vector<EpochRow> rows;
-  std::string episodes_csv, timing_csv;
+  RunRows files;  // metrics, episodes and timing rows
   TrainingRecorder recorder{out, cfg.record_every_epochs};
-  [[nodiscard]] std::int64_t epoch() const { return static_cast<std::int64_t>(rows.size()); }
+  [[nodiscard]] std::int64_t epoch() const { return static_cast<std::int64_t>(files.epochs.size()); }
 };
 
 Trainer::Trainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir) {
@@ -378,7 +377,7 @@ Trainer::Trainer(const env::EnvConfig& env_config, const TrainConfig& config, st
 
 Trainer::~Trainer() = default;
 
-const std::vector<EpochRow>& Trainer::rows() const { return s_->rows; }
+const std::vector<EpochRow>& Trainer::rows() const { return s_->files.epochs; }
 SacLag& Trainer::learner() { return *s_->learner; }
 
 void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)>& on_epoch) {
@@ -387,6 +386,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
   WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
   if (resume) {
     s.LoadCheckpoint();
+    s.WriteCsv();  // the checkpoint's rows: heals a kill between the commit and the CSV writes
   } else {
     s.env.Reset(s.cfg.seed, s.obs.data());
     s.recorder.EpisodeStart(s.env, s.epoch());
@@ -447,7 +447,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       // The constrained quantity per episode: EGPO-D's takeover starts, else the task's cost.
       s.episode_window.Push(egpo ? s.episode_takeovers : s.current.cost);
       if (multiplier_cadence == LagrangeCadence::kEpisodeEnd) s.learner->multiplier().Update(s.episode_window.Mean());
-      s.episodes_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", s.episodes, s.t, s.current.ret,
+      s.files.episodes_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", s.episodes, s.t, s.current.ret,
                                     s.current.cost, r.info.crashed ? 1 : 0, s.current.steps, velocity,
                                     s.episode_teacher_steps, s.episode_first_teacher, s.episode_teacher_cost,
                                     s.episode_takeovers);
@@ -494,7 +494,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       const Evaluation ev = Evaluate(s.eval_env, [&](const float* o) { return static_cast<int>(s.learner->Act(o, true)); },
                                      c.eval_episodes);
       EpochRow row;
-      row.epoch = static_cast<double>(s.rows.size() + 1);
+      row.epoch = static_cast<double>(s.files.epochs.size() + 1);
       row.env_steps = static_cast<double>(s.t);
       row.episodes = static_cast<double>(s.episodes);
       const auto ne = static_cast<double>(std::max<std::int64_t>(epoch_episodes, 1));
@@ -528,15 +528,13 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       row.train_crashes_student = row.train_crashes_total - s.crashes_teacher;
       row.train_cost_teacher = s.cost_teacher;
       row.train_cost_student = s.cost_total - s.cost_teacher;
-      s.rows.push_back(row);
+      s.files.epochs.push_back(row);
       s.recorder.EpochEnd();
-      s.WriteCsv();
       const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-      s.timing_csv += fmt::format("{},{},{},{}\n", row.epoch, wall,
-                                  env_time > 0 ? static_cast<double>(epoch_steps_done) / env_time : 0.0,
-                                  grad_time > 0 ? static_cast<double>(grad_steps) / grad_time : 0.0);
-      WriteFileAtomic(s.out + "/timing.csv", "epoch,wall_s,env_steps_per_s,grad_steps_per_s\n" + s.timing_csv);
-      s.SaveCheckpoint();
+      s.files.AddTiming(row.epoch, wall, env_time > 0 ? static_cast<double>(epoch_steps_done) / env_time : 0.0,
+                        grad_time > 0 ? static_cast<double>(grad_steps) / grad_time : 0.0);
+      s.SaveCheckpoint();  // the epoch's commit (RunRows)
+      s.WriteCsv();
       if (on_epoch) on_epoch(row, wall);
       epoch_start = Clock::now();
       env_time = grad_time = 0;

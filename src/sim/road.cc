@@ -19,9 +19,10 @@ double DistanceWithHeading(const RoadParams& road, int lane, double x, double y,
 
 int ClosestLaneSearch(const RoadParams& road, double x, double y, double heading) {
   // Only the two lanes around y can be the closest.
-  const int lo = static_cast<int>(std::floor(y / road.lane_width));
-  if (lo < 0) return 0;
-  if (lo >= road.lanes - 1) return road.lanes - 1;
+  const double f = std::floor(y / road.lane_width);
+  if (!(f >= 0)) return 0;  // NaN too
+  if (f >= road.lanes - 1) return road.lanes - 1;
+  const int lo = static_cast<int>(f);
   // Adding the same heading and end-of-road terms cannot reorder two distances this far apart; only near a tie is
   // the full expression (whose rounding decides the tie) evaluated.
   const double gap = std::abs(LaneLateral(road, lo, y)) - std::abs(LaneLateral(road, lo + 1, y));

@@ -35,10 +35,11 @@ inline constexpr double kLaneVehicleLength = 5.0;
 /// RoadNetwork.get_closest_lane_index: argmin of distance_with_heading (ties to the lower id). A car on the road
 /// within 0.45 lane widths of a lane centre is in that lane whatever the heading term (the common case, inline).
 [[nodiscard]] inline int ClosestLane(const RoadParams& road, double x, double y, double heading) {
-  const int k = static_cast<int>(y / road.lane_width + 0.5);
-  if (k >= 0 && k < road.lanes && std::abs(LaneLateral(road, k, y)) < 0.45 * road.lane_width && x >= 0 &&
-      x <= road.length) {
-    return k;
+  // Range-checked before the cast: a scripted (replayed) pose may lie anywhere, and a cast out of int's range is UB.
+  const double q = y / road.lane_width + 0.5;
+  if (q >= 0 && q < road.lanes) {
+    const int k = static_cast<int>(q);
+    if (std::abs(LaneLateral(road, k, y)) < 0.45 * road.lane_width && x >= 0 && x <= road.length) return k;
   }
   return ClosestLaneSearch(road, x, y, heading);
 }
