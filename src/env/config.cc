@@ -190,29 +190,43 @@ const std::vector<FieldInfo>& EnvConfigFields() {
   return infos;
 }
 
+namespace {
+
+// One field's value in TOML syntax (what ToToml prints and ConfigDifferences compares).
+std::string FieldValue(const EnvConfig& c, const Field& f) {
+  return std::visit(
+      [&](auto member) -> std::string {
+        using T = std::remove_cvref_t<decltype(c.*member)>;
+        if constexpr (std::is_same_v<T, int>) {
+          return std::to_string(c.*member);
+        } else if constexpr (std::is_same_v<T, double>) {
+          return FormatDouble(c.*member);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          return c.*member ? "true" : "false";
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          std::vector<std::string> items;
+          for (const double v : c.*member) items.push_back(FormatDouble(v));
+          return fmt::format("[{}]", fmt::join(items, ", "));
+        } else {
+          return "\"" + c.*member + "\"";
+        }
+      },
+      f.member);
+}
+
+}  // namespace
+
 std::string ToToml(const EnvConfig& c) {
   std::string out;
+  for (const Field& f : Fields()) out += fmt::format("{} = {}  # {}\n", f.info.name, FieldValue(c, f), f.info.doc);
+  return out;
+}
+
+std::vector<std::string> ConfigDifferences(const EnvConfig& a, const EnvConfig& b) {
+  std::vector<std::string> out;
   for (const Field& f : Fields()) {
-    std::visit(
-        [&](auto member) {
-          using T = std::remove_cvref_t<decltype(c.*member)>;
-          std::string value;
-          if constexpr (std::is_same_v<T, int>) {
-            value = std::to_string(c.*member);
-          } else if constexpr (std::is_same_v<T, double>) {
-            value = FormatDouble(c.*member);
-          } else if constexpr (std::is_same_v<T, bool>) {
-            value = c.*member ? "true" : "false";
-          } else if constexpr (std::is_same_v<T, std::vector<double>>) {
-            std::vector<std::string> items;
-            for (const double v : c.*member) items.push_back(FormatDouble(v));
-            value = fmt::format("[{}]", fmt::join(items, ", "));
-          } else {
-            value = "\"" + c.*member + "\"";
-          }
-          out += fmt::format("{} = {}  # {}\n", f.info.name, value, f.info.doc);
-        },
-        f.member);
+    const std::string va = FieldValue(a, f), vb = FieldValue(b, f);
+    if (va != vb) out.push_back(fmt::format("{} ({} -> {})", f.info.name, va, vb));
   }
   return out;
 }

@@ -29,10 +29,9 @@ namespace sratrl::rl {
 /// stored file lacks (written by an older version) are not compared.
 inline void WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
                                  const nlohmann::json& train, bool resume) {
-  const std::string toml = env::ToToml(env_config);
   if (!resume) {
     std::filesystem::create_directories(out);
-    WriteFileAtomic(out + "/config.toml", toml);
+    WriteFileAtomic(out + "/config.toml", env::ToToml(env_config));
     WriteFileAtomic(out + "/train.json", train.dump(2) + "\n");
     return;
   }
@@ -62,25 +61,9 @@ inline void WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& e
     compare(stored, train, "");
   }
   if (fs::exists(out + "/config.toml")) {
-    // One `key = value  # doc` line per field.
-    auto lines = [](const std::string& text) {
-      std::map<std::string, std::string> m;
-      std::istringstream in(text);
-      for (std::string line; std::getline(in, line);) {
-        const auto eq = line.find(" = ");
-        if (eq == std::string::npos || line[0] == '#') continue;
-        std::string value = line.substr(eq + 3);
-        value = value.substr(0, value.find("  #"));  // the field's documentation comment
-        m[line.substr(0, eq)] = value;
-      }
-      return m;
-    };
-    const auto old_env = lines(ReadFile(out + "/config.toml")), new_env = lines(toml);
-    for (const auto& [key, value] : new_env) {
-      const auto it = old_env.find(key);
-      if (it != old_env.end() && it->second != value) {
-        diffs.push_back(fmt::format("env {} ({} -> {})", key, it->second, value));
-      }
+    const std::string path = out + "/config.toml";
+    for (const std::string& d : env::ConfigDifferences(env::ParseEnvConfig(ReadFile(path), path), env_config)) {
+      diffs.push_back("env " + d);
     }
   }
   if (!diffs.empty()) {

@@ -79,6 +79,9 @@ struct FieldInfo {
 /// Prints every field as TOML, in field-table order; ParseEnvConfig(ToToml(c)) == c.
 [[nodiscard]] std::string ToToml(const EnvConfig& c);
 
+/// The fields in which A and B differ, in field-table order, each as `name (value in A -> value in B)`.
+[[nodiscard]] std::vector<std::string> ConfigDifferences(const EnvConfig& a, const EnvConfig& b);
+
 /// Parses TOML text: starts from the preset named by `scenario` (without one: `base_scenario`'s, or the base
 /// config), then applies `density`, then every other key. Unknown keys, wrong types and out-of-range values throw
 /// InputError naming the key.
