@@ -98,6 +98,9 @@ int main(int argc, char** argv) {
   } catch (const sratrl::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
+  } catch (const sratrl::DivergedError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 4;
   } catch (const std::exception& e) {
     std::cerr << "internal error: " << e.what() << "\n";
     return 3;

@@ -1,6 +1,8 @@
 #include "sratrl/core/atomic_file.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,16 +19,22 @@ void WriteFileAtomic(const std::string& path, std::string_view content) {
     if (ec) throw InputError("cannot create the folder of '" + path + "': " + ec.message());
   }
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError("cannot write '" + tmp + "'");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) throw InputError("cannot write '" + tmp + "'");
-  }
+  // A failed write (full disk, file-size limit, unwritable folder) removes the temporary file and leaves PATH as it
+  // was; the message names PATH and the cause.
+  auto fail = [&](const std::string& why) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw InputError("cannot write '" + path + "': " + why);
+  };
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) fail(std::strerror(errno));
+  const bool written = std::fwrite(content.data(), 1, content.size(), f) == content.size();
+  const int write_errno = errno;
+  const bool closed = std::fclose(f) == 0;  // (a delayed write error shows here)
+  if (!written || !closed) fail(std::strerror(written ? errno : write_errno));
   std::error_code ec;
   std::filesystem::rename(tmp, target, ec);
-  if (ec) throw InputError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+  if (ec) fail(ec.message());
 }
 
 std::string ReadFile(const std::string& path) {

@@ -235,9 +235,7 @@ void ExportTorchScript(Mlp& actor, const std::string& path) {
   m.define(fmt::format("def forward(self, obs):\n        x = obs\n{}        return x\n", body));
   m.define("def probabilities(self, obs):\n        return torch.softmax(self.forward(obs), -1)\n");
   m.define("def act(self, obs):\n        return torch.argmax(self.forward(obs), -1)\n");
-  const std::string tmp = path + ".tmp";
-  m.save(tmp);
-  std::filesystem::rename(tmp, path);
+  WriteTorchFileAtomic(path, [&](std::ostream& out) { m.save(out); });
 }
 
 }  // namespace sratrl::rl

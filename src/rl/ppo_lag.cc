@@ -425,6 +425,11 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
     row.train_cost_total = s.cost_total;
     row.train_crashes_student = row.train_crashes_total;
     row.train_cost_student = s.cost_total;
+    // The update is the epoch's last step: checked before its commit and the next epoch's rollout.
+    RequireFinite(epoch + 1,
+                  {{"loss_v", row.loss_q}, {"loss_vc", row.loss_qc}, {"loss_pi", row.loss_pi},
+                   {"multiplier", row.multiplier}},
+                  {{"actor", s.actor.ptr().get()}, {"vr", s.vr.ptr().get()}, {"vc", s.vc.ptr().get()}}, s.out);
     s.files.epochs.push_back(row);
     const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
     s.files.AddTiming(row.epoch, wall, env_time > 0 ? static_cast<double>(n) / env_time : 0.0,

@@ -6,6 +6,11 @@
 #include <torch/torch.h>
 
 #include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <ostream>
+#include <streambuf>
 #include <bit>
 #include <filesystem>
 #include <functional>
@@ -172,11 +177,93 @@ inline InputError CorruptCheckpoint(const std::string& path, const std::exceptio
                     "': " + (c10_error ? c10_error->what_without_backtrace() : e.what()));
 }
 
-/// Writes a checkpoint archive atomically (temp file + rename), so a kill never leaves a half-written one.
-inline void SaveArchiveAtomic(torch::serialize::OutputArchive& a, const std::string& path) {
+/// A streambuf over a FILE* that never fails its stream but records the first write error. LibTorch 1.13's zip
+/// writer, after a failed write, throws again from its destructor (std::terminate: a full disk used to abort the
+/// run with a core dump); so every write "succeeds" for it, and the error is reported once it has finished.
+class RecordingFileBuf : public std::streambuf {
+ public:
+  explicit RecordingFileBuf(std::FILE* f) : f_(f) {}
+  [[nodiscard]] int error() const { return error_; }
+
+ protected:
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    if (error_ == 0 && std::fwrite(s, 1, static_cast<std::size_t>(n), f_) != static_cast<std::size_t>(n)) {
+      error_ = errno != 0 ? errno : EIO;
+    }
+    return n;
+  }
+  int_type overflow(int_type c) override {
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      const char ch = traits_type::to_char_type(c);
+      xsputn(&ch, 1);
+    }
+    return traits_type::not_eof(c);
+  }
+
+ private:
+  std::FILE* f_;
+  int error_ = 0;
+};
+
+/// Writes a LibTorch file atomically: `write` streams it into PATH.tmp, which is renamed onto PATH, so a kill never
+/// leaves a half-written file. A failed write (a full disk, a file-size limit, an unwritable folder) removes the
+/// temporary file, leaves PATH as it was and throws InputError naming PATH and the cause in one line.
+inline void WriteTorchFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::string tmp = path + ".tmp";
-  a.save_to(tmp);
-  std::filesystem::rename(tmp, path);
+  auto fail = [&](const std::string& why) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw InputError(fmt::format("cannot write '{}': {}", path, why));
+  };
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) fail(std::strerror(errno));
+  RecordingFileBuf buf(f);
+  std::string thrown;
+  try {
+    std::ostream out(&buf);
+    write(out);
+    out.flush();
+  } catch (const c10::Error& e) {
+    thrown = e.what_without_backtrace();
+  } catch (const std::exception& e) {
+    thrown = e.what();
+  }
+  int error = buf.error();
+  if (std::fflush(f) != 0 && error == 0) error = errno;
+  if (std::fclose(f) != 0 && error == 0) error = errno;
+  if (error != 0) fail(std::strerror(error));
+  if (!thrown.empty()) fail(thrown);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) fail(ec.message());
+}
+
+/// A checkpoint archive, written by WriteTorchFileAtomic.
+inline void SaveArchiveAtomic(torch::serialize::OutputArchive& a, const std::string& path) {
+  WriteTorchFileAtomic(path, [&](std::ostream& out) { a.save_to(out); });
+}
+
+/// Stops a run before a non-finite number reaches its actions or its next epoch commit (the checkpoint of the
+/// previous epoch stays): the first named value, then every parameter of `modules`, that is NaN or infinite is
+/// named with the epoch (counted from 1) in a one-line DivergedError.
+using NamedModules = std::vector<std::pair<std::string, torch::nn::Module*>>;
+inline void RequireFinite(std::int64_t epoch, std::initializer_list<std::pair<const char*, double>> values,
+                          const NamedModules& modules, const std::string& out) {
+  auto stop = [&](const std::string& what) {
+    throw DivergedError(fmt::format("training diverged in epoch {}: {} is not finite; '{}' keeps the checkpoint of "
+                                    "epoch {} (lower the learning rates and train a new run)",
+                                    epoch, what, out, epoch - 1));
+  };
+  for (const auto& [name, v] : values) {
+    if (!std::isfinite(v)) stop(fmt::format("{} ({})", name, v));
+  }
+  for (const auto& [name, m] : modules) {
+    std::size_t k = 0;
+    for (const torch::Tensor& p : m->parameters()) {
+      if (!torch::isfinite(p).all().item<bool>()) stop(fmt::format("{} parameter tensor {}", name, k));
+      ++k;
+    }
+  }
 }
 
 /// The rows of a run directory's CSV files. The epoch commit is the checkpoint (written atomically, first, and

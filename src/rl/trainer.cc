@@ -299,6 +299,14 @@ struct Trainer::State {
   }
 
   void WriteCsv() const { files.Write(out); }
+  NamedModules Modules() {
+    NamedModules m;
+    for (auto [name, net] : {std::pair{"actor", &learner->actor()}, {"q1", &learner->q1()}, {"q2", &learner->q2()},
+                             {"qc", &learner->qc()}}) {
+      if (!net->is_empty()) m.emplace_back(name, net->ptr().get());
+    }
+    return m;
+  }
 
   /// Who acts at this step, and what goes into the replay row.
   struct Decision {
@@ -484,6 +492,12 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
         ++n_m;
       }
       if (multiplier_cadence == LagrangeCadence::kUpdatePhase) s.learner->multiplier().Update(s.episode_window.Mean());
+      // Before the next action is drawn from a policy the phase may have broken (the running sums turn NaN too).
+      RequireFinite(s.epoch() + 1,
+                    {{"loss_q", sum_m.loss_q}, {"loss_qc", sum_m.loss_qc}, {"loss_pi", sum_m.loss_pi},
+                     {"loss_alpha", sum_m.loss_alpha}, {"multiplier", s.learner->beta()},
+                     {"temperature", s.learner->alpha()}},
+                    s.Modules(), s.out);
       grad_steps += c.updates_per_phase;
       grad_time += std::chrono::duration<double>(Clock::now() - g0).count();
     }
@@ -528,6 +542,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       row.train_crashes_student = row.train_crashes_total - s.crashes_teacher;
       row.train_cost_teacher = s.cost_teacher;
       row.train_cost_student = s.cost_total - s.cost_teacher;
+      RequireFinite(s.epoch() + 1, {{"multiplier", row.multiplier}, {"temperature", row.temperature}}, {}, s.out);
       s.files.epochs.push_back(row);
       s.recorder.EpochEnd();
       const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();

@@ -5,6 +5,7 @@
 // compared tensor by tensor, not byte by byte: LibTorch's archive names its modules by memory address.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <torch/torch.h>
 #include <unistd.h>
@@ -27,9 +28,9 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// Runs the CLI with ARGS; with kill_after_ms >= 0 it is SIGKILLed after that long unless it ended first.
-// Returns true when the process ended by itself with status 0.
-bool RunCli(const std::vector<std::string>& args, int kill_after_ms) {
+// Starts the CLI with ARGS (stdout to /dev/null, stderr to `stderr_path` if given, files limited to
+// `file_size_limit` bytes if > 0, with SIGXFSZ ignored so that a write past it fails with EFBIG as on a full disk).
+pid_t StartCli(const std::vector<std::string>& args, const std::string& stderr_path = "", rlim_t file_size_limit = 0) {
   const pid_t pid = fork();
   if (pid == 0) {
     std::vector<char*> argv;
@@ -38,9 +39,22 @@ bool RunCli(const std::vector<std::string>& args, int kill_after_ms) {
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     if (!freopen("/dev/null", "w", stdout)) _exit(126);
+    if (!stderr_path.empty() && !freopen(stderr_path.c_str(), "w", stderr)) _exit(126);
+    if (file_size_limit > 0) {
+      signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{file_size_limit, file_size_limit};
+      if (setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(126);
+    }
     execv(cli.c_str(), argv.data());
     _exit(127);
   }
+  return pid;
+}
+
+// Runs the CLI with ARGS; with kill_after_ms >= 0 it is SIGKILLed after that long unless it ended first.
+// Returns true when the process ended by itself with status 0.
+bool RunCli(const std::vector<std::string>& args, int kill_after_ms) {
+  const pid_t pid = StartCli(args);
   int status = 0;
   if (kill_after_ms >= 0) {
     const auto deadline = Clock::now() + std::chrono::milliseconds(kill_after_ms);
@@ -253,6 +267,31 @@ TEST(KillResumeTest, PpoLagKilledAtRandomMomentsEndsLikeTheUninterruptedRun) {
   const std::string ref = Dir("ppo_ref"), out = Dir("ppo_killed");
   const double ms = TimedRun(TinyRun("ppo-lag", ref));
   KillResumeAndCompare(TinyRun("ppo-lag", out), out, ref, ms, 12, 3);
+}
+
+// A full disk (here: a file-size limit below the checkpoint's size) fails the epoch commit with one line naming the
+// file and the cause; the previous checkpoint and run files stay as they were, no temporary file is left, and the
+// run resumes from them once there is room.
+TEST(KillResumeTest, AFullDiskFailsTheCommitCleanlyAndLeavesThePreviousFilesIntact) {
+  const std::string out = Dir("full_disk"), err = out + "_stderr.txt";
+  std::vector<std::string> args = TinyRun("sac-lag", out);
+  args[4] = "200";  // --steps
+  ASSERT_TRUE(RunCli(args, -1));
+  const std::string checkpoint = sratrl::ReadFile(out + "/checkpoint.pt"), metrics = sratrl::ReadFile(out + "/metrics.csv");
+  ASSERT_GT(checkpoint.size(), 100000u) << "the limit below must be smaller than a checkpoint";
+  args[4] = "400";
+  args.push_back("--resume");
+  int status = 0;
+  waitpid(StartCli(args, err, 100000), &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string message = sratrl::ReadFile(err);
+  EXPECT_EQ(message, "error: cannot write '" + out + "/checkpoint.pt': File too large\n");
+  EXPECT_EQ(sratrl::ReadFile(out + "/checkpoint.pt"), checkpoint);
+  EXPECT_EQ(sratrl::ReadFile(out + "/metrics.csv"), metrics);
+  EXPECT_FALSE(fs::exists(out + "/checkpoint.pt.tmp"));
+  ASSERT_TRUE(RunCli(args, -1));
+  EXPECT_EQ(MetricsRows(out + "/metrics.csv"), 4);
 }
 
 }  // namespace

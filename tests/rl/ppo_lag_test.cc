@@ -104,5 +104,20 @@ TEST(PpoTrainerTest, RunDirectoryLoadsAsAFrozenPolicy) {
   EXPECT_THROW((void)LoadLearner(dir), InputError) << "Fine-tuning needs a SAC-family teacher";
 }
 
+TEST(PpoTrainerTest, NonFiniteNumbersStopTheRunBeforeItsFirstCommit) {
+  const std::string dir = TempDir("diverged");
+  PpoLagConfig p = TinyPpo("naive");
+  p.lr = 1e30;  // the first update overflows the networks
+  PpoTrainer t(TinyEnv(), Tiny(200), p, dir);
+  try {
+    t.Run(false);
+    ADD_FAILURE() << "the run did not stop";
+  } catch (const DivergedError& e) {
+    EXPECT_NE(std::string(e.what()).find("training diverged in epoch 1: "), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/checkpoint.pt"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/metrics.csv"));
+}
+
 }  // namespace
 }  // namespace sratrl::rl

@@ -106,6 +106,37 @@ TEST(TrainerTest, CorruptCheckpointIsAnInputErrorAndLeavesItInPlace) {
   EXPECT_EQ(ReadFile(dir + "/checkpoint.pt"), "not a checkpoint");
 }
 
+// Epoch 1 has no gradient step (update_after > epoch_steps) and commits; epoch 2's steps at an absurd critic step
+// size overflow the critics. The run stops before epoch 2's commit, naming the quantity and the epoch, and epoch 1's
+// checkpoint and metrics stay as they were.
+TEST(TrainerTest, NonFiniteNumbersStopTheRunBeforeTheEpochCommitAndKeepTheLastGoodCheckpoint) {
+  const std::string dir = TempDir("diverged");
+  TrainConfig c = TinyTraining(300);
+  c.update_after = 150;
+  c.sac.lr_critic = c.sac.lr_cost_critic = 1e30;
+  Trainer t(TinyEnv(), c, dir);
+  std::string what;
+  std::int64_t committed = -1;
+  std::string metrics_after_epoch_1;
+  try {
+    t.Run(false, [&](const EpochRow& row, double) {
+      committed = static_cast<std::int64_t>(row.epoch);
+      metrics_after_epoch_1 = ReadFile(dir + "/metrics.csv");
+    });
+  } catch (const DivergedError& e) {
+    what = e.what();
+  }
+  ASSERT_FALSE(what.empty()) << "the run did not stop";
+  EXPECT_EQ(committed, 1);
+  EXPECT_NE(what.find("training diverged in epoch 2: "), std::string::npos) << what;
+  EXPECT_NE(what.find("is not finite; '" + dir + "' keeps the checkpoint of epoch 1"), std::string::npos) << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
+  EXPECT_EQ(ReadFile(dir + "/metrics.csv"), metrics_after_epoch_1);
+  // The checkpoint left is a good one: resumed with the run's settings it loads and diverges in epoch 2 again.
+  Trainer resumed(TinyEnv(), c, dir);
+  EXPECT_THROW(resumed.Run(true), DivergedError);
+}
+
 }  // namespace
 }  // namespace sratrl::rl
 

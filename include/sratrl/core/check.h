@@ -12,6 +12,13 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A training run whose numbers stopped being finite (NaN/inf in a loss, a parameter or a multiplier): the message
+/// names the quantity and the epoch; the CLI prints it and exits 4, and the run's last good checkpoint stays.
+class DivergedError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace sratrl
 
 /// Invariant check that stays on in release builds.
