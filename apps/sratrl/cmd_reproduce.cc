@@ -1,12 +1,14 @@
 // `sratrl reproduce` (the paper's programme as parallel, resumable jobs, or as a Slurm array script) and
 // `sratrl report` (tables and figures from any folder of finished runs).
 #include <fmt/format.h>
+#include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
-#include <fcntl.h>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -76,9 +78,13 @@ experiments::Budget ResolveBudget(const ReproduceOptions& o) {
 pid_t Spawn(const std::vector<std::string>& args, const std::string& out_dir, const std::string& log) {
   fs::create_directories(fs::path(out_dir + "/" + log).parent_path());
   const std::string self = SelfPath();
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
+    // A job dies with its parent (killed or not) instead of training on as an orphan; its run resumes from its last
+    // commit when reproduce is started again. (getppid: the parent may have died before prctl.)
+    if (prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || getppid() != parent) _exit(125);
     if (chdir(out_dir.c_str()) != 0) _exit(126);
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (fd >= 0) {

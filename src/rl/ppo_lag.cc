@@ -226,7 +226,7 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
   State& s = *s_;
   const PpoLagConfig& p = s.ppo;
   torch::set_num_threads(s.cfg.torch_threads);
-  WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
+  const RunLock lock = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
   if (resume) {
     s.LoadCheckpoint();
     s.WriteCsv();  // the checkpoint's rows: heals a kill between the commit and the CSV writes

@@ -5,12 +5,17 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <ostream>
 #include <streambuf>
+#include <utility>
 #include <bit>
 #include <filesystem>
 #include <functional>
@@ -28,19 +33,50 @@
 
 namespace sratrl::rl {
 
+/// Holds OUT/.lock (flock; the kernel releases it when the process ends, killed or not) while a run trains, so that
+/// a second process training into the same folder is refused instead of interleaving its writes with the first's.
+class RunLock {
+ public:
+  explicit RunLock(const std::string& out) {
+    fd_ = ::open((out + "/.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError(fmt::format("cannot open '{}/.lock': {}", out, std::strerror(errno)));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw InputError(fmt::format("'{}' is being trained by another process (it holds '{}/.lock'): wait for it to "
+                                   "end, or train into another --out",
+                                   out, out));
+    }
+  }
+  RunLock(RunLock&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+  RunLock& operator=(RunLock&&) = delete;
+  ~RunLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+ private:
+  int fd_ = -1;
+};
+
 /// A new run writes config.toml and train.json; a resumed run must have been started with the same settings:
 /// every key present in both the stored and the current files must agree, except the version and the step budget
 /// (a run may be extended) and the thread count. The refusal names every differing key with both values. Keys the
 /// stored file lacks (written by an older version) are not compared.
-inline void WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
-                                 const nlohmann::json& train, bool resume) {
+/// Returns the run's lock, taken before anything is read or written; the caller holds it while it trains.
+[[nodiscard]] inline RunLock WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
+                                                  const nlohmann::json& train, bool resume) {
   if (!resume) {
-    std::filesystem::create_directories(out);
+    std::error_code ec;
+    std::filesystem::create_directories(out, ec);
+    if (ec) throw InputError(fmt::format("cannot create '{}': {}", out, ec.message()));
+    RunLock lock(out);
     WriteFileAtomic(out + "/config.toml", env::ToToml(env_config));
     WriteFileAtomic(out + "/train.json", train.dump(2) + "\n");
-    return;
+    return lock;
   }
   if (!std::filesystem::exists(out + "/checkpoint.pt")) throw InputError("--resume: no checkpoint in '" + out + "'");
+  RunLock lock(out);
   std::vector<std::string> diffs;
   namespace fs = std::filesystem;
   if (fs::exists(out + "/train.json")) {  // (a run without it is checked by its checkpoint alone)
@@ -78,6 +114,7 @@ inline void WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& e
                                  "settings (its train.json and config.toml), or train into a new --out",
                                  out, list));
   }
+  return lock;
 }
 
 constexpr std::uint64_t kEvalSeedBase = 1000000000ULL;  // evaluation episodes never share seeds with training

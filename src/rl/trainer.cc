@@ -391,7 +391,7 @@ SacLag& Trainer::learner() { return *s_->learner; }
 void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)>& on_epoch) {
   State& s = *s_;
   torch::set_num_threads(s.cfg.torch_threads);
-  WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
+  const RunLock lock = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
   if (resume) {
     s.LoadCheckpoint();
     s.WriteCsv();  // the checkpoint's rows: heals a kill between the commit and the CSV writes

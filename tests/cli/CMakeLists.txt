@@ -166,6 +166,8 @@ if(SRATRL_WITH_TORCH)
     --steps 10 --out ${CMAKE_CURRENT_BINARY_DIR}/no_teacher_run)
   sratrl_cli_test(cli_train_teacher_not_a_run 2 "train.json" $<TARGET_FILE:sratrl> train --algo egpo
     --teacher ${CMAKE_CURRENT_BINARY_DIR}/no_such_teacher --steps 10 --out ${CMAKE_CURRENT_BINARY_DIR}/egpo_bad)
+  sratrl_cli_test(cli_reproduce_jobs_die_with_it 0 "jobs died with reproduce"
+    ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_children_die.sh $<TARGET_FILE:sratrl>)
 endif()
 sratrl_cli_test(cli_reproduce_bad_budget 105 "budget" $<TARGET_FILE:sratrl> reproduce --budget huge)
 sratrl_cli_test(cli_reproduce_dry_run 0 "train teacher_s0" $<TARGET_FILE:sratrl> reproduce --budget full --dry-run)

@@ -269,6 +269,29 @@ TEST(KillResumeTest, PpoLagKilledAtRandomMomentsEndsLikeTheUninterruptedRun) {
   KillResumeAndCompare(TinyRun("ppo-lag", out), out, ref, ms, 12, 3);
 }
 
+// Two processes training into one folder: the second is refused while the first holds the run's lock, and the
+// lock goes with the first process however it ends (here: SIGKILL), so the run then resumes.
+TEST(KillResumeTest, ASecondProcessCannotTrainIntoARunThatIsBeingTrained) {
+  const std::string out = Dir("locked"), err = out + "_stderr.txt";
+  std::vector<std::string> args = TinyRun("sac-lag", out);
+  args[4] = "100000";  // --steps: far longer than this test
+  const pid_t first = StartCli(args);
+  for (int k = 0; k < 3000 && !fs::exists(out + "/checkpoint.pt"); ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(out + "/checkpoint.pt")) << "the first process did not commit an epoch";
+  args.push_back("--resume");
+  int status = 0;
+  waitpid(StartCli(args, err), &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2);
+  EXPECT_EQ(sratrl::ReadFile(err), "error: '" + out + "' is being trained by another process (it holds '" + out +
+                                       "/.lock'): wait for it to end, or train into another --out\n");
+  kill(first, SIGKILL);
+  waitpid(first, &status, 0);
+  args[4] = "200";
+  EXPECT_TRUE(RunCli(args, -1)) << "the lock must be released by the killed process";
+}
+
 // A full disk (here: a file-size limit below the checkpoint's size) fails the epoch commit with one line naming the
 // file and the cause; the previous checkpoint and run files stay as they were, no temporary file is left, and the
 // run resumes from them once there is room.
