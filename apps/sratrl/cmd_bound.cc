@@ -72,7 +72,6 @@ int RunBound(const BoundCliOptions& o) {
   }
   b.gamma = j_train["gamma"].get<double>();
   const rl::BoundResult r = rl::MeasureBound(student, teacher, student.info().env, b);
-  auto iv = [](const Interval& i) { return nlohmann::json{{"mean", i.mean}, {"lo", i.lo}, {"hi", i.hi}, {"n", i.n}}; };
   const double ratio = r.bound / std::max(std::abs(r.gap.mean), 1e-12);
   const nlohmann::json j = {{"run", o.run},
                             {"teacher", teacher_dir},
@@ -87,10 +86,10 @@ int RunBound(const BoundCliOptions& o) {
                                        {"q0.05", r.delta_q05}}},
                             {"omega", r.omega},
                             {"mean_l1", r.mean_l1},
-                            {"j_mix", iv(r.j_mix)},
-                            {"j_teacher", iv(r.j_teacher)},
-                            {"j_student", iv(r.j_student)},
-                            {"gap", iv(r.gap)},
+                            {"j_mix", IntervalJson(r.j_mix)},
+                            {"j_teacher", IntervalJson(r.j_teacher)},
+                            {"j_student", IntervalJson(r.j_student)},
+                            {"gap", IntervalJson(r.gap)},
                             {"bound", r.bound},
                             {"bound_delta_q0.01", r.bound_q01},
                             {"lemma_bound", r.lemma_bound},

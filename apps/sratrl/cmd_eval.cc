@@ -48,8 +48,6 @@ MeanStd Stats(const std::vector<double>& v) {
   return m;
 }
 
-nlohmann::json IntervalJson(const Interval& i) { return {{"mean", i.mean}, {"lo", i.lo}, {"hi", i.hi}}; }
-
 // The paper's four metrics over replay episodes with 95 % intervals (t over episodes; Wilson for ratios), plus the
 // replay's own counts.
 nlohmann::json ReplaySummary(const std::vector<const rl::ReplayEpisode*>& eps) {
@@ -272,5 +270,7 @@ Command AddExport(CLI::App& app) {
             return 0;
           }};
 }
+
+nlohmann::json IntervalJson(const Interval& i) { return {{"mean", i.mean}, {"lo", i.lo}, {"hi", i.hi}, {"n", i.n}}; }
 
 }  // namespace sratrl::cli

@@ -3,13 +3,21 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
 #include "sratrl/env/config.h"
 #include "sratrl/env/episode_json.h"
 
+namespace sratrl {
+struct Interval;
+}
+
 namespace sratrl::cli {
+
+/// A 95 % interval as the JSON of eval and bound files: {mean, lo, hi, n}.
+[[nodiscard]] nlohmann::json IntervalJson(const Interval& i);
 
 using Handler = std::function<int()>;
 
