@@ -315,26 +315,25 @@ Table BoundTable(const std::vector<RunData>& runs) {
     if (r.bound_json.empty()) continue;
     try {
       const auto j = nlohmann::json::parse(r.bound_json);
-      auto ci = [&](const char* k) {
-        return fmt::format("{:.2f} [{:.2f}, {:.2f}]", j.at(k).at("mean").get<double>(), j.at(k).at("lo").get<double>(),
-                           j.at(k).at("hi").get<double>());
+      auto num = [&](const char* k) { return j.at(k).get<double>(); };
+      struct Iv {
+        double mean, lo, hi;
       };
+      auto iv = [&](const char* k) {
+        return Iv{j.at(k).at("mean").get<double>(), j.at(k).at("lo").get<double>(), j.at(k).at("hi").get<double>()};
+      };
+      const double tau = num("tau"), omega = num("omega"), r_max = num("r_max"), bound = num("bound"),
+                   ratio = num("bound_over_gap"), lemma = num("lemma_bound"), finite = num("finite_horizon_bound");
+      const double d_min = j.at("delta").at("min").get<double>(), d_q01 = j.at("delta").at("q0.01").get<double>();
+      const Iv mix = iv("j_mix"), teacher = iv("j_teacher"), gap = iv("gap");
+      const int episodes = j.at("episodes").get<int>();
+      auto ci = [](const Iv& v) { return fmt::format("{:.2f} [{:.2f}, {:.2f}]", v.mean, v.lo, v.hi); };
       t.md += fmt::format("| {} | {:.3f} | {:.3f} | {:.2g} | {:.2g} | {:.2f} | {} | {} | {} | {:.3g} | {:.3g} | {:.3g} | "
                           "{:.3g} | {} |\n",
-                          r.name, j.at("tau").get<double>(), j.at("omega").get<double>(),
-                          j.at("delta").at("min").get<double>(), j.at("delta").at("q0.01").get<double>(),
-                          j.at("r_max").get<double>(), ci("j_mix"), ci("j_teacher"), ci("gap"),
-                          j.at("bound").get<double>(), j.at("bound_over_gap").get<double>(),
-                          j.at("lemma_bound").get<double>(), j.at("finite_horizon_bound").get<double>(),
-                          j.at("episodes").get<int>());
-      t.csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.name, j.at("tau").get<double>(),
-                           j.at("omega").get<double>(), j.at("delta").at("min").get<double>(),
-                           j.at("delta").at("q0.01").get<double>(), j.at("r_max").get<double>(),
-                           j.at("j_mix").at("mean").get<double>(), j.at("j_teacher").at("mean").get<double>(),
-                           j.at("gap").at("mean").get<double>(), j.at("gap").at("lo").get<double>(),
-                           j.at("gap").at("hi").get<double>(), j.at("bound").get<double>(),
-                           j.at("bound_over_gap").get<double>(), j.at("lemma_bound").get<double>(),
-                           j.at("finite_horizon_bound").get<double>(), j.at("episodes").get<int>());
+                          r.name, tau, omega, d_min, d_q01, r_max, ci(mix), ci(teacher), ci(gap), bound, ratio, lemma,
+                          finite, episodes);
+      t.csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.name, tau, omega, d_min, d_q01, r_max,
+                           mix.mean, teacher.mean, gap.mean, gap.lo, gap.hi, bound, ratio, lemma, finite, episodes);
     } catch (const nlohmann::json::exception& e) {
       throw InputError(fmt::format("malformed '{}/bound.json': {}", r.name, e.what()));
     }
