@@ -6,12 +6,42 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <streambuf>
 
 #include "sratrl/core/check.h"
 
 namespace sratrl {
+namespace {
 
-void WriteFileAtomic(const std::string& path, std::string_view content) {
+// Passes every write to the file and remembers the first failure instead of failing the stream.
+class RecordingFileBuf : public std::streambuf {
+ public:
+  explicit RecordingFileBuf(std::FILE* f) : f_(f) {}
+  [[nodiscard]] int error() const { return error_; }
+
+ protected:
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    if (error_ == 0 && std::fwrite(s, 1, static_cast<std::size_t>(n), f_) != static_cast<std::size_t>(n)) {
+      error_ = errno != 0 ? errno : EIO;
+    }
+    return n;
+  }
+  int_type overflow(int_type c) override {
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      const char ch = traits_type::to_char_type(c);
+      xsputn(&ch, 1);
+    }
+    return traits_type::not_eof(c);
+  }
+
+ private:
+  std::FILE* f_;
+  int error_ = 0;
+};
+
+}  // namespace
+
+void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::filesystem::path target(path);
   if (target.has_parent_path()) {
     std::error_code ec;
@@ -19,8 +49,6 @@ void WriteFileAtomic(const std::string& path, std::string_view content) {
     if (ec) throw InputError("cannot create the folder of '" + path + "': " + ec.message());
   }
   const std::string tmp = path + ".tmp";
-  // A failed write (full disk, file-size limit, unwritable folder) removes the temporary file and leaves PATH as it
-  // was; the message names PATH and the cause.
   auto fail = [&](const std::string& why) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
@@ -28,13 +56,27 @@ void WriteFileAtomic(const std::string& path, std::string_view content) {
   };
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) fail(std::strerror(errno));
-  const bool written = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;  // (a delayed write error shows here)
-  if (!written || !closed) fail(std::strerror(written ? errno : write_errno));
+  RecordingFileBuf buf(f);
+  std::string thrown;
+  try {
+    std::ostream out(&buf);
+    write(out);
+    out.flush();
+  } catch (const std::exception& e) {
+    thrown = e.what();
+  }
+  int error = buf.error();
+  if (std::fflush(f) != 0 && error == 0) error = errno;
+  if (std::fclose(f) != 0 && error == 0) error = errno;  // (a delayed write error shows here)
+  if (error != 0) fail(std::strerror(error));
+  if (!thrown.empty()) fail(thrown);
   std::error_code ec;
   std::filesystem::rename(tmp, target, ec);
   if (ec) fail(ec.message());
+}
+
+void WriteFileAtomic(const std::string& path, std::string_view content) {
+  WriteFileAtomic(path, [&](std::ostream& out) { out.write(content.data(), static_cast<std::streamsize>(content.size())); });
 }
 
 std::string ReadFile(const std::string& path) {

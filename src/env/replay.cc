@@ -58,6 +58,7 @@ HighwayEnv::HighwayEnv(const EnvConfig& base, std::shared_ptr<const ngsim::Repla
                        const ReplayOptions& options)
     : HighwayEnv(ReplayConfig(base, *scene, options)) {
   if (!(options.idm_time_headway > 0)) throw InputError("replay: the IDM time headway must be positive");
+  ngsim::RequirePlausible(*scene);
   params_.idm.time_wanted = options.idm_time_headway;
   world_ = sim::World(params_);
   scene_ = std::move(scene);

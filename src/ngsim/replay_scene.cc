@@ -301,6 +301,28 @@ ReplayScene BuildRawReplayScene(const RawData& data, int ego_vehicle, const std:
   return sc;
 }
 
+void RequirePlausible(const ReplayScene& sc) {
+  constexpr double kMaxSpeed = 100, kMaxDistance = 1e4, kMaxSideways = 100;  // [m/s], [m], [m]
+  const double y_lo = -kMaxSideways, y_hi = sc.lane_width * (sc.lanes - 1) + kMaxSideways;
+  auto check = [&](const std::string& who, double t, double x, double y, double heading, double speed) {
+    std::string problem;
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(heading) || !std::isfinite(speed)) {
+      problem = "a non-finite position, heading or speed";
+    } else if (std::abs(speed) > kMaxSpeed) {
+      problem = fmt::format("speed {:g} m/s is beyond {:g} m/s", speed, kMaxSpeed);
+    } else if (std::abs(x - sc.ego_x) > kMaxDistance || !(y_lo <= y && y <= y_hi)) {
+      problem = fmt::format("position ({:g}, {:g}) m is far off the road", x, y);
+    } else {
+      return;
+    }
+    throw InputError(fmt::format("{}: {} at t = {:g} s: {} (a recording error?)", sc.name, who, t, problem));
+  };
+  check("the ego", 0.0, sc.ego_x, sc.ego_y, sc.ego_heading, sc.ego_speed);
+  for (const ReplayTrack& tr : sc.tracks) {
+    for (const RoadState& s : tr.states) check(fmt::format("vehicle {}", tr.id), s.t, s.x, s.y, s.heading, s.speed);
+  }
+}
+
 bool StateAt(const ReplayTrack& track, double t, RoadState* out) {
   const auto& s = track.states;
   if (s.empty() || t < s.front().t - 1e-9 || t > s.back().t + 1e-9) return false;

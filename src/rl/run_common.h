@@ -3,6 +3,7 @@
 #pragma once
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
 #include <fcntl.h>
@@ -10,18 +11,14 @@
 #include <unistd.h>
 
 #include <array>
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-#include <ostream>
-#include <streambuf>
-#include <utility>
 #include <bit>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <functional>
-#include <map>
-#include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "sratrl/core/atomic_file.h"
@@ -214,65 +211,17 @@ inline InputError CorruptCheckpoint(const std::string& path, const std::exceptio
                     "': " + (c10_error ? c10_error->what_without_backtrace() : e.what()));
 }
 
-/// A streambuf over a FILE* that never fails its stream but records the first write error. LibTorch 1.13's zip
-/// writer, after a failed write, throws again from its destructor (std::terminate: a full disk used to abort the
-/// run with a core dump); so every write "succeeds" for it, and the error is reported once it has finished.
-class RecordingFileBuf : public std::streambuf {
- public:
-  explicit RecordingFileBuf(std::FILE* f) : f_(f) {}
-  [[nodiscard]] int error() const { return error_; }
-
- protected:
-  std::streamsize xsputn(const char* s, std::streamsize n) override {
-    if (error_ == 0 && std::fwrite(s, 1, static_cast<std::size_t>(n), f_) != static_cast<std::size_t>(n)) {
-      error_ = errno != 0 ? errno : EIO;
-    }
-    return n;
-  }
-  int_type overflow(int_type c) override {
-    if (!traits_type::eq_int_type(c, traits_type::eof())) {
-      const char ch = traits_type::to_char_type(c);
-      xsputn(&ch, 1);
-    }
-    return traits_type::not_eof(c);
-  }
-
- private:
-  std::FILE* f_;
-  int error_ = 0;
-};
-
-/// Writes a LibTorch file atomically: `write` streams it into PATH.tmp, which is renamed onto PATH, so a kill never
-/// leaves a half-written file. A failed write (a full disk, a file-size limit, an unwritable folder) removes the
-/// temporary file, leaves PATH as it was and throws InputError naming PATH and the cause in one line.
+/// WriteFileAtomic for a LibTorch writer: its errors are named without LibTorch's backtrace. (LibTorch 1.13's zip
+/// writer, after a failed write, throws again from its destructor, std::terminate; WriteFileAtomic's stream never
+/// fails, so a full disk is reported once the writer has finished.)
 inline void WriteTorchFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  const std::string tmp = path + ".tmp";
-  auto fail = [&](const std::string& why) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw InputError(fmt::format("cannot write '{}': {}", path, why));
-  };
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) fail(std::strerror(errno));
-  RecordingFileBuf buf(f);
-  std::string thrown;
-  try {
-    std::ostream out(&buf);
-    write(out);
-    out.flush();
-  } catch (const c10::Error& e) {
-    thrown = e.what_without_backtrace();
-  } catch (const std::exception& e) {
-    thrown = e.what();
-  }
-  int error = buf.error();
-  if (std::fflush(f) != 0 && error == 0) error = errno;
-  if (std::fclose(f) != 0 && error == 0) error = errno;
-  if (error != 0) fail(std::strerror(error));
-  if (!thrown.empty()) fail(thrown);
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) fail(ec.message());
+  WriteFileAtomic(path, [&](std::ostream& out) {
+    try {
+      write(out);
+    } catch (const c10::Error& e) {
+      throw std::runtime_error(e.what_without_backtrace());
+    }
+  });
 }
 
 /// A checkpoint archive, written by WriteTorchFileAtomic.

@@ -477,8 +477,9 @@ SRATRL_HOT void World::SortAndIndex(bool after_move) {
   for (int k = 0; k < moved_count_; ++k) {
     const int v = moved[k];
     const double x = xs_all[v], y = ys_all[v];
-    // Clamped before the cast (NaN to the low end): off the road either way, and a replayed pose may lie anywhere.
-    const double fy = std::fmin(std::fmax(y * inv_width, -2.0), last_lane + 2.0);
+    // Poses stay near the road (a replay's recorded states are bounded where they enter: RequirePlausible), so the
+    // cast below is in range.
+    const double fy = y * inv_width;
     int lo = static_cast<int>(fy);
     lo -= fy < lo ? 1 : 0;
     // The two candidate lanes lo and lo + 1 (a lane's band is narrower than two lane widths).

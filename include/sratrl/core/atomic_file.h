@@ -2,12 +2,21 @@
 // leaves a half-written or destroyed file.
 #pragma once
 
+#include <functional>
+#include <ostream>
 #include <string>
 #include <string_view>
 
 namespace sratrl {
 
-/// Writes `content` to `path` atomically; throws InputError on failure.
+/// Streams `write` into PATH.tmp (creating PATH's folder) and renames it onto PATH, so a kill never leaves a
+/// half-written file. A failed write (a full disk, a file-size limit, an unwritable folder) or an exception from
+/// `write` removes the temporary file, leaves PATH as it was and throws InputError naming PATH and the cause in one
+/// line. Every write reaches the stream's buffer, whatever the disk says (a writer such as LibTorch's zip writer
+/// that cannot take a failing stream is never shown one); the first failure is reported after `write` returns.
+void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+/// Writes `content` to `path` atomically, as above.
 void WriteFileAtomic(const std::string& path, std::string_view content);
 
 /// Reads a whole file; throws InputError naming the path if it cannot be read.

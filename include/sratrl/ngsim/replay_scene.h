@@ -68,6 +68,11 @@ struct RawReplayOptions {
 [[nodiscard]] ReplayScene BuildRawReplayScene(const RawData& data, int ego_vehicle, const std::string& name,
                                               const RawReplayOptions& options = {});
 
+/// The recorded states a simulator can take: finite, speeds within 100 m/s, positions within 10 km of the ego's
+/// start and the ego within 100 m of the road sideways; InputError naming the scene, the vehicle and the time
+/// otherwise (a recording error; the simulator's lane search assumes poses near the road).
+void RequirePlausible(const ReplayScene& scene);
+
 /// Recorded states linearly interpolated at time t (heading on the circle); false when t is outside the track or
 /// inside a gap of more than 0.5 s.
 [[nodiscard]] bool StateAt(const ReplayTrack& track, double t, RoadState* out);

@@ -125,6 +125,26 @@ TEST(ReplaySceneTest, MapsItCannotStraightenAreInputErrors) {
   EXPECT_EQ(testing::InputErrorOf([&] { (void)BuildReplayScene(r); }), "straight.xml: no lanelets: the road cannot be built");
 }
 
+// What would put a pose where the simulator's lane search is undefined (a cast out of int's range) is refused where
+// the scene enters the simulator, naming the car and the time (fuzz finding ngsim_raw/ego-far-off-road.csv).
+TEST(ReplaySceneTest, ImplausibleRecordedStatesAreInputErrorsNamingTheCarAndTime) {
+  ReplayScene good = BuildReplayScene(StraightMap(2, 3.6, 0));
+  good.name = "straight";
+  EXPECT_NO_THROW(RequirePlausible(good));
+  ReplayScene s = good;
+  s.ego_speed = 9.5e10;
+  EXPECT_EQ(testing::InputErrorOf([&] { RequirePlausible(s); }),
+            "straight: the ego at t = 0 s: speed 9.5e+10 m/s is beyond 100 m/s (a recording error?)");
+  s = good;
+  s.tracks[1].states[3].y = 1e10;
+  EXPECT_EQ(testing::InputErrorOf([&] { RequirePlausible(s); }),
+            "straight: vehicle 101 at t = 0.3 s: position (224, 1e+10) m is far off the road (a recording error?)");
+  s = good;
+  s.tracks[0].states[0].heading = std::nan("");
+  EXPECT_EQ(testing::InputErrorOf([&] { RequirePlausible(s); }),
+            "straight: vehicle 100 at t = 0 s: a non-finite position, heading or speed (a recording error?)");
+}
+
 // Every real window: 5 or 6 lanes of 3.3-3.9 m, lane centres within 0.6 m of k w (US-101 is nearly straight here),
 // the ego on the road, and almost every recorded state kept.
 TEST(ReplaySceneTest, EveryRealWindowStraightensWithinStatedTolerances) {
@@ -134,6 +154,7 @@ TEST(ReplaySceneTest, EveryRealWindowStraightensWithinStatedTolerances) {
   for (const std::string& f : files) {
     const ReplayScene s = BuildReplayScene(LoadCommonRoad(f));
     SCOPED_TRACE(f);
+    EXPECT_NO_THROW(RequirePlausible(s));
     EXPECT_GE(s.lanes, 5);
     EXPECT_LE(s.lanes, 6);
     EXPECT_GT(s.lane_width, 3.3);
