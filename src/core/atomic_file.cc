@@ -76,7 +76,9 @@ void WriteFileAtomic(const std::string& path, const std::function<void(std::ostr
 }
 
 void WriteFileAtomic(const std::string& path, std::string_view content) {
-  WriteFileAtomic(path, [&](std::ostream& out) { out.write(content.data(), static_cast<std::streamsize>(content.size())); });
+  WriteFileAtomic(path, [&](std::ostream& out) {
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+  });
 }
 
 std::string ReadFile(const std::string& path) {

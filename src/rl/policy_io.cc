@@ -43,13 +43,19 @@ Mlp MakeActor(const RunInfo& info) {
 }  // namespace
 
 FrozenPolicy::FrozenPolicy(const std::string& run_dir) : info_(ReadRunInfo(run_dir)), actor_(MakeActor(info_)) {
-  const std::string path = run_dir + "/checkpoint.pt";
+  // The actor-only file; runs written before it have the actor in the checkpoint's learner archive only.
+  const bool actor_file = std::filesystem::exists(run_dir + "/actor.pt");
+  const std::string path = run_dir + (actor_file ? "/actor.pt" : "/checkpoint.pt");
   if (!std::filesystem::exists(path)) throw InputError("no checkpoint in '" + run_dir + "'");
   try {
     torch::serialize::InputArchive archive, learner, actor;
     archive.load_from(path);
-    archive.read("learner", learner);
-    learner.read("actor", actor);
+    if (actor_file) {
+      archive.read("actor", actor);
+    } else {
+      archive.read("learner", learner);
+      learner.read("actor", actor);
+    }
     actor_->load(actor);
   } catch (const std::exception& e) {
     throw CorruptCheckpoint(path, e);

@@ -190,7 +190,7 @@ struct PpoTrainer::State {
     }
   }
 
-  void WriteCsv() const { files.Write(out); }
+  void WriteDerivedFiles() const { files.Write(out, *actor); }
 
   env::EnvConfig env_config;
   TrainConfig cfg;
@@ -229,7 +229,7 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
   const RunLock lock = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
   if (resume) {
     s.LoadCheckpoint();
-    s.WriteCsv();  // the checkpoint's rows: heals a kill between the commit and the CSV writes
+    s.WriteDerivedFiles();  // the checkpoint's rows: heals a kill between the commit and the CSV writes
   }
   const auto d = static_cast<std::size_t>(s.env.obs_size());
   const std::int64_t total_epochs = (s.cfg.total_steps + s.cfg.epoch_steps - 1) / s.cfg.epoch_steps;
@@ -435,7 +435,7 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
     s.files.AddTiming(row.epoch, wall, env_time > 0 ? static_cast<double>(n) / env_time : 0.0,
                       grad_time > 0 ? static_cast<double>(steps) / grad_time : 0.0);
     s.SaveCheckpoint();  // the epoch's commit (RunRows)
-    s.WriteCsv();
+    s.WriteDerivedFiles();
     if (on_epoch) on_epoch(row, wall);
   }
 }

@@ -85,7 +85,7 @@ Batch ReplayBuffer::SampleMixed(const ReplayBuffer& first, const ReplayBuffer& s
 std::vector<torch::Tensor> ReplayBuffer::State() const {
   std::vector<torch::Tensor> out;
   for (const torch::Tensor& t : {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_, time_}) {
-    out.push_back(t.slice(0, 0, size_));  // only the filled rows
+    out.push_back(t.slice(0, 0, size_).clone());  // only the filled rows (a view would save its whole storage)
   }
   return out;
 }

@@ -229,6 +229,15 @@ inline void SaveArchiveAtomic(torch::serialize::OutputArchive& a, const std::str
   WriteTorchFileAtomic(path, [&](std::ostream& out) { a.save_to(out); });
 }
 
+/// RUN/actor.pt: the actor alone, under the key "actor" as in the checkpoint's learner archive. What eval, export,
+/// bound and teachers load (a few hundred kB; the checkpoint holds the replay buffer too, up to 0.5 GB).
+inline void SavePolicyFile(const torch::nn::Module& actor, const std::string& out) {
+  torch::serialize::OutputArchive a, sub;
+  actor.save(sub);
+  a.write("actor", sub);
+  SaveArchiveAtomic(a, out + "/actor.pt");
+}
+
 /// Stops a run before a non-finite number reaches its actions or its next epoch commit (the checkpoint of the
 /// previous epoch stays): the first named value, then every parameter of `modules`, that is NaN or infinite is
 /// named with the epoch (counted from 1) in a one-line DivergedError.
@@ -253,10 +262,11 @@ inline void RequireFinite(std::int64_t epoch, std::initializer_list<std::pair<co
 }
 
 /// The rows of a run directory's CSV files. The epoch commit is the checkpoint (written atomically, first, and
-/// holding every metrics and episodes row); metrics.csv, episodes.csv and timing.csv are written after it and again
-/// on --resume, so a kill between two writes never leaves a run whose metrics are ahead of its checkpoint
-/// (`reproduce` counts a run as finished by its metrics). Wall times are not state: timing.csv's rows are not in the
-/// checkpoint (which stays identical between identical runs) but kept from the file across a resume.
+/// holding every metrics and episodes row); actor.pt (the actor alone), then metrics.csv, episodes.csv and
+/// timing.csv are written after it and again on --resume, so a kill between two writes never leaves a run whose
+/// metrics are ahead of its checkpoint or its actor file (`reproduce` counts a run as finished by its metrics).
+/// Wall times are not state: timing.csv's rows are not in the checkpoint (which stays identical between identical
+/// runs) but kept from the file across a resume.
 struct RunRows {
   std::vector<EpochRow> epochs;
   std::string episodes_csv, timing_csv;
@@ -264,7 +274,8 @@ struct RunRows {
   void AddTiming(double epoch, double wall_s, double env_steps_per_s, double grad_steps_per_s) {
     timing_csv += fmt::format("{},{},{},{}\n", epoch, wall_s, env_steps_per_s, grad_steps_per_s);
   }
-  void Write(const std::string& out) const {
+  void Write(const std::string& out, const torch::nn::Module& actor) const {
+    SavePolicyFile(actor, out);
     std::string csv = EpochCsvHeader();
     for (const EpochRow& r : epochs) csv += EpochCsvLine(r);
     WriteFileAtomic(out + "/metrics.csv", csv);

@@ -298,7 +298,7 @@ struct Trainer::State {
     }
   }
 
-  void WriteCsv() const { files.Write(out); }
+  void WriteDerivedFiles() const { files.Write(out, *learner->actor()); }
   NamedModules Modules() {
     NamedModules m;
     for (auto [name, net] : {std::pair{"actor", &learner->actor()}, {"q1", &learner->q1()}, {"q2", &learner->q2()},
@@ -394,7 +394,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
   const RunLock lock = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
   if (resume) {
     s.LoadCheckpoint();
-    s.WriteCsv();  // the checkpoint's rows: heals a kill between the commit and the CSV writes
+    s.WriteDerivedFiles();  // the checkpoint's rows: heals a kill between the commit and the CSV writes
   } else {
     s.env.Reset(s.cfg.seed, s.obs.data());
     s.recorder.EpisodeStart(s.env, s.epoch());
@@ -549,7 +549,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       s.files.AddTiming(row.epoch, wall, env_time > 0 ? static_cast<double>(epoch_steps_done) / env_time : 0.0,
                         grad_time > 0 ? static_cast<double>(grad_steps) / grad_time : 0.0);
       s.SaveCheckpoint();  // the epoch's commit (RunRows)
-      s.WriteCsv();
+      s.WriteDerivedFiles();
       if (on_epoch) on_epoch(row, wall);
       epoch_start = Clock::now();
       env_time = grad_time = 0;

@@ -1,8 +1,9 @@
 // Crash consistency of real processes (issue #15): `sratrl train` is started as a child and SIGKILLed at random
 // moments (mid-epoch, mid-checkpoint-write, between the run files), then started again (`--resume` once a checkpoint
-// exists) until it finishes by itself. Its final checkpoint must hold the same tensors and its metrics.csv and
-// episodes.csv the same bytes as an uninterrupted run's, and timing.csv one row per epoch. Checkpoint files are
-// compared tensor by tensor, not byte by byte: LibTorch's archive names its modules by memory address.
+// exists) until it finishes by itself. Its final checkpoint and actor.pt must hold the same tensors and its
+// metrics.csv and episodes.csv the same bytes as an uninterrupted run's, and timing.csv one row per epoch.
+// Checkpoint files are compared tensor by tensor, not byte by byte: LibTorch's archive names its modules by memory
+// address.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -235,6 +236,7 @@ void KillResumeAndCompare(std::vector<std::string> args, const std::string& out,
   EXPECT_EQ(sratrl::ReadFile(out + "/metrics.csv"), sratrl::ReadFile(reference + "/metrics.csv"));
   EXPECT_EQ(sratrl::ReadFile(out + "/episodes.csv"), sratrl::ReadFile(reference + "/episodes.csv"));
   ExpectSameCheckpoint(out + "/checkpoint.pt", reference + "/checkpoint.pt");
+  ExpectSameCheckpoint(out + "/actor.pt", reference + "/actor.pt");  // what eval and teachers load
   const std::string timing = sratrl::ReadFile(out + "/timing.csv");
   EXPECT_EQ(std::count(timing.begin(), timing.end(), '\n'), 6) << "header + one row per epoch:\n" << timing;
 }

@@ -1,6 +1,7 @@
 // The training loop: a run resumed from a checkpoint ends like the uninterrupted run; the same seed repeats a run.
 #include "sratrl/rl/trainer.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -162,6 +163,25 @@ TEST(PolicyIoTest, FrozenPolicyAndTorchScriptReproduceTheTrainedActor) {
   EXPECT_TRUE(torch::allclose(probs, expected, 1e-5, 1e-6));
   const torch::Tensor act = m.get_method("act")({obs}).toTensor();
   EXPECT_TRUE(torch::equal(act, expected.argmax(-1)));
+  // The run's actor.pt is what was loaded; a run without one (written before actor files) loads the same actor
+  // from its checkpoint.
+  ASSERT_TRUE(std::filesystem::exists(dir + "/actor.pt"));
+  std::filesystem::remove(dir + "/actor.pt");
+  EXPECT_TRUE(torch::equal(FrozenPolicy(dir).Probabilities(obs), expected));
+}
+
+// The checkpoint stores the replay buffer's filled rows only (a saved view of the preallocated tensors would store
+// their whole storage: 236 MB per SAC run after 200 steps).
+TEST(PolicyIoTest, CheckpointSizeDoesNotDependOnTheBufferCapacity) {
+  std::uintmax_t size[2] = {};
+  for (const int k : {0, 1}) {
+    TrainConfig c = TinyTraining(100);
+    c.buffer_capacity = k == 0 ? 1000 : 100000;
+    const std::string dir = TempDir(fmt::format("capacity{}", k));
+    Trainer(TinyEnv(), c, dir).Run(false);
+    size[k] = std::filesystem::file_size(dir + "/checkpoint.pt");
+  }
+  EXPECT_NEAR(static_cast<double>(size[1]), static_cast<double>(size[0]), 0.01 * static_cast<double>(size[0]));
 }
 
 TEST(PolicyIoTest, LoadedLearnerHasTheRunsCriticArchitectureAndOldRunsHavePlainCritics) {

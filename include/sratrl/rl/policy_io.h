@@ -32,7 +32,8 @@ struct RunInfo {
 /// A frozen categorical policy (the teacher pi_T, or a policy under evaluation).
 class FrozenPolicy {
  public:
-  /// Loads the actor of run_dir/checkpoint.pt; InputError for a missing or corrupt checkpoint.
+  /// Loads the actor of run_dir/actor.pt (of checkpoint.pt for runs written before actor files); InputError for
+  /// a missing or corrupt file.
   explicit FrozenPolicy(const std::string& run_dir);
   /// Action probabilities [B, 5] for observations [B, D] (no gradient).
   [[nodiscard]] torch::Tensor Probabilities(const torch::Tensor& obs);
