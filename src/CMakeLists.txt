@@ -37,7 +37,7 @@ sratrl_target_options(sratrl_viz)
 
 # experiments: the paper's programme as jobs, and the report; reads run files only (no LibTorch); viz draws the
 # report's snapshots.
-add_library(sratrl_experiments experiments/plan.cc experiments/report.cc)
+add_library(sratrl_experiments experiments/plan.cc experiments/report.cc experiments/run_csv.cc)
 add_library(sratrl::experiments ALIAS sratrl_experiments)
 target_link_libraries(sratrl_experiments PUBLIC sratrl_core PRIVATE sratrl_viz fmt::fmt nlohmann_json::nlohmann_json)
 sratrl_target_options(sratrl_experiments)

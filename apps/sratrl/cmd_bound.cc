@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/experiments/run_csv.h"
 #include "sratrl/rl/bound.h"
 
 namespace sratrl::cli {
@@ -25,24 +26,9 @@ struct BoundCliOptions {
 // The run's final threshold: the last `threshold` cell of metrics.csv.
 double FinalThreshold(const std::string& run) {
   const std::string path = run + "/metrics.csv";
-  std::istringstream in(ReadFile(path));
-  std::string header, line, last;
-  std::getline(in, header);
-  while (std::getline(in, line)) {
-    if (!line.empty()) last = line;
-  }
-  std::vector<std::string> names, cells;
-  for (std::istringstream h(header); std::getline(h, line, ',');) names.push_back(line);
-  for (std::istringstream c(last); std::getline(c, line, ',');) cells.push_back(line);
-  const auto it = std::find(names.begin(), names.end(), "threshold");
-  if (it == names.end() || cells.size() != names.size()) {
-    throw InputError(fmt::format("'{}' has no threshold column (not an SRATRL run?): give --tau", path));
-  }
-  try {
-    return std::stod(cells[static_cast<std::size_t>(it - names.begin())]);
-  } catch (const std::exception&) {
-    throw InputError(fmt::format("'{}': the last threshold is not a number", path));
-  }
+  const std::optional<double> tau = experiments::LastValue(experiments::ReadCsvColumns(path), "threshold");
+  if (!tau) throw InputError(fmt::format("'{}' has no threshold column (not an SRATRL run?): give --tau", path));
+  return *tau;
 }
 
 // train.json's teacher path is relative to where the run was started (reproduce: its output folder).

@@ -4,11 +4,10 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/experiments/run_csv.h"
 
 namespace sratrl::experiments {
 namespace {
@@ -54,19 +53,16 @@ std::string SeedList(const std::vector<std::uint64_t>& seeds) {
   return s;
 }
 
+// The run's last env_steps cell; -1 for a run without one (not started, or a metrics.csv that does not parse:
+// the job runs again with --resume, which rewrites it from the checkpoint).
 std::int64_t LastEnvSteps(const std::string& metrics_path) {
-  std::ifstream in(metrics_path);
-  std::string line, last;
-  while (std::getline(in, line)) {
-    if (!line.empty()) last = line;
-  }
-  const std::size_t a = last.find(',');  // env_steps is the second column
-  if (a == std::string::npos) return -1;
-  const std::size_t b = last.find(',', a + 1);
+  std::error_code ec;
+  if (!std::filesystem::exists(metrics_path, ec)) return -1;
   try {
-    return static_cast<std::int64_t>(std::stod(last.substr(a + 1, b == std::string::npos ? b : b - a - 1)));
-  } catch (const std::exception&) {
-    return -1;  // the header only
+    const std::optional<double> steps = LastValue(ReadCsvColumns(metrics_path), "env_steps");
+    return steps ? static_cast<std::int64_t>(*steps) : -1;
+  } catch (const InputError&) {
+    return -1;
   }
 }
 

@@ -16,6 +16,7 @@
 #include "sratrl/core/stats.h"
 #include "sratrl/env/episode_json.h"
 #include "sratrl/experiments/plan.h"
+#include "sratrl/experiments/run_csv.h"
 #include "sratrl/viz/render.h"
 
 namespace sratrl::experiments {
@@ -32,30 +33,6 @@ constexpr Metric kMetrics[] = {{"average_reward", "Average Reward"},
                                {"average_cost", "Average Cost"},
                                {"crash_ratio", "Crash Ratio"},
                                {"average_velocity", "Average Velocity (m/s)"}};
-
-std::map<std::string, std::vector<double>> ReadCsvColumns(const std::string& path) {
-  std::istringstream in(ReadFile(path));
-  std::string line;
-  std::vector<std::string> names;
-  std::map<std::string, std::vector<double>> columns;
-  if (!std::getline(in, line)) return columns;
-  std::istringstream header(line);
-  for (std::string cell; std::getline(header, cell, ',');) names.push_back(cell);
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::istringstream cells(line);
-    std::size_t k = 0;
-    for (std::string cell; std::getline(cells, cell, ','); ++k) {
-      if (k >= names.size()) throw InputError("malformed '" + path + "': more cells than header names");
-      try {
-        columns[names[k]].push_back(std::stod(cell));
-      } catch (const std::exception&) {
-        throw InputError("malformed '" + path + "': cell '" + cell + "' is not a number");
-      }
-    }
-  }
-  return columns;
-}
 
 // eval_ngsim.csv: columns by header name; the mode and crash cause are words.
 std::vector<NgsimEpisode> ReadNgsimCsv(const std::string& path) {
