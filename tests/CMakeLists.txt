@@ -29,6 +29,12 @@ if(SRATRL_WITH_TORCH)
   add_test(NAME experiments_smoke_report COMMAND experiments_test --gtest_filter=SmokeReportTest.*)
   set_tests_properties(experiments_smoke_report PROPERTIES LABELS experiments ENVIRONMENT SRATRL_SMOKE_DIR=${SMOKE_DIR}
                        FIXTURES_REQUIRED smoke_reproduction)
+  # The same reproduction SIGKILLed five times and rerun ends with the same tables and report.
+  add_test(NAME cli_reproduce_killed_and_rerun COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0
+           "tables, curves and report equal" ${CMAKE_CURRENT_SOURCE_DIR}/cli/reproduce_kill_rerun.sh
+           $<TARGET_FILE:sratrl> ${SMOKE_DIR})
+  set_tests_properties(cli_reproduce_killed_and_rerun PROPERTIES LABELS "cli;experiments"
+                       FIXTURES_REQUIRED smoke_reproduction)
   sratrl_add_test(rl_sac_lag_test SOURCES rl/sac_lag_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_flat_params_test SOURCES rl/flat_params_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_trainer_test SOURCES rl/trainer_test.cc LIBS sratrl::rl LABELS learning)
