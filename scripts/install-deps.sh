@@ -16,6 +16,8 @@ PACKAGES=(
   chromium
   # libFuzzer harnesses under ASan + UBSan (the fuzz preset; llvm-16 for symbolized reports).
   clang-16 libclang-rt-16-dev llvm-16
+  # A single-node Slurm cluster for the test of `reproduce --emit-slurm` (tests/cli/slurm_run.sh).
+  slurm-wlm munge
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -35,6 +35,12 @@ if(SRATRL_WITH_TORCH)
            $<TARGET_FILE:sratrl> ${SMOKE_DIR})
   set_tests_properties(cli_reproduce_killed_and_rerun PROPERTIES LABELS "cli;experiments"
                        FIXTURES_REQUIRED smoke_reproduction)
+  # A real single-node Slurm cluster runs the emitted submit.sh of the same reproduction.
+  add_test(NAME cli_reproduce_on_slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0
+           "tables, curves and report equal" ${CMAKE_CURRENT_SOURCE_DIR}/cli/slurm_run.sh
+           $<TARGET_FILE:sratrl> ${SMOKE_DIR})
+  set_tests_properties(cli_reproduce_on_slurm PROPERTIES LABELS "cli;experiments;slurm"
+                       FIXTURES_REQUIRED smoke_reproduction)
   sratrl_add_test(rl_sac_lag_test SOURCES rl/sac_lag_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_flat_params_test SOURCES rl/flat_params_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_trainer_test SOURCES rl/trainer_test.cc LIBS sratrl::rl LABELS learning)

@@ -21,22 +21,5 @@ for delay in 4 20 12 35 25; do
 done
 "$cli" reproduce --budget smoke --out "$dir/r" >> "$dir/log" 2>&1 || { echo "the last rerun failed"; tail -20 "$dir/log"; exit 1; }
 kills=$(grep -c "^killed after" "$dir/log")
-status=0
-for f in tables/*.csv tables/*.md figures/curves.csv; do
-  for g in "$reference"/$f; do
-    rel=${g#"$reference"/}
-    if ! cmp -s "$g" "$dir/r/$rel"; then
-      echo "differs from the uninterrupted run: $rel"
-      diff "$g" "$dir/r/$rel" | head -10
-      status=1
-    fi
-  done
-done
-# report.md without its wall-time line, which names the output folder and the time the jobs took.
-if ! diff <(grep -v "^Runs: " "$reference/report.md") <(grep -v "^Runs: " "$dir/r/report.md") > "$dir/report.diff"; then
-  echo "report.md differs from the uninterrupted run's:"
-  head -20 "$dir/report.diff"
-  status=1
-fi
-[[ $status == 0 ]] && echo "killed ${kills} times, rerun: tables, curves and report equal the uninterrupted run's"
-exit $status
+"$(dirname "$0")/same_report.sh" "$reference" "$dir/r" || exit 1
+echo "killed ${kills} times, rerun: tables, curves and report equal the uninterrupted run's"
