@@ -64,6 +64,9 @@ ReturnToService=2
 NodeName=$host NodeAddr=127.0.0.1 CPUs=$(nproc) RealMemory=$(( $(free -m | awk '/Mem:/{print $2}') * 9 / 10 )) State=UNKNOWN
 PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
+# slurmd 22.05 starts a cgroup plugin even when nothing uses it, and its autodetection fails where /sys/fs/cgroup is
+# not mounted (a chroot, some containers); the v1 plugin only loads.
+echo "CgroupPlugin=cgroup/v1" > "$dir/cgroup.conf"
 slurmctld -f "$SLURM_CONF" || { cat "$dir/log/slurmctld.log"; exit 1; }
 slurmd -f "$SLURM_CONF" || { cat "$dir/log/slurmd.log"; exit 1; }
 for _ in $(seq 60); do
