@@ -21,6 +21,7 @@ class RecordingFileBuf : public std::streambuf {
 
  protected:
   std::streamsize xsputn(const char* s, std::streamsize n) override {
+    if (n <= 0) return 0;  // (LibTorch writes empty chunks from a null pointer; fwrite's is declared non-null)
     if (error_ == 0 && std::fwrite(s, 1, static_cast<std::size_t>(n), f_) != static_cast<std::size_t>(n)) {
       error_ = errno != 0 ? errno : EIO;
     }
