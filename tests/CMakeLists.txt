@@ -42,6 +42,7 @@ if(SRATRL_WITH_TORCH)
   set_tests_properties(cli_reproduce_on_slurm PROPERTIES LABELS "cli;experiments;slurm"
                        FIXTURES_REQUIRED smoke_reproduction)
   sratrl_add_test(rl_sac_lag_test SOURCES rl/sac_lag_test.cc LIBS sratrl::rl LABELS learning)
+  sratrl_add_test(rl_networks_test SOURCES rl/networks_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_flat_params_test SOURCES rl/flat_params_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_trainer_test SOURCES rl/trainer_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_ppo_lag_test SOURCES rl/ppo_lag_test.cc LIBS sratrl::rl LABELS learning)

@@ -1,6 +1,7 @@
 // `sratrl bench sac`: one SAC-Lag gradient step against its FLOP floor, and the batch-1 policy forward latency.
 #include <fmt/format.h>
 #include <torch/torch.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,6 +22,8 @@ struct BenchSacOptions {
   double seconds = 3;
   int repeats = 3;
   std::string critic_norm = "layer";
+  std::string precision = "fp32";
+  std::string trace;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -32,9 +35,9 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Single-precision GEMM rate [FLOP/s] on square matrices of the step's hidden size.
-double MeasureGemmRate(std::int64_t n, double seconds) {
-  const torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+// GEMM rate [FLOP/s] on n x n matrices of the given type.
+double MeasureGemmRate(std::int64_t n, double seconds, torch::ScalarType type) {
+  const torch::Tensor a = torch::randn({n, n}).to(type), b = torch::randn({n, n}).to(type);
   torch::Tensor c = torch::mm(a, b);
   long iters = 0;
   const auto start = Clock::now();
@@ -51,6 +54,7 @@ int Run(const BenchSacOptions& o) {
   rl::SacLagConfig c;
   c.hidden = {o.hidden, o.hidden};
   c.critic_layer_norm = o.critic_norm == "layer";
+  c.precision = rl::ParsePrecision(o.precision);
   rl::SacLag sac(c, 0);
   rl::ReplayBuffer buffer(4096, c.obs_dim);
   Pcg64 rng(1);
@@ -62,6 +66,11 @@ int Run(const BenchSacOptions& o) {
                rng.NextDouble() < 0.05);
   }
   for (int k = 0; k < 20; ++k) sac.Update(buffer.Sample(o.batch, rng));  // warm-up
+  if (!o.trace.empty()) {
+    // 200 steps under LibTorch's profiler, as a Chrome trace (bench/trace_self_time.py sums it per operator).
+    torch::autograd::profiler::RecordProfile guard(o.trace);
+    for (int k = 0; k < 200; ++k) sac.Update(buffer.Sample(o.batch, rng));
+  }
   std::vector<double> step_ms, forward_us;
   for (int r = 0; r < o.repeats; ++r) {
     long steps = 0;
@@ -81,16 +90,24 @@ int Run(const BenchSacOptions& o) {
     fmt::print("# repeat {}: gradient step {:.3f} ms, policy forward (batch 1, sampled) {:.1f} us\n", r + 1,
                step_ms.back(), forward_us.back());
   }
-  // The floor uses the peak single-precision GEMM rate of this process (large square matrices).
-  const double gemm = MeasureGemmRate(std::max<std::int64_t>(512, o.hidden), std::min(2.0, o.seconds));
+  // The floor: the step's FLOPs at the peak GEMM rate of this process (large square matrices) in the precision each
+  // product runs in (bf16: the hidden-to-hidden products at the bf16 rate, the first and output layers at fp32's).
+  const std::int64_t n = std::max<std::int64_t>(512, o.hidden);
+  const bool bf16 = c.precision == rl::Precision::kBf16;
+  const double gemm_fp32 = MeasureGemmRate(n, std::min(2.0, o.seconds), torch::kFloat32);
+  const double gemm_bf16 = bf16 ? MeasureGemmRate(n, std::min(2.0, o.seconds), torch::kBFloat16) : 0.0;
   const double flops = rl::SacLagStepFlops(o.batch, c.obs_dim, c.num_actions, c.hidden);
-  const double floor_ms = 1e3 * flops / gemm;
+  const double flops_bf16 = bf16 ? rl::SacLagStepFlops(o.batch, c.obs_dim, c.num_actions, c.hidden, true) : 0.0;
+  const double fp32_floor_ms = 1e3 * flops / gemm_fp32;
+  const double floor_ms = bf16 ? 1e3 * (flops_bf16 / gemm_bf16 + (flops - flops_bf16) / gemm_fp32) : fp32_floor_ms;
   const double median_ms = Median(step_ms);
   const nlohmann::json j = {
       {"grad_step_ms", median_ms},  {"flop_floor_ms", floor_ms},  {"floor_multiple", median_ms / floor_ms},
-      {"step_gflop", flops * 1e-9}, {"gemm_gflops", gemm * 1e-9}, {"forward_us", Median(forward_us)},
+      {"step_gflop", flops * 1e-9}, {"gemm_gflops", gemm_fp32 * 1e-9}, {"forward_us", Median(forward_us)},
       {"hidden", o.hidden},         {"batch", o.batch},           {"threads", o.threads},
-      {"critic_norm", o.critic_norm}, {"blas", LoadedBlas()},     {"all_grad_step_ms", step_ms}};
+      {"critic_norm", o.critic_norm}, {"blas", LoadedBlas()},     {"all_grad_step_ms", step_ms},
+      {"precision", o.precision},   {"fp32_floor_ms", fp32_floor_ms}, {"bf16_gemm_gflops", gemm_bf16 * 1e-9},
+      {"bf16_share_of_flops", flops_bf16 / flops}, {"cpu_bf16", rl::CpuHasBf16()}};
   fmt::print("{}\n", j.dump());
   return 0;
 }
@@ -114,6 +131,10 @@ SubCommand AddBenchSac(CLI::App* bench) {
   cmd->add_option("--critic-norm", o->critic_norm, "none | layer (the critics' LayerNorm, as in train)")
       ->check(CLI::IsMember({"none", "layer"}))
       ->capture_default_str();
+  cmd->add_option("--precision", o->precision, "fp32 | bf16 (the hidden products; no fallback here)")
+      ->check(CLI::IsMember({"fp32", "bf16"}))
+      ->capture_default_str();
+  cmd->add_option("--trace", o->trace, "also write a Chrome trace of 200 profiled steps to this file");
   return {cmd, [o] { return Run(*o); }};
 }
 

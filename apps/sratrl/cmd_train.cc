@@ -30,6 +30,7 @@ struct TrainOptions {
   std::string cost_estimate = "all";
   std::string critic_norm = "layer";
   std::string cost_horizon = "episode";
+  std::string precision = "fp32";
 };
 
 /// Applies a --train-config TOML file to every option the command line did not set (flags override the file), with
@@ -98,6 +99,15 @@ int Run(TrainOptions o, const CLI::App& cmd) {
   o.train.sac.student_rows_estimate = o.cost_estimate == "student";
   o.train.sac.critic_layer_norm = o.critic_norm == "layer";
   o.train.sac.episodic_cost = o.cost_horizon == "episode";
+  o.train.sac.precision = rl::ParsePrecision(o.precision);
+  if (o.train.sac.precision == rl::Precision::kBf16 && o.train.algo == "ppo-lag") {
+    throw InputError("--precision bf16: the SAC family only (ppo-lag trains in fp32)");
+  }
+  if (o.train.sac.precision == rl::Precision::kBf16 && !rl::CpuHasBf16()) {
+    // Emulated bf16 products would be slower than fp32: run (and record) fp32.
+    fmt::print(stderr, "warning: this CPU has no bf16 matrix instructions (AVX512-BF16/AMX); training in fp32\n");
+    o.train.sac.precision = rl::Precision::kFp32;
+  }
   const env::EnvConfig env_config = o.env.Resolve();
   o.ppo.cost_limit = o.train.sac.cost_limit;
   o.ppo.lambda_gae_cost = o.ppo.lambda_gae_reward;
@@ -290,6 +300,11 @@ Command AddTrain(CLI::App& app) {
                 "SAC family: clip critic targets to the range the true values can take (an option against divergence)");
   cmd->add_option("--critic-norm", o->critic_norm, "SAC family: none | layer (LayerNorm in the critics' hidden layers)")
       ->check(CLI::IsMember({"none", "layer"}))
+      ->capture_default_str();
+  cmd->add_option("--precision", o->precision,
+                  "SAC family: fp32 | bf16 (the hidden-to-hidden matrix products in bfloat16, fp32 master weights; "
+                  "fp32 with a warning on CPUs without bf16 instructions)")
+      ->check(CLI::IsMember({"fp32", "bf16"}))
       ->capture_default_str();
   cmd->add_option("--cost-horizon", o->cost_horizon,
                   "SAC family: episode (Q_c of the remaining episode, time as input, J_c at t = 0 against b = d) | "

@@ -13,19 +13,30 @@ CsvColumns ReadCsvColumns(const std::string& path) {
   std::vector<std::string> names;
   CsvColumns columns;
   if (!std::getline(in, line)) return columns;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
   std::istringstream header(line);
   for (std::string cell; std::getline(header, cell, ',');) names.push_back(cell);
-  while (std::getline(in, line)) {
+  for (std::size_t number = 2; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
+    const auto where = [&] { return "malformed '" + path + "' line " + std::to_string(number) + ": "; };
     std::istringstream cells(line);
     std::size_t k = 0;
     for (std::string cell; std::getline(cells, cell, ','); ++k) {
-      if (k >= names.size()) throw InputError("malformed '" + path + "': more cells than header names");
+      if (k >= names.size()) throw InputError(where() + "more cells than the header's " + std::to_string(names.size()));
+      std::size_t used = 0;
+      double value = 0;
       try {
-        columns[names[k]].push_back(std::stod(cell));
+        value = std::stod(cell, &used);
       } catch (const std::exception&) {
-        throw InputError("malformed '" + path + "': cell '" + cell + "' is not a number");
+        used = 0;
       }
+      if (used == 0 || used != cell.size()) throw InputError(where() + "cell '" + cell + "' is not a number");
+      columns[names[k]].push_back(value);
+    }
+    // A short row would shift every later value of its columns against the other columns' rows.
+    if (k < names.size()) {
+      throw InputError(where() + std::to_string(k) + " cells, the header has " + std::to_string(names.size()));
     }
   }
   return columns;

@@ -1,5 +1,7 @@
 #include "sratrl/rl/networks.h"
 
+#include <stdexcept>
+
 namespace sratrl::rl {
 
 MlpImpl::MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh,
@@ -20,7 +22,48 @@ MlpImpl::MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64
   register_module("net", net_);
 }
 
-torch::Tensor MlpImpl::forward(const torch::Tensor& x) { return net_->forward(x); }
+torch::Tensor MlpImpl::forward(const torch::Tensor& x, Precision p) {
+  return p == Precision::kBf16 ? ForwardBf16(x) : net_->forward(x);
+}
+
+torch::Tensor MlpImpl::ForwardBf16(torch::Tensor x) {
+  std::size_t linears = 0;
+  for (const torch::nn::AnyModule& layer : *net_) linears += layer.ptr()->as<torch::nn::Linear>() != nullptr ? 1 : 0;
+  std::size_t k = 0;  // index of the next Linear
+  for (torch::nn::AnyModule& layer : *net_) {
+    const auto* linear = layer.ptr()->as<torch::nn::Linear>();
+    if (linear != nullptr && k > 0 && k + 1 < linears) {
+      // A hidden-to-hidden product in bf16; the casts are differentiable, so the master weights' gradients arrive
+      // in fp32. The bias is added after the cast: bf16 reductions (its gradient) are slow on CPU.
+      x = torch::linear(x.to(torch::kBFloat16), linear->weight.to(torch::kBFloat16)).to(torch::kFloat32) +
+          linear->bias;
+    } else {
+      x = layer.forward(x);
+    }
+    k += linear != nullptr ? 1 : 0;
+  }
+  return x;
+}
+
+Precision ParsePrecision(const std::string& name) {
+  if (name == "fp32") return Precision::kFp32;
+  if (name == "bf16") return Precision::kBf16;
+  throw std::invalid_argument("unknown precision '" + name + "' (fp32 or bf16)");
+}
+
+const char* PrecisionName(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
+
+bool CpuHasBf16() {
+#if defined(__x86_64__) && defined(__clang__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512bf16") != 0;
+#elif defined(__x86_64__) && defined(__GNUC__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512bf16") != 0 || __builtin_cpu_supports("amx-bf16") != 0;
+#else
+  return false;
+#endif
+}
 
 PolicyOutput EvaluatePolicy(Mlp& actor, const torch::Tensor& obs) {
   PolicyOutput out;

@@ -95,6 +95,7 @@ SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
   HardCopy(*q1_target_, *q1_);
   HardCopy(*q2_target_, *q2_);
   HardCopy(*qc_target_, *qc_);
+  for (Mlp* m : {&actor_, &q1_, &q2_, &qc_, &q1_target_, &q2_target_, &qc_target_}) (*m)->set_precision(config.precision);
   log_alpha_ = torch::full({1}, config.init_log_alpha, torch::requires_grad());
   opt_alpha_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
                                                     AdamOpts(config.lr_alpha, config.adam_eps));
@@ -268,7 +269,9 @@ void SacLag::InitFromTeacher(SacLag& teacher) {
 std::int64_t SacLag::Act(const float* obs, bool greedy) {
   torch::NoGradGuard no_grad;
   const torch::Tensor x = torch::from_blob(const_cast<float*>(obs), {1, config_.obs_dim}, torch::kFloat32);
-  const torch::Tensor logits = actor_->forward(x);
+  // fp32 whatever the training precision: batch-1 bf16 products are slower (54 vs 28 us here), and the behaviour
+  // policy is then exactly the saved one.
+  const torch::Tensor logits = actor_->forward(x, Precision::kFp32);
   if (greedy) return logits.argmax(-1).item<std::int64_t>();
   const torch::Tensor probs = torch::softmax(logits, -1);
   return torch::multinomial(probs, 1, false, generator_).item<std::int64_t>();

@@ -166,6 +166,7 @@ struct Trainer::State {
                         {"normalize_actor", q.normalize_actor},
                         {"clip_targets", q.clip_targets},
                         {"critic_layer_norm", q.critic_layer_norm},
+                        {"precision", PrecisionName(q.precision)},
                         {"cost_horizon", q.episodic_cost ? "episode" : "bootstrap"}};
     if (cfg.algo == "sratrl") {
       const SratrlConfig& r = cfg.sratrl;

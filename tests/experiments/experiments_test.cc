@@ -19,6 +19,7 @@
 #include "sratrl/core/check.h"
 #include "sratrl/experiments/plan.h"
 #include "sratrl/experiments/report.h"
+#include "sratrl/experiments/run_csv.h"
 
 namespace sratrl::experiments {
 namespace {
@@ -235,6 +236,29 @@ TEST(ReportTest, MalformedRunFilesAreInputErrors) {
   WriteFileAtomic(dir + "/runs/sratrl_s0/metrics.csv", "epoch,env_steps\n1,abc\n");
   EXPECT_THROW(ReadRuns(dir), InputError);
   EXPECT_THROW(ReadRuns(TempDir("empty_folder")), InputError);
+}
+
+// Each malformed row is refused with the file and its line; a short row would misalign its columns.
+TEST(RunCsvTest, RowsMustHaveOneNumberPerHeaderName) {
+  const std::string path = TempDir("run_csv") + "/metrics.csv";
+  auto message = [&](const std::string& text) -> std::string {
+    WriteFileAtomic(path, text);
+    try {
+      (void)ReadCsvColumns(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_NE(message("a,b,c\n1,2,3\n4,5\n").find("line 3: 2 cells, the header has 3"), std::string::npos);
+  EXPECT_NE(message("a,b\n1,2,3\n").find("line 2: more cells"), std::string::npos);
+  EXPECT_NE(message("a,b\n1,2x\n").find("line 2: cell '2x' is not a number"), std::string::npos);
+  EXPECT_NE(message("a,b\n1,\n").find("line 2: 1 cells"), std::string::npos);
+  EXPECT_EQ(message("a,b\r\n1,2\r\n\n3,4\n"), "accepted");
+  const CsvColumns c = ReadCsvColumns(path);
+  EXPECT_EQ(c.at("b"), (std::vector<double>{2, 4}));
+  EXPECT_EQ(LastValue(c, "a"), 3.0);
+  EXPECT_FALSE(LastValue(c, "z").has_value());
 }
 
 // A real smoke reproduction (the CLI test `cli_reproduce_smoke` runs it and sets SRATRL_SMOKE_DIR): every method

@@ -34,8 +34,9 @@ ReplayBuffer BanditBuffer(double cost_value, bool terminal = true) {
 
 torch::Tensor BanditObs() { return torch::tensor({0.5f, -0.25f, 1.0f, 0.0f}).view({1, kObsDim}); }
 
-TEST(DiscreteSacTest, BanditRaisesTheProbabilityOfTheRewardedAction) {
+void ExpectBanditLearned(Precision precision) {
   SacLagConfig c = TinyConfig();
+  c.precision = precision;
   c.use_cost = false;
   c.target_entropy_scale = 0.3;  // the temperature settles where the entropy is 0.3 ln 5 = 0.48 nats
   c.lr_alpha = 1e-2;             // ... quickly: at alpha = 1 the soft optimum is p(2) = e / (e + 4) = 0.40 only
@@ -51,6 +52,10 @@ TEST(DiscreteSacTest, BanditRaisesTheProbabilityOfTheRewardedAction) {
   const float obs[kObsDim] = {0.5f, -0.25f, 1.0f, 0.0f};
   EXPECT_EQ(sac.Act(obs, /*greedy=*/true), 2);
 }
+
+TEST(DiscreteSacTest, BanditRaisesTheProbabilityOfTheRewardedAction) { ExpectBanditLearned(Precision::kFp32); }
+
+TEST(DiscreteSacTest, BanditIsLearnedWithBf16HiddenProducts) { ExpectBanditLearned(Precision::kBf16); }
 
 TEST(DiscreteSacTest, TemperatureFallsAboveTargetEntropyAndRisesBelow) {
   const ReplayBuffer buffer = BanditBuffer(0.0);

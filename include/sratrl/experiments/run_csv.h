@@ -12,7 +12,8 @@ namespace sratrl::experiments {
 using CsvColumns = std::map<std::string, std::vector<double>>;
 
 /// Every column of a numeric CSV file with a header line (blank lines skipped; an empty file has no columns);
-/// InputError naming the file for a missing file, a cell that is not a number or a row longer than the header.
+/// InputError naming the file (and line) for a missing file, a cell that is not (wholly) a number, or a row with
+/// more or fewer cells than the header has names. CRLF line ends are read as LF.
 [[nodiscard]] CsvColumns ReadCsvColumns(const std::string& path);
 
 /// The last value of column `name`; nullopt when the file has no such column or no rows.

@@ -11,9 +11,23 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace sratrl::rl {
+
+/// The arithmetic of an MLP's matrix products. kBf16: the hidden-to-hidden Linears (all but the first and the
+/// last, which hold almost all of the FLOPs at width 256) multiply in bfloat16 (oneDNN's AVX512-BF16 kernels, fp32
+/// accumulation) from fp32 master weights, and their outputs return to fp32 at once. Observations, the first and
+/// output layers, biases, LayerNorm, activations, losses, targets and optimiser state stay fp32, so neither inputs
+/// nor Q values nor log-probabilities are rounded to bf16.
+enum class Precision { kFp32, kBf16 };
+/// "fp32" | "bf16"; anything else is std::invalid_argument naming the value.
+[[nodiscard]] Precision ParsePrecision(const std::string& name);
+[[nodiscard]] const char* PrecisionName(Precision p);
+/// Whether this CPU multiplies bf16 natively (AVX512-BF16 or AMX-BF16); elsewhere bf16 would be emulated (slower
+/// than fp32), so callers fall back to fp32.
+[[nodiscard]] bool CpuHasBf16();
 
 /// Multi-layer perceptron with ReLU (SAC family) or tanh (PPO, spec §3.2) between layers and a linear output;
 /// layer_norm puts a LayerNorm (with its affine weight and bias) after each hidden Linear.
@@ -21,11 +35,17 @@ class MlpImpl : public torch::nn::Module {
  public:
   MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh = false,
           bool layer_norm = false);
-  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward(const torch::Tensor& x) { return forward(x, precision_); }
+  torch::Tensor forward(const torch::Tensor& x, Precision p);
   [[nodiscard]] bool tanh() const { return tanh_; }
+  void set_precision(Precision p) { precision_ = p; }
+  [[nodiscard]] Precision precision() const { return precision_; }
 
  private:
+  torch::Tensor ForwardBf16(torch::Tensor x);
+
   bool tanh_;
+  Precision precision_ = Precision::kFp32;
   torch::nn::Sequential net_;
 };
 TORCH_MODULE(Mlp);

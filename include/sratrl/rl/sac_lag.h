@@ -39,6 +39,7 @@ struct SacLagConfig {
   double init_log_alpha = 0.0;
   double init_zeta = 0.0;                  // beta_0 = softplus(0) = ln 2
   double grad_clip = 40.0;                 // global norm per network
+  Precision precision = Precision::kFp32;  // of the networks' hidden products (networks.h)
   bool critic_layer_norm = true;  // LayerNorm after each hidden layer of the critics (networks.h; docs/learning.md)
   // Option (off by default): clip the critics' targets to the range the true values can take, given the per-step
   // reward range [reward_min, reward_max] and cost range [0, cost_max]: soft Q in [r_min + shaping_min,

@@ -1,0 +1,67 @@
+// The MLPs' bf16 mode (networks.h): which products it rounds, how close it stays to fp32, where gradients land.
+#include "sratrl/rl/networks.h"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+namespace sratrl::rl {
+namespace {
+
+double MaxAbs(const torch::Tensor& t) { return t.abs().max().item<double>(); }
+
+TEST(MlpPrecisionTest, Bf16ForwardStaysWithinBf16RoundingOfFp32) {
+  torch::manual_seed(3);
+  Mlp m(25, 5, std::vector<std::int64_t>{256, 256}, /*tanh=*/false, /*layer_norm=*/true);
+  const torch::Tensor x = torch::randn({64, 25});
+  torch::NoGradGuard no_grad;
+  const torch::Tensor fp32 = m->forward(x, Precision::kFp32), bf16 = m->forward(x, Precision::kBf16);
+  EXPECT_EQ(bf16.scalar_type(), torch::kFloat32) << "outputs return to fp32";
+  const double diff = MaxAbs(bf16 - fp32), scale = MaxAbs(fp32);
+  EXPECT_GT(diff, 0.0) << "the hidden product did not run in bf16";
+  // bf16 keeps 8 significant bits (relative rounding 2^-9 per operand); summed over 256 terms of mixed sign the
+  // output error stays around 1e-3 of its scale.
+  EXPECT_LT(diff, 1e-2 * scale) << diff << " vs " << scale;
+}
+
+TEST(MlpPrecisionTest, Bf16LeavesTheFirstAndOutputLayersInFp32) {
+  // With one hidden layer there is no hidden-to-hidden product: bf16 mode is fp32, bit for bit.
+  torch::manual_seed(4);
+  Mlp m(25, 5, std::vector<std::int64_t>{256}, false, true);
+  const torch::Tensor x = torch::randn({16, 25});
+  torch::NoGradGuard no_grad;
+  EXPECT_TRUE(torch::equal(m->forward(x, Precision::kFp32), m->forward(x, Precision::kBf16)));
+}
+
+TEST(MlpPrecisionTest, Bf16GradientsReachTheFp32MasterWeights) {
+  torch::manual_seed(5);
+  Mlp m(25, 5, std::vector<std::int64_t>{128, 128}, false, false);
+  const torch::Tensor x = torch::randn({64, 25});
+  auto grads = [&](Precision p) {
+    m->zero_grad();
+    m->forward(x, p).square().mean().backward();
+    std::vector<torch::Tensor> g;
+    for (const auto& w : m->parameters()) {
+      EXPECT_TRUE(w.grad().defined());
+      EXPECT_EQ(w.grad().scalar_type(), torch::kFloat32);
+      g.push_back(w.grad().clone());
+    }
+    return g;
+  };
+  const auto g32 = grads(Precision::kFp32), g16 = grads(Precision::kBf16);
+  ASSERT_EQ(g32.size(), g16.size());
+  for (std::size_t k = 0; k < g32.size(); ++k) {
+    const double cosine = (g32[k] * g16[k]).sum().item<double>() / (g32[k].norm() * g16[k].norm()).item<double>();
+    EXPECT_GT(cosine, 0.999) << "parameter " << k;
+  }
+}
+
+TEST(MlpPrecisionTest, NamesParseAndUnknownOnesAreRefused) {
+  EXPECT_EQ(ParsePrecision("fp32"), Precision::kFp32);
+  EXPECT_EQ(ParsePrecision("bf16"), Precision::kBf16);
+  EXPECT_STREQ(PrecisionName(Precision::kBf16), "bf16");
+  EXPECT_THROW((void)ParsePrecision("fp16"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sratrl::rl
