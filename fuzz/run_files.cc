@@ -2,6 +2,7 @@
 // input is split at "\n@@\n" into those six files of one run directory, then ReadRuns and WriteReport's tables.
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -11,6 +12,11 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace fs = std::filesystem;
   static const fs::path root = fs::temp_directory_path() / ("sratrl_fuzz_run_files_" + std::to_string(::getpid()));
+  static const bool removed_at_exit = std::atexit([] {
+    std::error_code ec;
+    fs::remove_all(root, ec);
+  }) == 0;
+  (void)removed_at_exit;
   const fs::path run = root / "runs" / "sratrl_s0";
   fs::create_directories(run);
   const char* names[] = {"metrics.csv", "train.json", "timing.csv", "eval_lanechange_medium.json", "eval_ngsim.csv",

@@ -24,6 +24,7 @@ struct BenchSacOptions {
   std::string critic_norm = "layer";
   std::string precision = "fp32";
   std::string trace;
+  bool parallel_critics = false;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -55,6 +56,7 @@ int Run(const BenchSacOptions& o) {
   c.hidden = {o.hidden, o.hidden};
   c.critic_layer_norm = o.critic_norm == "layer";
   c.precision = rl::ParsePrecision(o.precision);
+  c.parallel_critics = o.parallel_critics;
   rl::SacLag sac(c, 0);
   rl::ReplayBuffer buffer(4096, c.obs_dim);
   Pcg64 rng(1);
@@ -107,7 +109,8 @@ int Run(const BenchSacOptions& o) {
       {"hidden", o.hidden},         {"batch", o.batch},           {"threads", o.threads},
       {"critic_norm", o.critic_norm}, {"blas", LoadedBlas()},     {"all_grad_step_ms", step_ms},
       {"precision", o.precision},   {"fp32_floor_ms", fp32_floor_ms}, {"bf16_gemm_gflops", gemm_bf16 * 1e-9},
-      {"bf16_share_of_flops", flops_bf16 / flops}, {"cpu_bf16", rl::CpuHasBf16()}};
+      {"bf16_share_of_flops", flops_bf16 / flops}, {"cpu_bf16", rl::CpuHasBf16()},
+      {"parallel_critics", o.parallel_critics}};
   fmt::print("{}\n", j.dump());
   return 0;
 }
@@ -134,6 +137,7 @@ SubCommand AddBenchSac(CLI::App* bench) {
   cmd->add_option("--precision", o->precision, "fp32 | bf16 (the hidden products; no fallback here)")
       ->check(CLI::IsMember({"fp32", "bf16"}))
       ->capture_default_str();
+  cmd->add_flag("--parallel-critics", o->parallel_critics, "reward and cost critics as two concurrent tasks");
   cmd->add_option("--trace", o->trace, "also write a Chrome trace of 200 profiled steps to this file");
   return {cmd, [o] { return Run(*o); }};
 }

@@ -306,6 +306,9 @@ Command AddTrain(CLI::App& app) {
                   "fp32 with a warning on CPUs without bf16 instructions)")
       ->check(CLI::IsMember({"fp32", "bf16"}))
       ->capture_default_str();
+  cmd->add_flag("--parallel-critics", t.sac.parallel_critics,
+                "SAC family: update the reward and cost critics as two concurrent tasks (bit-identical results; "
+                "faster with a free core)");
   cmd->add_option("--cost-horizon", o->cost_horizon,
                   "SAC family: episode (Q_c of the remaining episode, time as input, J_c at t = 0 against b = d) | "
                   "bootstrap (Q_c through the time limit, b = (d/T)/(1-gamma))")

@@ -58,7 +58,7 @@ class RunLock {
 
 /// A new run writes config.toml and train.json; a resumed run must have been started with the same settings:
 /// every key present in both the stored and the current files must agree, except the version and the step budget
-/// (a run may be extended) and the thread count. The refusal names every differing key with both values. Keys the
+/// (a run may be extended), the thread count and parallel_critics (neither changes a result). The refusal names every differing key with both values. Keys the
 /// stored file lacks (written by an older version) are not compared.
 /// Returns the run's lock, taken before anything is read or written; the caller holds it while it trains.
 [[nodiscard]] inline RunLock WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
@@ -87,7 +87,10 @@ class RunLock {
         [&](const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix) {
           for (const auto& [key, value] : b.items()) {
             const std::string name = prefix + key;
-            if (name == "version" || name == "total_steps" || name == "torch_threads" || !a.contains(key)) continue;
+            if (name == "version" || name == "total_steps" || name == "torch_threads" || name == "parallel_critics" ||
+                !a.contains(key)) {
+              continue;
+            }
             if (a[key].is_object() && value.is_object()) {
               compare(a[key], value, name + ".");
             } else if (a[key] != value) {

@@ -1,6 +1,11 @@
 #include "sratrl/rl/sac_lag.h"
 
+#include <ATen/Parallel.h>
+
 #include <cmath>
+#include <exception>
+#include <functional>
+#include <future>
 
 #include "run_common.h"
 
@@ -34,6 +39,31 @@ std::vector<torch::nn::Module*> Frozen(std::vector<torch::nn::Module*> modules) 
 Mlp Critic(const SacLagConfig& c, bool cost) {
   return Mlp(c.obs_dim + (cost && c.episodic_cost ? 1 : 0), c.num_actions, c.hidden, /*tanh=*/false,
              c.critic_layer_norm);
+}
+
+// Runs `side` on LibTorch's inter-op pool (whose threads run one intra-op thread each, as the caller under
+// set_num_threads(1)) while `main` runs on this thread; returns when both are done, rethrowing either's exception.
+// Each task is the same sequence of single-threaded kernels as in serial order, so the results are bit-identical.
+void RunConcurrently(const std::function<void()>& main, const std::function<void()>& side) {
+  std::promise<void> done;
+  std::future<void> side_done = done.get_future();
+  at::launch([&] {
+    try {
+      side();
+      done.set_value();
+    } catch (...) {
+      done.set_exception(std::current_exception());
+    }
+  });
+  std::exception_ptr main_error;
+  try {
+    main();
+  } catch (...) {
+    main_error = std::current_exception();
+  }
+  side_done.wait();  // `side` refers to this frame: never leave before it ends
+  if (main_error) std::rethrow_exception(main_error);
+  side_done.get();
 }
 
 torch::Tensor PickAction(const torch::Tensor& q, const torch::Tensor& action) {
@@ -172,29 +202,39 @@ UpdateMetrics SacLag::Update(const Batch& b) {
       }
     }
   }
-  // 1. Reward critics (rho-weighted squared TD errors; EGPO-D's conservative term on takeover rows).
-  const torch::Tensor q1_all = q1_->forward(b.obs), q2_all = q2_->forward(b.obs);
-  const torch::Tensor q1 = PickAction(q1_all, b.action);
-  const torch::Tensor q2 = PickAction(q2_all, b.action);
   // Plain mean over the rows of the (rho-)weighted squared errors (spec §6.10 #3).
   auto weighted_mse = [&](const torch::Tensor& q, const torch::Tensor& target, bool weighted) {
     return weighted && rho.defined() ? (rho * (q - target).square()).mean() : torch::mse_loss(q, target);
   };
-  torch::Tensor loss_q = weighted_mse(q1, y, true) + weighted_mse(q2, y, true);
-  if (cql) {
-    const torch::Tensor proposed = b.extra.to(torch::kInt64);
-    const torch::Tensor gap1 = q1 - PickAction(q1_all, proposed), gap2 = q2 - PickAction(q2_all, proposed);
-    loss_q = 0.5 * loss_q - config_.alpha_cql * ((b.source * gap1).mean() + (b.source * gap2).mean());
-  }
-  Step(flat_q_, opt_q_, loss_q, 2, config_.grad_clip);
-  m.loss_q = loss_q.item<double>();
-  m.q_mean = q1.mean().item<double>();
+  // 1. Reward critics (rho-weighted squared TD errors; EGPO-D's conservative term on takeover rows).
+  const auto reward_critics = [&] {
+    const torch::Tensor q1_all = q1_->forward(b.obs), q2_all = q2_->forward(b.obs);
+    const torch::Tensor q1 = PickAction(q1_all, b.action);
+    const torch::Tensor q2 = PickAction(q2_all, b.action);
+    torch::Tensor loss_q = weighted_mse(q1, y, true) + weighted_mse(q2, y, true);
+    if (cql) {
+      const torch::Tensor proposed = b.extra.to(torch::kInt64);
+      const torch::Tensor gap1 = q1 - PickAction(q1_all, proposed), gap2 = q2 - PickAction(q2_all, proposed);
+      loss_q = 0.5 * loss_q - config_.alpha_cql * ((b.source * gap1).mean() + (b.source * gap2).mean());
+    }
+    Step(flat_q_, opt_q_, loss_q, 2, config_.grad_clip);
+    m.loss_q = loss_q.item<double>();
+    m.q_mean = q1.mean().item<double>();
+  };
   // 2. Cost critic.
-  if (config_.use_cost) {
+  const auto cost_critic = [&] {
     const torch::Tensor loss_qc =
         weighted_mse(PickAction(qc_->forward(CostInput(b.obs, b.time)), b.action), yc, config_.rho_on_cost_critic);
     Step(flat_qc_, opt_qc_, loss_qc, 1, config_.grad_clip);
     m.loss_qc = loss_qc.item<double>();
+  };
+  if (!config_.use_cost) {
+    reward_critics();
+  } else if (config_.parallel_critics) {
+    RunConcurrently(reward_critics, cost_critic);
+  } else {
+    reward_critics();
+    cost_critic();
   }
   // 3. Actor, against the updated critics.
   const PolicyOutput pi = EvaluatePolicy(actor_, b.obs);

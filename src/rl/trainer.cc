@@ -167,6 +167,7 @@ struct Trainer::State {
                         {"clip_targets", q.clip_targets},
                         {"critic_layer_norm", q.critic_layer_norm},
                         {"precision", PrecisionName(q.precision)},
+                        {"parallel_critics", q.parallel_critics},
                         {"cost_horizon", q.episodic_cost ? "episode" : "bootstrap"}};
     if (cfg.algo == "sratrl") {
       const SratrlConfig& r = cfg.sratrl;

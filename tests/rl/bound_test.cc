@@ -47,6 +47,10 @@ class BoundTest : public ::testing::Test {
     student_dir_ = TrainTiny("student", 1);
     teacher_dir_ = TrainTiny("teacher", 2);
   }
+  static void TearDownTestSuite() {  // per-process folders: remove them, or every run leaves two behind
+    std::filesystem::remove_all(student_dir_);
+    std::filesystem::remove_all(teacher_dir_);
+  }
   static std::string student_dir_, teacher_dir_;
 };
 std::string BoundTest::student_dir_, BoundTest::teacher_dir_;

@@ -286,6 +286,29 @@ TEST(SacLagTest, SameSeedSameBatchesGiveIdenticalLearners) {
   EXPECT_FALSE(torch::equal(pa[0], po[0])) << "a different seed initialises differently";
 }
 
+TEST(SacLagTest, ParallelCriticsAreBitIdenticalToTheSerialOrder) {
+  torch::set_num_threads(1);  // as `train` runs (a fixed thread count)
+  SacLagConfig c = TinyConfig();
+  c.hidden = {64, 64};
+  SacLagConfig parallel = c;
+  parallel.parallel_critics = true;
+  SacLag serial_learner(c, 13), parallel_learner(parallel, 13);
+  const ReplayBuffer buffer = BanditBuffer(0.3, false);
+  Pcg64 ra(10), rb(10);
+  for (int k = 0; k < 30; ++k) {
+    const UpdateMetrics ma = serial_learner.Update(buffer.Sample(32, ra));
+    const UpdateMetrics mb = parallel_learner.Update(buffer.Sample(32, rb));
+    ASSERT_EQ(ma.loss_q, mb.loss_q) << "step " << k;
+    ASSERT_EQ(ma.loss_qc, mb.loss_qc) << "step " << k;
+    ASSERT_EQ(ma.beta, mb.beta) << "step " << k;
+  }
+  for (auto [a, b] : {std::pair{serial_learner.q1(), parallel_learner.q1()}, {serial_learner.qc(), parallel_learner.qc()},
+                      {serial_learner.actor(), parallel_learner.actor()}}) {
+    const auto pa = a->parameters(), pb = b->parameters();
+    for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
+  }
+}
+
 TEST(SacLagTest, CheckpointRoundTripContinuesIdentically) {
   const SacLagConfig c = TinyConfig();
   SacLag a(c, 21);

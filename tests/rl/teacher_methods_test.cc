@@ -196,6 +196,7 @@ class TeacherRunTest : public ::testing::Test {
     Trainer t(TinyEnv(), Tiny("sac-lag", "", 200), teacher_dir_);
     t.Run(false);
   }
+  static void TearDownTestSuite() { std::filesystem::remove_all(teacher_dir_); }  // per-process: never reused
   static std::string teacher_dir_;
 };
 std::string TeacherRunTest::teacher_dir_;

@@ -40,6 +40,9 @@ struct SacLagConfig {
   double init_zeta = 0.0;                  // beta_0 = softplus(0) = ln 2
   double grad_clip = 40.0;                 // global norm per network
   Precision precision = Precision::kFp32;  // of the networks' hidden products (networks.h)
+  // Update the reward critics and the cost critic as two concurrent tasks (the second on LibTorch's inter-op pool);
+  // bit-identical to the serial order (tested), faster only with a free core.
+  bool parallel_critics = false;
   bool critic_layer_norm = true;  // LayerNorm after each hidden layer of the critics (networks.h; docs/learning.md)
   // Option (off by default): clip the critics' targets to the range the true values can take, given the per-step
   // reward range [reward_min, reward_max] and cost range [0, cost_max]: soft Q in [r_min + shaping_min,
