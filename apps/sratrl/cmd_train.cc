@@ -5,8 +5,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/core/runtime.h"
 #include "sratrl/rl/ppo_lag.h"
@@ -99,13 +101,28 @@ int Run(TrainOptions o, const CLI::App& cmd) {
   o.train.sac.student_rows_estimate = o.cost_estimate == "student";
   o.train.sac.critic_layer_norm = o.critic_norm == "layer";
   o.train.sac.episodic_cost = o.cost_horizon == "episode";
+  // fp32 by default (bf16's outcome over 3 seeds x 1e5 steps differed in one of 24 cells: docs/learning.md, "bf16").
+  // A resumed run keeps the precision it was started with (runs from before the option have none: fp32).
+  const bool precision_given = cmd.get_option("--precision")->count() > 0;
+  if (!precision_given && o.resume && std::filesystem::exists(o.out + "/train.json")) {
+    try {
+      o.precision = nlohmann::json::parse(ReadFile(o.out + "/train.json")).value("precision", "fp32");
+    } catch (const nlohmann::json::exception&) {
+      // left to the resume check, which names the file
+    }
+  }
   o.train.sac.precision = rl::ParsePrecision(o.precision);
-  if (o.train.sac.precision == rl::Precision::kBf16 && o.train.algo == "ppo-lag") {
-    throw InputError("--precision bf16: the SAC family only (ppo-lag trains in fp32)");
+  if (o.train.algo == "ppo-lag") {
+    if (precision_given && o.train.sac.precision == rl::Precision::kBf16) {
+      throw InputError("--precision bf16: the SAC family only (ppo-lag trains in fp32)");
+    }
+    o.train.sac.precision = rl::Precision::kFp32;
   }
   if (o.train.sac.precision == rl::Precision::kBf16 && !rl::CpuHasBf16()) {
     // Emulated bf16 products would be slower than fp32: run (and record) fp32.
-    fmt::print(stderr, "warning: this CPU has no bf16 matrix instructions (AVX512-BF16/AMX); training in fp32\n");
+    if (precision_given) {
+      fmt::print(stderr, "warning: this CPU has no bf16 matrix instructions (AVX512-BF16/AMX); training in fp32\n");
+    }
     o.train.sac.precision = rl::Precision::kFp32;
   }
   const env::EnvConfig env_config = o.env.Resolve();
@@ -303,7 +320,7 @@ Command AddTrain(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--precision", o->precision,
                   "SAC family: fp32 | bf16 (the hidden-to-hidden matrix products in bfloat16, fp32 master weights; "
-                  "fp32 with a warning on CPUs without bf16 instructions)")
+                  "fp32 with a warning on CPUs without bf16 instructions); --resume keeps the run's own")
       ->check(CLI::IsMember({"fp32", "bf16"}))
       ->capture_default_str();
   cmd->add_flag("--parallel-critics", t.sac.parallel_critics,

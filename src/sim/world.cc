@@ -19,7 +19,8 @@ namespace sratrl::sim {
 // The per-frame passes are also compiled for AVX2 and picked at load time (GCC ifunc); the arithmetic is the same
 // IEEE operations without contraction, so both clones give identical results.
 // Clang (the fuzzing and sanitizer builds) cannot clone member functions defined after their first use: one version.
-#if defined(__clang__)
+// Nor under ThreadSanitizer: the ifunc resolver runs during relocation, before TSan's runtime exists, and crashes.
+#if defined(__clang__) || defined(__SANITIZE_THREAD__)
 #define SRATRL_HOT
 #else
 #define SRATRL_HOT [[gnu::target_clones("avx2", "default")]]

@@ -44,16 +44,18 @@ sratrl_cli_test(cli_compare_goes_on_after_a_bad_file 2 "case_aggr_d1.5_s0.json \
   $<TARGET_FILE:sratrl> compare-highway-env ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt ${REF}/case_aggr_d1.5_s0.json)
 # Issue #15's input defects: NaN through a range, a negative or huge seed, --out onto a file or an existing run, a
 # recorded episode that is not run.
-sratrl_cli_test(cli_train_rejects_nan 105 "--cost-limit: NaN is not a value" $<TARGET_FILE:sratrl> train
-  --cost-limit nan --out ${CMAKE_CURRENT_BINARY_DIR}/never)
-sratrl_cli_test(cli_train_rejects_negative_seed 105 "'-1' is not a seed" $<TARGET_FILE:sratrl> train --seed -1
-  --out ${CMAKE_CURRENT_BINARY_DIR}/never)
-sratrl_cli_test(cli_eval_rejects_huge_seed 105 "'1e23' is not a seed" $<TARGET_FILE:sratrl> eval --policy idle
-  --seeds 1e23 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
-sratrl_cli_test(cli_train_out_onto_a_file 2 "exists and is not a folder" $<TARGET_FILE:sratrl> train
-  --out ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
-sratrl_cli_test(cli_train_refuses_to_overwrite_a_run 2 "already holds a run: --resume continues it" bash -c
-  "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' && '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' >/dev/null && exec '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run'")
+if(SRATRL_WITH_TORCH)  # train and eval exist only with LibTorch
+  sratrl_cli_test(cli_train_rejects_nan 105 "--cost-limit: NaN is not a value" $<TARGET_FILE:sratrl> train
+    --cost-limit nan --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_rejects_negative_seed 105 "'-1' is not a seed" $<TARGET_FILE:sratrl> train --seed -1
+    --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_eval_rejects_huge_seed 105 "'1e23' is not a seed" $<TARGET_FILE:sratrl> eval --policy idle
+    --seeds 1e23 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_out_onto_a_file 2 "exists and is not a folder" $<TARGET_FILE:sratrl> train
+    --out ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+  sratrl_cli_test(cli_train_refuses_to_overwrite_a_run 2 "already holds a run: --resume continues it" bash -c
+    "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' && '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' >/dev/null && exec '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run'")
+endif()
 sratrl_cli_test(cli_rollout_record_episode_out_of_range 2 "--record-episode 5 is not one of the 2 episodes"
   $<TARGET_FILE:sratrl> rollout --episodes 2 --record-episode 5 --json-out ${CMAKE_CURRENT_BINARY_DIR}/never.json)
 sratrl_cli_test(cli_bench_sim_rejects_zero_hz 105 "--sim-hz: Value 0 not in range" $<TARGET_FILE:sratrl> bench sim
@@ -101,6 +103,11 @@ if(SRATRL_WITH_TORCH)
   sratrl_cli_test(cli_train_resume_refuses_other_settings 2
     "started with other settings: algo \\(\"sac-lag\" -> \"sratrl\"\\), buffer_capacity \\(1000000 -> 5000\\), episode_steps \\(8 -> 9\\), seed \\(0 -> 3\\).*env duration \\(8.0 -> 9.0\\)"
     bash -c "rm -rf '${MISMATCH}' && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --out '${MISMATCH}' >/dev/null && exec '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 200 --algo sratrl --teacher '${MISMATCH}' --buffer 5000 --seed 3 --set duration=9 --out '${MISMATCH}' --resume")
+  # A run started in bf16 resumes in bf16 without the flag (the fp32 default would be refused as a changed key). On a
+  # CPU without bf16 the run is fp32 from the start, and the test shows only that it resumes.
+  set(PRECISION_RUN ${CMAKE_CURRENT_BINARY_DIR}/precision_run)
+  sratrl_cli_test(cli_train_resume_keeps_the_runs_precision 0 "\"precision\": \"(bf16|fp32)\""
+    bash -c "rm -rf '${PRECISION_RUN}' && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --precision bf16 --out '${PRECISION_RUN}' >/dev/null 2>&1 && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 200 --out '${PRECISION_RUN}' --resume >/dev/null && grep precision '${PRECISION_RUN}/train.json'")
   sratrl_cli_test(cli_train_resume_says_where 0 "continuing at epoch 2 of 2" bash -c "rm -rf '${RESUMED}' && '$<TARGET_FILE:sratrl>' train --epoch-steps 100 --update-after 50 --hidden 16 --batch 16 --eval-episodes 1 --set duration=8 --steps 100 --out '${RESUMED}' >/dev/null && '$<TARGET_FILE:sratrl>' train --epoch-steps 100 --update-after 50 --hidden 16 --batch 16 --eval-episodes 1 --set duration=8 --steps 200 --out '${RESUMED}' --resume")
   sratrl_cli_test(cli_train_resume_without_run 2 "no checkpoint" $<TARGET_FILE:sratrl> train --steps 10
     --out ${CMAKE_CURRENT_BINARY_DIR}/no_such_run --resume)
