@@ -58,8 +58,8 @@ class RunLock {
 
 /// A new run writes config.toml and train.json; a resumed run must have been started with the same settings:
 /// every key present in both the stored and the current files must agree, except the version and the step budget
-/// (a run may be extended), the thread count and parallel_critics (neither changes a result). The refusal names every differing key with both values. Keys the
-/// stored file lacks (written by an older version) are not compared.
+/// (a run may be extended), the thread count and parallel_critics (neither changes a result). The refusal names
+/// every differing key with both values. Keys the stored file lacks (written by an older version) are not compared.
 /// Returns the run's lock, taken before anything is read or written; the caller holds it while it trains.
 [[nodiscard]] inline RunLock WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
                                                   const nlohmann::json& train, bool resume) {

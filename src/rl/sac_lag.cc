@@ -125,7 +125,9 @@ SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
   HardCopy(*q1_target_, *q1_);
   HardCopy(*q2_target_, *q2_);
   HardCopy(*qc_target_, *qc_);
-  for (Mlp* m : {&actor_, &q1_, &q2_, &qc_, &q1_target_, &q2_target_, &qc_target_}) (*m)->set_precision(config.precision);
+  for (Mlp* m : {&actor_, &q1_, &q2_, &qc_, &q1_target_, &q2_target_, &qc_target_}) {
+    (*m)->set_precision(config.precision);
+  }
   log_alpha_ = torch::full({1}, config.init_log_alpha, torch::requires_grad());
   opt_alpha_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_},
                                                     AdamOpts(config.lr_alpha, config.adam_eps));

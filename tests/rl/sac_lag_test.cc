@@ -302,7 +302,8 @@ TEST(SacLagTest, ParallelCriticsAreBitIdenticalToTheSerialOrder) {
     ASSERT_EQ(ma.loss_qc, mb.loss_qc) << "step " << k;
     ASSERT_EQ(ma.beta, mb.beta) << "step " << k;
   }
-  for (auto [a, b] : {std::pair{serial_learner.q1(), parallel_learner.q1()}, {serial_learner.qc(), parallel_learner.qc()},
+  for (auto [a, b] : {std::pair{serial_learner.q1(), parallel_learner.q1()},
+                      {serial_learner.qc(), parallel_learner.qc()},
                       {serial_learner.actor(), parallel_learner.actor()}}) {
     const auto pa = a->parameters(), pb = b->parameters();
     for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i]));
