@@ -6,7 +6,7 @@ namespace sratrl::rl {
 
 MlpImpl::MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh,
                  bool layer_norm)
-    : tanh_(tanh) {
+    : tanh_(tanh), linears_(hidden.size() + 1) {
   std::int64_t width = in;
   for (const std::int64_t h : hidden) {
     net_->push_back(torch::nn::Linear(width, h));
@@ -27,12 +27,10 @@ torch::Tensor MlpImpl::forward(const torch::Tensor& x, Precision p) {
 }
 
 torch::Tensor MlpImpl::ForwardBf16(torch::Tensor x) {
-  std::size_t linears = 0;
-  for (const torch::nn::AnyModule& layer : *net_) linears += layer.ptr()->as<torch::nn::Linear>() != nullptr ? 1 : 0;
   std::size_t k = 0;  // index of the next Linear
   for (torch::nn::AnyModule& layer : *net_) {
     const auto* linear = layer.ptr()->as<torch::nn::Linear>();
-    if (linear != nullptr && k > 0 && k + 1 < linears) {
+    if (linear != nullptr && k > 0 && k + 1 < linears_) {
       // A hidden-to-hidden product in bf16; the casts are differentiable, so the master weights' gradients arrive
       // in fp32. The bias is added after the cast: bf16 reductions (its gradient) are slow on CPU.
       x = torch::linear(x.to(torch::kBFloat16), linear->weight.to(torch::kBFloat16)).to(torch::kFloat32) +

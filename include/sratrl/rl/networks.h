@@ -39,12 +39,12 @@ class MlpImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x, Precision p);
   [[nodiscard]] bool tanh() const { return tanh_; }
   void set_precision(Precision p) { precision_ = p; }
-  [[nodiscard]] Precision precision() const { return precision_; }
 
  private:
   torch::Tensor ForwardBf16(torch::Tensor x);
 
   bool tanh_;
+  std::size_t linears_;  // Linear layers in net_: the first and the last stay fp32 under bf16
   Precision precision_ = Precision::kFp32;
   torch::nn::Sequential net_;
 };
