@@ -2,6 +2,9 @@
 # ASan + UBSan, libraries instrumented with -fsanitize=fuzzer-no-link) builds them for scripts/fuzz.sh; otherwise
 # each harness is built with replay_main.cc and CTest runs it over its regression inputs in tests/fuzz-regressions/.
 set(SRATRL_FUZZ_HARNESSES env_config override episode_json reference_json commonroad ngsim_raw run_files)
+if(SRATRL_WITH_TORCH)
+  list(APPEND SRATRL_FUZZ_HARNESSES checkpoint)  # the LibTorch archives (the fuzz-torch preset)
+endif()
 foreach(h ${SRATRL_FUZZ_HARNESSES})
   if(SRATRL_BUILD_FUZZ)
     add_executable(fuzz_${h} ${h}.cc)
@@ -16,5 +19,8 @@ foreach(h ${SRATRL_FUZZ_HARNESSES})
     endif()
   endif()
   target_link_libraries(fuzz_${h} PRIVATE sratrl::env sratrl::ngsim sratrl::experiments)
+  if(h STREQUAL "checkpoint")
+    target_link_libraries(fuzz_${h} PRIVATE sratrl::rl)
+  endif()
   sratrl_target_options(fuzz_${h})
 endforeach()

@@ -47,9 +47,8 @@ FrozenPolicy::FrozenPolicy(const std::string& run_dir) : info_(ReadRunInfo(run_d
   const bool actor_file = std::filesystem::exists(run_dir + "/actor.pt");
   const std::string path = run_dir + (actor_file ? "/actor.pt" : "/checkpoint.pt");
   if (!std::filesystem::exists(path)) throw InputError("no checkpoint in '" + run_dir + "'");
-  try {
-    torch::serialize::InputArchive archive, learner, actor;
-    archive.load_from(path);
+  ReadArchive(path, [&](torch::serialize::InputArchive& archive) {
+    torch::serialize::InputArchive learner, actor;
     if (actor_file) {
       archive.read("actor", actor);
     } else {
@@ -57,9 +56,7 @@ FrozenPolicy::FrozenPolicy(const std::string& run_dir) : info_(ReadRunInfo(run_d
       learner.read("actor", actor);
     }
     actor_->load(actor);
-  } catch (const std::exception& e) {
-    throw CorruptCheckpoint(path, e);
-  }
+  });
   Freeze(*actor_);
   actor_->eval();
   obs_dim_ = actor_->parameters().front().size(1);
@@ -113,14 +110,11 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
   c.critic_layer_norm = info.critic_layer_norm;
   c.episodic_cost = info.episodic_cost;
   auto learner = std::make_unique<SacLag>(c, 0);
-  try {
-    torch::serialize::InputArchive archive, sub;
-    archive.load_from(path);
+  ReadArchive(path, [&](torch::serialize::InputArchive& archive) {
+    torch::serialize::InputArchive sub;
     archive.read("learner", sub);
     learner->Load(sub);
-  } catch (const std::exception& e) {
-    throw CorruptCheckpoint(path, e);
-  }
+  });
   return learner;
 }
 

@@ -88,109 +88,76 @@ struct PpoTrainer::State {
 
   // train.json: the full training configuration.
   [[nodiscard]] nlohmann::json TrainJson() const {
-    return {{"version", SRATRL_VERSION},
-                              {"algo", "ppo-lag"},
-                              {"seed", cfg.seed},
-                              {"total_steps", cfg.total_steps},
-                              {"epoch_steps", cfg.epoch_steps},
-                              {"eval_episodes", cfg.eval_episodes},
-                              {"record_every_epochs", cfg.record_every_epochs},
-                              {"torch_threads", cfg.torch_threads},
-                              {"hidden", ppo.hidden},
-                              {"activation", "tanh"},
-                              {"lr", ppo.lr},
-                              {"gamma", ppo.gamma},
-                              {"lambda_gae_reward", ppo.lambda_gae_reward},
-                              {"lambda_gae_cost", ppo.lambda_gae_cost},
-                              {"clip_ratio", ppo.clip_ratio},
-                              {"target_kl", ppo.target_kl},
-                              {"entropy_coef", ppo.entropy_coef},
-                              {"grad_clip", ppo.grad_clip},
-                              {"critic_l2", ppo.critic_l2},
-                              {"update_iters", ppo.update_iters},
-                              {"minibatch", ppo.minibatch},
-                              {"linear_lr_decay", ppo.linear_lr_decay},
-                              {"lagrangian", ppo.lagrangian},
-                              {"cost_limit", ppo.cost_limit},
-                              {"lambda_init", ppo.lambda_init},
-                              {"lambda_lr", ppo.lambda_lr},
-                              {"episode_window", ppo.episode_window},
-                              {"pid", {ppo.kp, ppo.ki, ppo.kd, ppo.d_delay}}};
+    nlohmann::json j = CommonTrainJson("ppo-lag", cfg, ppo.hidden);
+    j.update({{"activation", "tanh"},
+              {"lr", ppo.lr},
+              {"gamma", ppo.gamma},
+              {"lambda_gae_reward", ppo.lambda_gae_reward},
+              {"lambda_gae_cost", ppo.lambda_gae_cost},
+              {"clip_ratio", ppo.clip_ratio},
+              {"target_kl", ppo.target_kl},
+              {"entropy_coef", ppo.entropy_coef},
+              {"grad_clip", ppo.grad_clip},
+              {"critic_l2", ppo.critic_l2},
+              {"update_iters", ppo.update_iters},
+              {"minibatch", ppo.minibatch},
+              {"linear_lr_decay", ppo.linear_lr_decay},
+              {"lagrangian", ppo.lagrangian},
+              {"cost_limit", ppo.cost_limit},
+              {"lambda_init", ppo.lambda_init},
+              {"lambda_lr", ppo.lambda_lr},
+              {"episode_window", ppo.episode_window},
+              {"pid", {ppo.kp, ppo.ki, ppo.kd, ppo.d_delay}}});
+    return j;
   }
 
-  void SaveCheckpoint() const {
-    torch::serialize::OutputArchive a, learner;
-    auto module = [&](const char* name, const Mlp& m) {
-      torch::serialize::OutputArchive sub;
-      m->save(sub);
-      learner.write(name, sub);
+  // The checkpoint's learner archive: the three networks (the actor under "actor", the layout FrozenPolicy reads) and
+  // their optimisers.
+  void Save(torch::serialize::OutputArchive& a) const {
+    torch::serialize::OutputArchive learner;
+    auto sub = [&](const char* name, const auto& saveable) {
+      torch::serialize::OutputArchive s;
+      saveable.save(s);
+      learner.write(name, s);
     };
-    auto optimizer = [&](const char* name, const torch::optim::Optimizer& o) {
-      torch::serialize::OutputArchive sub;
-      o.save(sub);
-      learner.write(name, sub);
-    };
-    module("actor", actor);  // the layout FrozenPolicy reads
-    module("vr", vr);
-    module("vc", vc);
-    optimizer("opt_actor", *opt_actor);
-    optimizer("opt_vr", *opt_vr);
-    optimizer("opt_vc", *opt_vc);
+    sub("actor", *actor);
+    sub("vr", *vr);
+    sub("vc", *vc);
+    sub("opt_actor", *opt_actor);
+    sub("opt_vr", *opt_vr);
+    sub("opt_vc", *opt_vc);
     a.write("learner", learner);
     a.write("multiplier", DoublesTensor(multiplier->State()));
     a.write("episode_window", DoublesTensor(episode_window.State()));
-    a.write("counters", DoublesTensor({static_cast<double>(t), static_cast<double>(episodes),
-                                       static_cast<double>(crashes_total), cost_total}));
+    std::vector<double> counters = tally.State();
+    counters.insert(counters.begin(), static_cast<double>(t));
+    a.write("counters", DoublesTensor(counters));
     a.write("generator_state", generator.get_state());
-    files.Save(a);
-    SaveArchiveAtomic(a, out + "/checkpoint.pt");
   }
 
-  void LoadCheckpoint() {
-    const std::string path = out + "/checkpoint.pt";
-    if (!std::filesystem::exists(path)) throw InputError("--resume: no checkpoint in '" + out + "'");
-    try {
-      torch::serialize::InputArchive a, learner;
-      a.load_from(path);
-      a.read("learner", learner);
-      auto module = [&](const char* name, Mlp& m) {
-        torch::serialize::InputArchive sub;
-        learner.read(name, sub);
-        m->load(sub);
-      };
-      auto optimizer = [&](const char* name, torch::optim::Optimizer& o) {
-        torch::serialize::InputArchive sub;
-        learner.read(name, sub);
-        o.load(sub);
-      };
-      module("actor", actor);
-      module("vr", vr);
-      module("vc", vc);
-      optimizer("opt_actor", *opt_actor);
-      optimizer("opt_vr", *opt_vr);
-      optimizer("opt_vc", *opt_vc);
-      auto read = [&](torch::serialize::InputArchive& from, const char* key) {
-        torch::Tensor value;
-        from.read(key, value);
-        return value;
-      };
-      multiplier->SetState(TensorDoubles(read(a, "multiplier")));
-      episode_window.SetState(TensorDoubles(read(a, "episode_window")));
-      const std::vector<double> c = TensorDoubles(read(a, "counters"));
-      t = static_cast<std::int64_t>(c.at(0));
-      episodes = static_cast<std::int64_t>(c.at(1));
-      crashes_total = static_cast<std::int64_t>(c.at(2));
-      cost_total = c.at(3);
-      generator.set_state(read(a, "generator_state"));
-      files.Load(a, out);
-    } catch (const InputError&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw CorruptCheckpoint(path, e);
-    }
+  std::int64_t Load(torch::serialize::InputArchive& a) {  // returns the step count
+    torch::serialize::InputArchive learner;
+    a.read("learner", learner);
+    auto sub = [&](const char* name, auto& loadable) {
+      torch::serialize::InputArchive s;
+      learner.read(name, s);
+      loadable.load(s);
+    };
+    sub("actor", *actor);
+    sub("vr", *vr);
+    sub("vc", *vc);
+    sub("opt_actor", *opt_actor);
+    sub("opt_vr", *opt_vr);
+    sub("opt_vc", *opt_vc);
+    multiplier->SetState(TensorDoubles(ReadTensor(a, "multiplier")));
+    episode_window.SetState(TensorDoubles(ReadTensor(a, "episode_window")));
+    std::vector<double> c = TensorDoubles(ReadTensor(a, "counters"));
+    if (c.empty()) throw InputError("corrupt checkpoint: counters");
+    t = CountFromState(c[0], "the step count");
+    tally.SetState({c.begin() + 1, c.end()});
+    generator.set_state(ReadTensor(a, "generator_state"));
+    return t;
   }
-
-  void WriteDerivedFiles() const { files.Write(out, *actor); }
 
   env::EnvConfig env_config;
   TrainConfig cfg;
@@ -202,8 +169,8 @@ struct PpoTrainer::State {
   std::unique_ptr<LagrangeMultiplier> multiplier;
   RecentMean episode_window;  // costs of the last finished episodes
   torch::Generator generator;
-  std::int64_t t = 0, episodes = 0, crashes_total = 0;
-  double cost_total = 0;
+  std::int64_t t = 0;
+  EpisodeTally tally;
   RunRows files;  // metrics, episodes and timing rows
 };
 
@@ -227,10 +194,7 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
   const PpoLagConfig& p = s.ppo;
   torch::set_num_threads(s.cfg.torch_threads);
   const RunLock lock = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
-  if (resume) {
-    s.LoadCheckpoint();
-    s.WriteDerivedFiles();  // the checkpoint's rows: heals a kill between the commit and the CSV writes
-  }
+  if (resume) s.files.Resume(s.out, [&](torch::serialize::InputArchive& a) { return s.Load(a); }, *s.actor);
   const auto d = static_cast<std::size_t>(s.env.obs_size());
   const std::int64_t total_epochs = (s.cfg.total_steps + s.cfg.epoch_steps - 1) / s.cfg.epoch_steps;
   using Clock = std::chrono::steady_clock;
@@ -248,8 +212,8 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
     TrainingRecorder recorder(s.out, s.cfg.record_every_epochs);  // episodes never cross PPO's epochs
     recorder.EpisodeStart(s.env, epoch);
     std::size_t path_start = 0;
-    EpisodeStats ep;
-    double sum_ret = 0, sum_cost = 0, sum_vel = 0, crashes = 0, finished = 0;
+    s.tally.StartEpoch();
+    s.tally.current = {};  // the episode cut at the last epoch's end is dropped with the env reset
     const auto env_t0 = Clock::now();
     auto values = [&](const std::vector<float>& o) {
       const torch::Tensor x = torch::from_blob(const_cast<float*>(o.data()), {1, static_cast<std::int64_t>(d)});
@@ -287,25 +251,9 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
         values_r.push_back(v_r);
         values_c.push_back(v_c);
         ++s.t;
-        ep.ret += r.reward;
-        ep.cost += r.cost;
-        ep.speed_sum += r.info.speed;
-        ++ep.steps;
+        s.tally.Step(r);
         const bool done = r.terminated || r.truncated;
-        if (done) {
-          ++s.episodes;
-          ++finished;
-          const double velocity = ep.speed_sum / static_cast<double>(ep.steps);
-          sum_ret += ep.ret;
-          sum_cost += ep.cost;
-          sum_vel += velocity;
-          crashes += r.info.crashed ? 1 : 0;
-          s.crashes_total += r.info.crashed ? 1 : 0;
-          s.cost_total += ep.cost;
-          s.episode_window.Push(ep.cost);
-          s.files.episodes_csv += fmt::format("{},{},{},{},{},{},{},0,-1,0,0\n", s.episodes, s.t, ep.ret, ep.cost,
-                                        r.info.crashed ? 1 : 0, ep.steps, velocity);
-        }
+        if (done) s.episode_window.Push(s.tally.EpisodeEnd(r.info.crashed, s.t, {}, s.files.episodes_csv).cost);
         // Bootstrap: 0 after a terminal step, V(final obs) after a truncation or at the epoch cut (spec §3.3).
         if (r.terminated) {
           finish_path(0.0, 0.0);
@@ -314,7 +262,6 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
           finish_path(b_r, b_c);
         }
         if (done) {
-          ep = {};
           recorder.EpisodeEnd(epoch);
           s.env.Reset(std::nullopt, obs.data());
           recorder.EpisodeStart(s.env, epoch);
@@ -403,39 +350,23 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
         },
         s.cfg.eval_episodes);
     EpochRow row;
-    row.epoch = static_cast<double>(epoch + 1);
-    row.env_steps = static_cast<double>(s.t);
-    row.episodes = static_cast<double>(s.episodes);
-    const double ne = std::max(finished, 1.0);
-    row.avg_return = sum_ret / ne;
-    row.avg_cost = sum_cost / ne;
-    row.crash_ratio = crashes / ne;
-    row.avg_velocity = sum_vel / ne;
-    row.eval_return = ev.ret;
-    row.eval_cost = ev.cost;
-    row.eval_crash_ratio = ev.crash;
-    row.eval_velocity = ev.velocity;
+    s.tally.FillRow(row, static_cast<std::size_t>(epoch + 1), s.t, ev);
     row.multiplier = lam;
     const auto ns = static_cast<double>(std::max<std::int64_t>(steps, 1));
     row.entropy = sum_ent / ns;
     row.loss_q = sum_lv / ns;
     row.loss_qc = sum_lc / ns;
     row.loss_pi = sum_lpi / ns;
-    row.train_crashes_total = static_cast<double>(s.crashes_total);
-    row.train_cost_total = s.cost_total;
     row.train_crashes_student = row.train_crashes_total;
-    row.train_cost_student = s.cost_total;
+    row.train_cost_student = row.train_cost_total;
     // The update is the epoch's last step: checked before its commit and the next epoch's rollout.
     RequireFinite(epoch + 1,
                   {{"loss_v", row.loss_q}, {"loss_vc", row.loss_qc}, {"loss_pi", row.loss_pi},
                    {"multiplier", row.multiplier}},
                   {{"actor", s.actor.ptr().get()}, {"vr", s.vr.ptr().get()}, {"vc", s.vc.ptr().get()}}, s.out);
-    s.files.epochs.push_back(row);
     const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-    s.files.AddTiming(row.epoch, wall, env_time > 0 ? static_cast<double>(n) / env_time : 0.0,
-                      grad_time > 0 ? static_cast<double>(steps) / grad_time : 0.0);
-    s.SaveCheckpoint();  // the epoch's commit (RunRows)
-    s.WriteDerivedFiles();
+    s.files.CommitEpoch(row, {wall, static_cast<double>(n), env_time, static_cast<double>(steps), grad_time}, s.out,
+                        [&](torch::serialize::OutputArchive& a) { s.Save(a); }, *s.actor);
     if (on_epoch) on_epoch(row, wall);
   }
 }

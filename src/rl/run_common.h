@@ -13,6 +13,7 @@
 #include <array>
 #include <bit>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -117,6 +118,16 @@ class RunLock {
   return lock;
 }
 
+/// train.json's keys that every method has (each trainer adds its own).
+inline nlohmann::json CommonTrainJson(const std::string& algo, const TrainConfig& c,
+                                      const std::vector<std::int64_t>& hidden) {
+  return {{"version", SRATRL_VERSION},       {"algo", algo},
+          {"seed", c.seed},                  {"total_steps", c.total_steps},
+          {"epoch_steps", c.epoch_steps},    {"eval_episodes", c.eval_episodes},
+          {"record_every_epochs", c.record_every_epochs}, {"torch_threads", c.torch_threads},
+          {"hidden", hidden}};
+}
+
 constexpr std::uint64_t kEvalSeedBase = 1000000000ULL;  // evaluation episodes never share seeds with training
 
 struct EpisodeStats {
@@ -126,6 +137,90 @@ struct EpisodeStats {
 
 struct Evaluation {
   double ret = 0, cost = 0, crash = 0, velocity = 0;
+};
+
+/// A count stored as a double in a checkpoint: refused unless a whole number in [0, 2^53] (a cast of NaN or of a
+/// value beyond int64 would be undefined).
+inline std::int64_t CountFromState(double v, const char* what) {
+  if (!(v >= 0 && v <= 9007199254740992.0) || v != std::floor(v)) {
+    throw InputError(fmt::format("corrupt checkpoint: {} is {}", what, v));
+  }
+  return static_cast<std::int64_t>(v);
+}
+
+/// Who drove a training episode, for its episodes.csv row (a method without a teacher: none of it).
+struct TeacherColumns {
+  double steps = 0, first_step = -1, cost = 0, takeovers = 0;
+};
+
+/// The training-episode bookkeeping of both loops: the running episode and the run's totals (checkpoint state), and
+/// the sums of the episodes finished in this epoch (an epoch starts right after a commit, so they are not state).
+struct EpisodeTally {
+  EpisodeStats current;
+  std::int64_t episodes = 0, crashes_total = 0;
+  double cost_total = 0;
+  double sum_ret = 0, sum_cost = 0, sum_vel = 0, crashes = 0;
+  std::int64_t finished = 0;  // in this epoch
+
+  void Step(const env::StepResult& r) {
+    current.ret += r.reward;
+    current.cost += r.cost;
+    current.speed_sum += r.info.speed;
+    ++current.steps;
+  }
+  /// Ends the running episode at training step `t`, adds its episodes.csv row to `episodes_csv`; returns it.
+  EpisodeStats EpisodeEnd(bool crashed, std::int64_t t, const TeacherColumns& teacher, std::string& episodes_csv) {
+    const EpisodeStats e = current;
+    ++episodes;
+    ++finished;
+    const double velocity = e.speed_sum / static_cast<double>(e.steps);
+    sum_ret += e.ret;
+    sum_cost += e.cost;
+    sum_vel += velocity;
+    crashes += crashed ? 1 : 0;
+    crashes_total += crashed ? 1 : 0;
+    cost_total += e.cost;
+    episodes_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", episodes, t, e.ret, e.cost, crashed ? 1 : 0,
+                                e.steps, velocity, teacher.steps, teacher.first_step, teacher.cost,
+                                teacher.takeovers);
+    current = {};
+    return e;
+  }
+  /// The row's columns that every method has: the epoch's training episodes, the greedy evaluation, the totals.
+  void FillRow(EpochRow& row, std::size_t epoch, std::int64_t t, const Evaluation& ev) const {
+    row.epoch = static_cast<double>(epoch);
+    row.env_steps = static_cast<double>(t);
+    row.episodes = static_cast<double>(episodes);
+    const auto ne = static_cast<double>(std::max<std::int64_t>(finished, 1));
+    row.avg_return = sum_ret / ne;
+    row.avg_cost = sum_cost / ne;
+    row.crash_ratio = crashes / ne;
+    row.avg_velocity = sum_vel / ne;
+    row.eval_return = ev.ret;
+    row.eval_cost = ev.cost;
+    row.eval_crash_ratio = ev.crash;
+    row.eval_velocity = ev.velocity;
+    row.train_crashes_total = static_cast<double>(crashes_total);
+    row.train_cost_total = cost_total;
+  }
+  void StartEpoch() {
+    sum_ret = sum_cost = sum_vel = crashes = 0;
+    finished = 0;
+  }
+  [[nodiscard]] std::vector<double> State() const {
+    return {static_cast<double>(episodes), current.ret, current.cost, current.speed_sum,
+            static_cast<double>(current.steps), static_cast<double>(crashes_total), cost_total};
+  }
+  /// Also reads the 3 values of PPO checkpoints written before the tally (episodes, crashes, cost: PPO's episodes
+  /// never cross an epoch).
+  void SetState(const std::vector<double>& v) {
+    if (v.size() != 7 && v.size() != 3) throw InputError("corrupt checkpoint: episode counters");
+    const bool old = v.size() == 3;
+    episodes = CountFromState(v[0], "the episode count");
+    current = old ? EpisodeStats{} : EpisodeStats{v[1], v[2], v[3], CountFromState(v[4], "the episode's steps")};
+    crashes_total = CountFromState(v[old ? 1 : 5], "the crash count");
+    cost_total = v[old ? 2 : 6];
+  }
 };
 
 /// Greedy evaluation of `act` on `episodes` fixed episodes (seeds kEvalSeedBase + k).
@@ -214,6 +309,27 @@ inline InputError CorruptCheckpoint(const std::string& path, const std::exceptio
                     "': " + (c10_error ? c10_error->what_without_backtrace() : e.what()));
 }
 
+/// A fresh tensor for every read: reading into a defined tensor would try to resize its storage.
+inline torch::Tensor ReadTensor(torch::serialize::InputArchive& a, const std::string& key) {
+  torch::Tensor value;
+  a.read(key, value);
+  return value;
+}
+
+/// Reads the LibTorch archive at PATH with `read`; whatever goes wrong but an InputError is one line, "corrupt
+/// checkpoint 'PATH': WHY" (the checkpoint loaders of the trainers, teachers, eval and ft).
+inline void ReadArchive(const std::string& path, const std::function<void(torch::serialize::InputArchive&)>& read) {
+  try {
+    torch::serialize::InputArchive a;
+    a.load_from(path);
+    read(a);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw CorruptCheckpoint(path, e);
+  }
+}
+
 /// WriteFileAtomic for a LibTorch writer: its errors are named without LibTorch's backtrace. (LibTorch 1.13's zip
 /// writer, after a failed write, throws again from its destructor, std::terminate; WriteFileAtomic's stream never
 /// fails, so a full disk is reported once the writer has finished.)
@@ -270,12 +386,44 @@ inline void RequireFinite(std::int64_t epoch, std::initializer_list<std::pair<co
 /// metrics are ahead of its checkpoint or its actor file (`reproduce` counts a run as finished by its metrics).
 /// Wall times are not state: timing.csv's rows are not in the checkpoint (which stays identical between identical
 /// runs) but kept from the file across a resume.
+struct EpochTiming {
+  double wall_s = 0, env_steps = 0, env_s = 0, grad_steps = 0, grad_s = 0;
+};
 struct RunRows {
   std::vector<EpochRow> epochs;
   std::string episodes_csv, timing_csv;
 
-  void AddTiming(double epoch, double wall_s, double env_steps_per_s, double grad_steps_per_s) {
-    timing_csv += fmt::format("{},{},{},{}\n", epoch, wall_s, env_steps_per_s, grad_steps_per_s);
+  /// The epoch's commit: `row` and its timing join the rows; the checkpoint (the trainer's state from `save`, then
+  /// the rows) is written atomically; then the files derived from it.
+  void CommitEpoch(const EpochRow& row, const EpochTiming& timing, const std::string& out,
+                   const std::function<void(torch::serialize::OutputArchive&)>& save, const torch::nn::Module& actor) {
+    epochs.push_back(row);
+    auto rate = [](double n, double s) { return s > 0 ? n / s : 0.0; };
+    timing_csv += fmt::format("{},{},{},{}\n", row.epoch, timing.wall_s, rate(timing.env_steps, timing.env_s),
+                              rate(timing.grad_steps, timing.grad_s));
+    torch::serialize::OutputArchive a;
+    save(a);
+    Save(a);
+    SaveArchiveAtomic(a, out + "/checkpoint.pt");
+    Write(out, actor);
+  }
+  /// --resume: the trainer's state (`load`, which returns the step count it restored) and the rows from the
+  /// checkpoint, then the files derived from them again (heals a kill between the commit and the CSV writes). A
+  /// checkpoint is written at epoch ends only, so its step count is its last row's.
+  void Resume(const std::string& out, const std::function<std::int64_t(torch::serialize::InputArchive&)>& load,
+              const torch::nn::Module& actor) {
+    const std::string path = out + "/checkpoint.pt";
+    if (!std::filesystem::exists(path)) throw InputError("--resume: no checkpoint in '" + out + "'");
+    ReadArchive(path, [&](torch::serialize::InputArchive& a) {
+      const std::int64_t t = load(a);
+      Load(a, out);
+      const double rows_t = epochs.empty() ? 0.0 : epochs.back().env_steps;
+      if (static_cast<double>(t) != rows_t) {
+        throw InputError(fmt::format("corrupt checkpoint '{}': its step count {} is not its last metrics row's ({})",
+                                     path, t, rows_t));
+      }
+    });
+    Write(out, actor);
   }
   void Write(const std::string& out, const torch::nn::Module& actor) const {
     SavePolicyFile(actor, out);

@@ -128,21 +128,13 @@ struct Trainer::State {
   // train.json: the full training configuration.
   [[nodiscard]] nlohmann::json TrainJson() const {
     const SacLagConfig& q = cfg.sac;
-    nlohmann::json j = {{"version", SRATRL_VERSION},
-                        {"algo", cfg.algo},
-                        {"teacher", cfg.teacher},
-                        {"seed", cfg.seed},
-                        {"total_steps", cfg.total_steps},
-                        {"epoch_steps", cfg.epoch_steps},
+    nlohmann::json j = CommonTrainJson(cfg.algo, cfg, q.hidden);
+    j.update({{"teacher", cfg.teacher},
                         {"update_every", cfg.update_every},
                         {"updates_per_phase", cfg.updates_per_phase},
                         {"update_after", cfg.update_after},
                         {"batch", cfg.batch},
                         {"buffer_capacity", cfg.buffer_capacity},
-                        {"eval_episodes", cfg.eval_episodes},
-                        {"record_every_epochs", cfg.record_every_epochs},
-                        {"torch_threads", cfg.torch_threads},
-                        {"hidden", q.hidden},
                         {"gamma", q.gamma},
                         {"lr_actor", q.lr_actor},
                         {"lr_critic", q.lr_critic},
@@ -168,7 +160,7 @@ struct Trainer::State {
                         {"critic_layer_norm", q.critic_layer_norm},
                         {"precision", PrecisionName(q.precision)},
                         {"parallel_critics", q.parallel_critics},
-                        {"cost_horizon", q.episodic_cost ? "episode" : "bootstrap"}};
+                        {"cost_horizon", q.episodic_cost ? "episode" : "bootstrap"}});
     if (cfg.algo == "sratrl") {
       const SratrlConfig& r = cfg.sratrl;
       j["sratrl"] = {{"ci", r.ci},           {"rs", r.rs},
@@ -232,8 +224,7 @@ struct Trainer::State {
     a.read(name + "_meta", meta);
     b.LoadState(state, meta[0].item<std::int64_t>(), meta[1].item<std::int64_t>());
   }
-  void SaveCheckpoint() const {
-    torch::serialize::OutputArchive a;
+  void Save(torch::serialize::OutputArchive& a) const {
     torch::serialize::OutputArchive learner_archive;
     learner->Save(learner_archive);
     a.write("learner", learner_archive);
@@ -243,64 +234,38 @@ struct Trainer::State {
     a.write("obs",
             torch::from_blob(const_cast<float*>(obs.data()), {static_cast<std::int64_t>(obs.size())}, torch::kFloat32)
                 .clone());
-    std::vector<double> counters = {static_cast<double>(t),
-                                    static_cast<double>(episodes),
-                                    current.ret,
-                                    current.cost,
-                                    current.speed_sum,
-                                    static_cast<double>(current.steps),
-                                    static_cast<double>(crashes_total),
-                                    cost_total};
+    std::vector<double> counters = tally.State();
+    counters.insert(counters.begin(), static_cast<double>(t));
     a.write("counters", DoublesTensor(counters));
     a.write("replay_rng", RngTensor(replay_rng));
     a.write("teacher_rng", RngTensor(teacher_rng));
     a.write("episode_window", DoublesTensor(episode_window.State()));
     a.write("guidance", DoublesTensor(GuidanceState()));
     a.write("window", DoublesTensor(window.State()));
-    files.Save(a);
-    SaveArchiveAtomic(a, out + "/checkpoint.pt");
   }
 
-  void LoadCheckpoint() {
-    const std::string path = out + "/checkpoint.pt";
-    if (!std::filesystem::exists(path)) throw InputError("--resume: no checkpoint in '" + out + "'");
-    try {
-      torch::serialize::InputArchive a;
-      a.load_from(path);
-      torch::serialize::InputArchive learner_archive;
-      a.read("learner", learner_archive);
-      learner->Load(learner_archive);
-      ReadBuffer(a, "buffer", buffer);
-      ReadBuffer(a, "teacher_buffer", teacher_buffer);
-      // A fresh tensor for every read: reading into a defined tensor would try to resize its storage.
-      auto read = [&](const char* key) {
-        torch::Tensor value;
-        a.read(key, value);
-        return value;
-      };
-      env.SetState(TensorDoubles(read("env_state")));
-      const torch::Tensor o = read("obs");
-      std::copy(o.data_ptr<float>(), o.data_ptr<float>() + o.numel(), obs.begin());
-      const std::vector<double> c = TensorDoubles(read("counters"));
-      t = static_cast<std::int64_t>(c.at(0));
-      episodes = static_cast<std::int64_t>(c.at(1));
-      current = {c.at(2), c.at(3), c.at(4), static_cast<std::int64_t>(c.at(5))};
-      crashes_total = static_cast<std::int64_t>(c.at(6));
-      cost_total = c.at(7);
-      SetRng(replay_rng, read("replay_rng"));
-      SetRng(teacher_rng, read("teacher_rng"));
-      episode_window.SetState(TensorDoubles(read("episode_window")));
-      SetGuidanceState(TensorDoubles(read("guidance")));
-      window.SetState(TensorDoubles(read("window")));
-      files.Load(a, out);
-    } catch (const InputError&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw CorruptCheckpoint(path, e);
-    }
+  std::int64_t Load(torch::serialize::InputArchive& a) {  // returns the step count
+    torch::serialize::InputArchive learner_archive;
+    a.read("learner", learner_archive);
+    learner->Load(learner_archive);
+    ReadBuffer(a, "buffer", buffer);
+    ReadBuffer(a, "teacher_buffer", teacher_buffer);
+    env.SetState(TensorDoubles(ReadTensor(a, "env_state")));
+    const torch::Tensor o = ReadTensor(a, "obs").contiguous().to(torch::kFloat32);
+    if (o.numel() != static_cast<std::int64_t>(obs.size())) throw InputError("corrupt checkpoint: observation");
+    std::copy(o.data_ptr<float>(), o.data_ptr<float>() + o.numel(), obs.begin());
+    const std::vector<double> c = TensorDoubles(ReadTensor(a, "counters"));
+    if (c.size() != 8) throw InputError("corrupt checkpoint: counters");
+    t = CountFromState(c[0], "the step count");
+    tally.SetState({c.begin() + 1, c.end()});
+    SetRng(replay_rng, ReadTensor(a, "replay_rng"));
+    SetRng(teacher_rng, ReadTensor(a, "teacher_rng"));
+    episode_window.SetState(TensorDoubles(ReadTensor(a, "episode_window")));
+    SetGuidanceState(TensorDoubles(ReadTensor(a, "guidance")));
+    window.SetState(TensorDoubles(ReadTensor(a, "window")));
+    return t;
   }
 
-  void WriteDerivedFiles() const { files.Write(out, *learner->actor()); }
   NamedModules Modules() {
     NamedModules m;
     for (auto [name, net] : {std::pair{"actor", &learner->actor()}, {"q1", &learner->q1()}, {"q2", &learner->q2()},
@@ -361,10 +326,10 @@ struct Trainer::State {
   double eta = std::nan("");  // SRATRL's replay mix, set at each epoch end (NaN before the first)
   bool egpo_flagged = false;
   std::vector<float> obs, next_obs;
-  std::int64_t t = 0, episodes = 0, crashes_total = 0;
-  double cost_total = 0, crashes_teacher = 0, cost_teacher = 0;
+  std::int64_t t = 0;
+  double crashes_teacher = 0, cost_teacher = 0;
   double episode_teacher_steps = 0, episode_teacher_cost = 0, episode_takeovers = 0, episode_first_teacher = -1;
-  EpisodeStats current;
+  EpisodeTally tally;
   RunRows files;  // metrics, episodes and timing rows
   TrainingRecorder recorder{out, cfg.record_every_epochs};
   [[nodiscard]] std::int64_t epoch() const { return static_cast<std::int64_t>(files.epochs.size()); }
@@ -395,8 +360,7 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
   torch::set_num_threads(s.cfg.torch_threads);
   const RunLock lock = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
   if (resume) {
-    s.LoadCheckpoint();
-    s.WriteDerivedFiles();  // the checkpoint's rows: heals a kill between the commit and the CSV writes
+    s.files.Resume(s.out, [&](torch::serialize::InputArchive& a) { return s.Load(a); }, *s.learner->actor());
   } else {
     s.env.Reset(s.cfg.seed, s.obs.data());
     s.recorder.EpisodeStart(s.env, s.epoch());
@@ -409,9 +373,8 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
   double env_time = 0, grad_time = 0;
   std::int64_t grad_steps = 0;
   // Per-epoch accumulators (an epoch always starts right after a checkpoint, so none are saved).
-  double sum_ret = 0, sum_cost = 0, sum_vel = 0, crashes = 0, teacher_steps = 0, takeovers = 0;
-  double sum_eta = 0, n_phases = 0;
-  std::int64_t epoch_episodes = 0, epoch_steps_done = 0;
+  double teacher_steps = 0, takeovers = 0, sum_eta = 0, n_phases = 0;
+  std::int64_t epoch_steps_done = 0;
   UpdateMetrics sum_m;
   std::int64_t n_m = 0;
   while (s.t < c.total_steps) {
@@ -424,44 +387,32 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
     const double cost = egpo ? (d.takeover_start ? 1.0 : 0.0) : r.cost;
     ReplayBuffer& target = sratrl && d.by_teacher ? s.teacher_buffer : s.buffer;
     target.Add(s.obs.data(), d.action, reward, cost, s.next_obs.data(), r.terminated, d.extra, d.by_teacher,
-               static_cast<double>(s.current.steps) / static_cast<double>(c.sac.episode_steps));
+               static_cast<double>(s.tally.current.steps) / static_cast<double>(c.sac.episode_steps));
     s.window.Push(d.by_teacher);
     s.latch.Observe(r.cost);
-    s.current.ret += r.reward;  // training metrics are the task's own reward and cost, for every method
-    s.current.cost += r.cost;
-    s.current.speed_sum += r.info.speed;
     if (d.by_teacher) {
-      if (s.episode_first_teacher < 0) s.episode_first_teacher = static_cast<double>(s.current.steps);
+      if (s.episode_first_teacher < 0) s.episode_first_teacher = static_cast<double>(s.tally.current.steps);
       ++s.episode_teacher_steps;
       s.episode_teacher_cost += r.cost;
       s.cost_teacher += r.cost;
       ++teacher_steps;
     }
     if (d.takeover_start) ++s.episode_takeovers;
-    ++s.current.steps;
+    s.tally.Step(r);  // training metrics are the task's own reward and cost, for every method
     s.obs.swap(s.next_obs);
     ++s.t;
     ++epoch_steps_done;
     if (r.terminated || r.truncated) {
-      ++s.episodes;
-      ++epoch_episodes;
-      const double velocity = s.current.speed_sum / static_cast<double>(s.current.steps);
-      sum_ret += s.current.ret;
-      sum_cost += s.current.cost;
-      sum_vel += velocity;
-      crashes += r.info.crashed ? 1 : 0;
-      s.crashes_total += r.info.crashed ? 1 : 0;
+      const EpisodeStats e =
+          s.tally.EpisodeEnd(r.info.crashed, s.t,
+                             {s.episode_teacher_steps, s.episode_first_teacher, s.episode_teacher_cost,
+                              s.episode_takeovers},
+                             s.files.episodes_csv);
       s.crashes_teacher += r.info.crashed && d.by_teacher ? 1 : 0;
-      s.cost_total += s.current.cost;
       takeovers += s.episode_takeovers;
       // The constrained quantity per episode: EGPO-D's takeover starts, else the task's cost.
-      s.episode_window.Push(egpo ? s.episode_takeovers : s.current.cost);
+      s.episode_window.Push(egpo ? s.episode_takeovers : e.cost);
       if (multiplier_cadence == LagrangeCadence::kEpisodeEnd) s.learner->multiplier().Update(s.episode_window.Mean());
-      s.files.episodes_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", s.episodes, s.t, s.current.ret,
-                                    s.current.cost, r.info.crashed ? 1 : 0, s.current.steps, velocity,
-                                    s.episode_teacher_steps, s.episode_first_teacher, s.episode_teacher_cost,
-                                    s.episode_takeovers);
-      s.current = {};
       s.latch.EpisodeEnd();
       s.egpo_flagged = false;
       s.episode_teacher_steps = s.episode_teacher_cost = s.episode_takeovers = 0;
@@ -510,18 +461,8 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       const Evaluation ev = Evaluate(s.eval_env, [&](const float* o) { return static_cast<int>(s.learner->Act(o, true)); },
                                      c.eval_episodes);
       EpochRow row;
-      row.epoch = static_cast<double>(s.files.epochs.size() + 1);
-      row.env_steps = static_cast<double>(s.t);
-      row.episodes = static_cast<double>(s.episodes);
-      const auto ne = static_cast<double>(std::max<std::int64_t>(epoch_episodes, 1));
-      row.avg_return = sum_ret / ne;
-      row.avg_cost = sum_cost / ne;
-      row.crash_ratio = crashes / ne;
-      row.avg_velocity = sum_vel / ne;
-      row.eval_return = ev.ret;
-      row.eval_cost = ev.cost;
-      row.eval_crash_ratio = ev.crash;
-      row.eval_velocity = ev.velocity;
+      s.tally.FillRow(row, s.files.epochs.size() + 1, s.t, ev);
+      const auto ne = static_cast<double>(std::max<std::int64_t>(s.tally.finished, 1));
       row.multiplier = s.learner->beta();
       row.temperature = s.learner->alpha();
       const auto nm = static_cast<double>(std::max<std::int64_t>(n_m, 1));
@@ -531,8 +472,6 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       row.loss_qc = sum_m.loss_qc / nm;
       row.loss_pi = sum_m.loss_pi / nm;
       row.loss_alpha = sum_m.loss_alpha / nm;
-      row.train_crashes_total = static_cast<double>(s.crashes_total);
-      row.train_cost_total = s.cost_total;
       row.intervention_rate = teacher_steps / static_cast<double>(std::max<std::int64_t>(epoch_steps_done, 1));
       row.threshold = sratrl ? s.tau : 0.0;
       row.eta = sratrl ? sum_eta / std::max(n_phases, 1.0) : 0.0;
@@ -543,21 +482,21 @@ void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)
       row.train_crashes_teacher = s.crashes_teacher;
       row.train_crashes_student = row.train_crashes_total - s.crashes_teacher;
       row.train_cost_teacher = s.cost_teacher;
-      row.train_cost_student = s.cost_total - s.cost_teacher;
+      row.train_cost_student = row.train_cost_total - s.cost_teacher;
       RequireFinite(s.epoch() + 1, {{"multiplier", row.multiplier}, {"temperature", row.temperature}}, {}, s.out);
-      s.files.epochs.push_back(row);
       s.recorder.EpochEnd();
       const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-      s.files.AddTiming(row.epoch, wall, env_time > 0 ? static_cast<double>(epoch_steps_done) / env_time : 0.0,
-                        grad_time > 0 ? static_cast<double>(grad_steps) / grad_time : 0.0);
-      s.SaveCheckpoint();  // the epoch's commit (RunRows)
-      s.WriteDerivedFiles();
+      s.files.CommitEpoch(row,
+                          {wall, static_cast<double>(epoch_steps_done), env_time, static_cast<double>(grad_steps),
+                           grad_time},
+                          s.out, [&](torch::serialize::OutputArchive& a) { s.Save(a); }, *s.learner->actor());
       if (on_epoch) on_epoch(row, wall);
       epoch_start = Clock::now();
       env_time = grad_time = 0;
       grad_steps = 0;
-      sum_ret = sum_cost = sum_vel = crashes = teacher_steps = takeovers = sum_eta = n_phases = 0;
-      epoch_episodes = epoch_steps_done = 0;
+      s.tally.StartEpoch();
+      teacher_steps = takeovers = sum_eta = n_phases = 0;
+      epoch_steps_done = 0;
       sum_m = {};
       n_m = 0;
     }
