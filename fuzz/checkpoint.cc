@@ -1,16 +1,25 @@
 // The checkpoint loaders (LibTorch archives): a SAC-Lag and a PPO-Lag run of a few steps are trained once per
-// process into a temporary folder; each input then replaces one file of one run, chosen by its first byte:
+// process into a temporary folder; each input then replaces one file of one run, chosen by its first byte (% 4):
 //   0 actor.pt of the SAC run   -> FrozenPolicy (what eval, export, bound and teachers load), then one action
 //   1 checkpoint.pt of the SAC run, without actor.pt -> FrozenPolicy from the checkpoint, and LoadLearner (ft)
 //   2 checkpoint.pt of the SAC run  -> Trainer::Run(resume) (the run is finished: nothing is trained)
 //   3 checkpoint.pt of the PPO run  -> PpoTrainer::Run(resume), and FrozenPolicy (a PPO actor, tanh)
-// SRATRL_FUZZ_SEEDS=DIR writes the real files as seed inputs (with their first byte) and exits.
+// Bit 2 of the first byte picks the encoding of the rest: the file's bytes, or the records of its zip archive
+// (u16 name length, name, u32 data length, data; written as a valid archive by LibTorch's own writer) — the zip
+// reader checks each record's CRC, so only the second form lets mutations reach the pickles, the TorchScript code
+// and the tensor data behind it. SRATRL_FUZZ_SEEDS=DIR writes the real files in both forms as seeds and exits.
 #include <unistd.h>
 
 #include <cstdlib>
+#include <cstring>
+#include <optional>
+#include <sstream>
+#include <unordered_set>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+
+#include <caffe2/serialize/inline_container.h>
 
 #include "harness.h"
 #include "sratrl/core/atomic_file.h"
@@ -88,6 +97,52 @@ const Runs& TheRuns() {
   return runs;
 }
 
+// A zip archive as records (the harness's second encoding), and back. Records LibTorch's writer refuses (a name
+// twice, the version it writes itself) make the input unusable: nullopt.
+std::string ToRecords(const std::string& zip) {
+  std::istringstream in(zip);
+  caffe2::serialize::PyTorchStreamReader reader(std::make_unique<caffe2::serialize::IStreamAdapter>(&in));
+  std::string out;
+  for (const std::string& name : reader.getAllRecords()) {
+    auto [data, size] = reader.getRecord(name);
+    const auto n = static_cast<std::uint16_t>(name.size());
+    const auto m = static_cast<std::uint32_t>(size);
+    out.append(reinterpret_cast<const char*>(&n), 2).append(name);
+    out.append(reinterpret_cast<const char*>(&m), 4).append(static_cast<const char*>(data.get()), size);
+  }
+  return out;
+}
+
+std::optional<std::string> FromRecords(const std::string& records) {
+  std::string zip;
+  try {
+    caffe2::serialize::PyTorchStreamWriter writer([&](const void* p, std::size_t n) {
+      zip.append(static_cast<const char*>(p), n);
+      return n;
+    });
+    std::unordered_set<std::string> names;
+    std::size_t at = 0;
+    while (at + 2 <= records.size()) {
+      std::uint16_t n = 0;
+      std::memcpy(&n, records.data() + at, 2);
+      at += 2;
+      const std::string name = records.substr(at, n);
+      at = std::min(at + n, records.size());
+      std::uint32_t m = 0;
+      if (at + 4 <= records.size()) std::memcpy(&m, records.data() + at, 4);
+      at = std::min(at + 4, records.size());
+      const std::string data = records.substr(at, m);
+      at = std::min(at + static_cast<std::size_t>(m), records.size());
+      if (name.empty() || name == "version" || !names.insert(name).second) continue;
+      writer.writeRecord(name, data.data(), data.size());
+    }
+    writer.writeEndOfFile();
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  return zip;
+}
+
 void Put(const fs::path& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 // A resumed run that trains the steps a corrupt checkpoint left may stop with DivergedError (exit 4, one line).
@@ -113,10 +168,18 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const Runs& r = TheRuns();
   if (const char* dir = std::getenv("SRATRL_FUZZ_SEEDS")) {
     fs::create_directories(dir);
-    Put(fs::path(dir) / "sac_actor", std::string(1, '\0') + r.sac_actor);
-    Put(fs::path(dir) / "sac_checkpoint_policy", std::string(1, '\1') + r.sac_checkpoint);
-    Put(fs::path(dir) / "sac_checkpoint_resume", std::string(1, '\2') + r.sac_checkpoint);
-    Put(fs::path(dir) / "ppo_checkpoint_resume", std::string(1, '\3') + r.ppo_checkpoint);
+    const char* names[] = {"sac_actor", "sac_checkpoint_policy", "sac_checkpoint_resume", "ppo_checkpoint_resume"};
+    const std::string* files[] = {&r.sac_actor, &r.sac_checkpoint, &r.sac_checkpoint, &r.ppo_checkpoint};
+    for (std::size_t k = 0; k < 4; ++k) {
+      const std::string name = names[k];
+      Put(fs::path(dir) / name, std::string(1, static_cast<char>(k)) + *files[k]);
+      const std::string records = ToRecords(*files[k]);
+      Put(fs::path(dir) / (name + "_records"), std::string(1, static_cast<char>(k | 4)) + records);
+      // The records form must give back a loadable archive, or its mutations would test nothing.
+      std::istringstream zip(FromRecords(records).value());
+      torch::serialize::InputArchive archive;
+      archive.load_from(zip);
+    }
     std::exit(0);
   }
   return 0;
@@ -125,7 +188,12 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const Runs& r = TheRuns();
-  const std::string bytes = sratrl::fuzz::Text(data + 1, size - 1);
+  std::string bytes = sratrl::fuzz::Text(data + 1, size - 1);
+  if ((data[0] & 4) != 0) {
+    std::optional<std::string> zip = FromRecords(bytes);
+    if (!zip) return 0;
+    bytes = std::move(*zip);
+  }
   switch (data[0] % 4) {
     case 0:
       Put(r.sac / "actor.pt", bytes);

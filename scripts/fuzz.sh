@@ -6,15 +6,23 @@
 # report, leak, timeout, uncaught exception), with the input saved under BUILD/fuzz-artifacts/.
 # SEED (default 0: libFuzzer picks one) fixes the mutation sequence, so that a finding of a short run (CI's, with
 # SEED=1) comes back when the same command is run on the same commit.
-#   scripts/fuzz.sh [SECONDS] [HARNESS...]      environment: BUILD (build-fuzz), SHARED (../shared), JOBS, SEED
+# The checkpoint harness needs LibTorch and is built by its own preset (`cmake --preset fuzz-torch && cmake --build
+# --preset fuzz-torch`, TORCH_BUILD); it runs when named, or with the others when its binary exists.
+#   scripts/fuzz.sh [SECONDS] [HARNESS...]      environment: BUILD (build-fuzz), TORCH_BUILD (build-fuzz-torch),
+#                                               SHARED (../shared), JOBS, SEED
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECS=${1:-30}
 shift || true
 BUILD=${BUILD:-build-fuzz}
+TORCH_BUILD=${TORCH_BUILD:-build-fuzz-torch}
 SHARED=${SHARED:-../shared}
 HARNESSES=("$@")
-((${#HARNESSES[@]})) || HARNESSES=(env_config override episode_json reference_json commonroad ngsim_raw run_files)
+if ((${#HARNESSES[@]} == 0)); then
+  HARNESSES=(env_config override episode_json reference_json commonroad ngsim_raw run_files)
+  [[ -x $TORCH_BUILD/fuzz/fuzz_checkpoint ]] && HARNESSES+=(checkpoint)
+fi
+binary() { [[ $1 == checkpoint ]] && echo "$TORCH_BUILD/fuzz/fuzz_$1" || echo "$BUILD/fuzz/fuzz_$1"; }
 CORPUS=$BUILD/fuzz-corpus
 ART=$BUILD/fuzz-artifacts
 mkdir -p "$ART"
@@ -61,6 +69,11 @@ mkdir -p "$CORPUS/run_files"
   head -n 6 docs/results/ngsim/runs/sratrl_s0/eval_ngsim.csv; printf '\n@@\n'; cat docs/results/theorem1/sratrl_s0_bound.json
 } > "$CORPUS/run_files/sratrl_s0.txt"
 
+# Checkpoints: the harness trains its own tiny SAC-Lag and PPO-Lag runs and writes their files as seeds.
+for h in "${HARNESSES[@]}"; do
+  [[ $h == checkpoint ]] && SRATRL_FUZZ_SEEDS=$CORPUS/checkpoint "$(binary checkpoint)" > /dev/null 2>&1
+done
+
 # Every input that once found a bug (the CTest regression inputs) seeds its harness too.
 for h in "${HARNESSES[@]}"; do seed "$h" tests/fuzz-regressions/"$h"/*; done
 export ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-/usr/lib/llvm-16/bin/llvm-symbolizer}
@@ -71,15 +84,18 @@ printf 'harness\tseconds\texecutions\texec/s\tcoverage\tfeatures\tcorpus\tresult
 for h in "${HARNESSES[@]}"; do
   log=$BUILD/fuzz-$h.log
   max_len=8192
-  [[ $h == reference_json || $h == commonroad ]] && max_len=262144
+  [[ $h == reference_json || $h == commonroad || $h == checkpoint ]] && max_len=262144
+  extra=()  # the checkpoint harness has no coverage feedback (GCC): keep mutating its real seeds
+  [[ $h == checkpoint ]] && extra=(-keep_seed=1)
   set +e
-  "$BUILD/fuzz/fuzz_$h" "$CORPUS/$h" -max_total_time="$SECS" -max_len="$max_len" -timeout=20 -rss_limit_mb=3072 \
-    -print_final_stats=1 -seed="${SEED:-0}" -artifact_prefix="$ART/$h-" ${JOBS:+-jobs=$JOBS -workers=$JOBS} > "$log" 2>&1
+  "$(binary "$h")" "$CORPUS/$h" -max_total_time="$SECS" -max_len="$max_len" -timeout=20 -rss_limit_mb=3072 \
+    -print_final_stats=1 -seed="${SEED:-0}" -artifact_prefix="$ART/$h-" "${extra[@]}" ${JOBS:+-jobs=$JOBS -workers=$JOBS} > "$log" 2>&1
   rc=$?
   set -e
-  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*')
-  ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*')
+  # (|| true: a harness without coverage feedback, the checkpoint one, prints no cov/ft)
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || true)
+  ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || true)
   corpus=$(ls "$CORPUS/$h" | wc -l)
   result=ok
   if ((rc != 0)); then

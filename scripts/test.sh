@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test command: install dependencies, build, run the whole CTest suite, the build without LibTorch (also under
-# ASan + UBSan and under TSan), and the fuzz harnesses for a short time each.
+# ASan + UBSan and under TSan), and the fuzz harnesses (the checkpoint loaders' too) for a short time each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -18,4 +18,6 @@ done
 # Every parser of outside input under libFuzzer + ASan + UBSan, a short fixed time each (docs/reliability.md).
 cmake --preset fuzz > /dev/null
 cmake --build build-fuzz -j"$(nproc)" > build-fuzz.log 2>&1 || { tail -30 build-fuzz.log; exit 1; }
+cmake --preset fuzz-torch > /dev/null  # the checkpoint loaders (GCC: LibTorch's headers and clang, fuzz/CMakeLists.txt)
+cmake --build --preset fuzz-torch -j"$(nproc)" > build-fuzz-torch.log 2>&1 || { tail -30 build-fuzz-torch.log; exit 1; }
 SEED=${SEED:-1} bash scripts/fuzz.sh "${FUZZ_SECONDS:-20}"

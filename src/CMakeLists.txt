@@ -47,7 +47,7 @@ target_compile_options(sratrl_experiments PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-
 # rl: the only layer that links LibTorch.
 if(SRATRL_WITH_TORCH)
   add_library(sratrl_rl rl/networks.cc rl/flat_params.cc rl/replay_buffer.cc rl/sac_lag.cc rl/guidance.cc rl/trainer.cc rl/ppo_lag.cc
-    rl/policy_io.cc rl/lagrange.cc rl/bound.cc)
+    rl/policy_io.cc rl/lagrange.cc rl/archive_check.cc rl/bound.cc)
   add_library(sratrl::rl ALIAS sratrl_rl)
   target_link_libraries(sratrl_rl PUBLIC sratrl_env torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
   sratrl_target_options(sratrl_rl)

@@ -51,6 +51,7 @@ if(SRATRL_WITH_TORCH)
   sratrl_add_test(rl_teacher_methods_test SOURCES rl/teacher_methods_test.cc
     LIBS sratrl::rl nlohmann_json::nlohmann_json LABELS learning)
   sratrl_add_test(rl_bound_test SOURCES rl/bound_test.cc LIBS sratrl::rl LABELS learning)
+  sratrl_add_test(rl_archive_check_test SOURCES rl/archive_check_test.cc LIBS sratrl::rl LABELS learning)
   # Real processes SIGKILLed and resumed: the CLI is the process under test.
   sratrl_add_test(rl_kill_resume_test SOURCES rl/kill_resume_test.cc LIBS sratrl::rl LABELS learning)
   target_compile_definitions(rl_kill_resume_test PRIVATE SRATRL_CLI="$<TARGET_FILE:sratrl>")

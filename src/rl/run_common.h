@@ -316,10 +316,16 @@ inline torch::Tensor ReadTensor(torch::serialize::InputArchive& a, const std::st
   return value;
 }
 
+/// Refuses (InputError) an archive whose records are not of the kinds this program writes, before LibTorch parses
+/// it: its TorchScript code must be attribute declarations only, naming classes that exist, without cycles
+/// (archive_check.cc: LibTorch 1.13's importer crashes on some other code).
+void CheckArchiveRecords(const std::string& path);
+
 /// Reads the LibTorch archive at PATH with `read`; whatever goes wrong but an InputError is one line, "corrupt
 /// checkpoint 'PATH': WHY" (the checkpoint loaders of the trainers, teachers, eval and ft).
 inline void ReadArchive(const std::string& path, const std::function<void(torch::serialize::InputArchive&)>& read) {
   try {
+    CheckArchiveRecords(path);
     torch::serialize::InputArchive a;
     a.load_from(path);
     read(a);
