@@ -8,18 +8,17 @@
 // (u16 name length, name, u32 data length, data; written as a valid archive by LibTorch's own writer) — the zip
 // reader checks each record's CRC, so only the second form lets mutations reach the pickles, the TorchScript code
 // and the tensor data behind it. SRATRL_FUZZ_SEEDS=DIR writes the real files in both forms as seeds and exits.
+#include <caffe2/serialize/inline_container.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
-#include <optional>
-#include <sstream>
-#include <unordered_set>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-
-#include <caffe2/serialize/inline_container.h>
+#include <optional>
+#include <sstream>
+#include <unordered_set>
 
 #include "harness.h"
 #include "sratrl/core/atomic_file.h"
@@ -216,15 +215,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     case 2:
       Put(r.sac / "checkpoint.pt", bytes);
-      ExpectResumedOrRefused([&] { sratrl::rl::Trainer(TinyEnv(), TinyTraining("sac-lag"), r.sac.string()).Run(true); });
+      ExpectResumedOrRefused(
+          [&] { sratrl::rl::Trainer(TinyEnv(), TinyTraining("sac-lag"), r.sac.string()).Run(true); });
       Put(r.sac / "checkpoint.pt", r.sac_checkpoint);
       Put(r.sac / "actor.pt", r.sac_actor);
       break;
     default:
       Put(r.ppo / "checkpoint.pt", bytes);
-      ExpectResumedOrRefused([&] {
-        sratrl::rl::PpoTrainer(TinyEnv(), TinyTraining("ppo-lag"), TinyPpo(), r.ppo.string()).Run(true);
-      });
+      ExpectResumedOrRefused(
+          [&] { sratrl::rl::PpoTrainer(TinyEnv(), TinyTraining("ppo-lag"), TinyPpo(), r.ppo.string()).Run(true); });
       sratrl::fuzz::ExpectParsedOrInputError([&] {
         fs::remove(r.ppo / "actor.pt");
         sratrl::rl::FrozenPolicy p(r.ppo.string());

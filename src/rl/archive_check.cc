@@ -20,7 +20,8 @@ namespace {
 
 // The debug-info pickle LibTorch writes for each of our code files (no source ranges), and the constants table.
 const std::string kDebugPkl(
-    "\x80\x02X\x18\x00\x00\x00" "FORMAT_WITH_STRING_TABLEq\x00X\x00\x00\x00\x00q\x01\x85q\x02K\x00"
+    "\x80\x02X\x18\x00\x00\x00"
+    "FORMAT_WITH_STRING_TABLEq\x00X\x00\x00\x00\x00q\x01\x85q\x02K\x00"
     "ctorch.jit._pickle\nbuild_intlist\nq\x03(](etRK\x00K\x00\x87q\x04K\x00K\x00\x87K\x00\x87\x85q\x05\x87.",
     106);
 const std::string kConstantsPkl("\x80\x02).", 4);
@@ -72,8 +73,9 @@ bool EatQuoted(std::string_view& s) {
 }
 
 bool Identifier(std::string_view s) {
-  return !s.empty() && !(s[0] >= '0' && s[0] <= '9') &&
-         std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  return !s.empty() && !(s[0] >= '0' && s[0] <= '9') && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
 }
 
 // One line of a class body: the class it names (-2: none), or -3 when it is not a declaration this program writes.

@@ -88,8 +88,9 @@ TEST(ArchiveCheckTest, CodeThatIsNotADeclarationIsRefusedNamingTheRecordAndLine)
   });
   EXPECT_NE(error.find("'code/__torch__/___torch_mangle_2.py' line 3 is not a declaration"), std::string::npos)
       << error;
-  EXPECT_NE(LoadEdited([](Records& r) { r.at("code/__torch__.py") += "  def forward(self):\n    pass\n"; })
-                .find("is not a declaration"),
+  EXPECT_NE(LoadEdited([](Records& r) {
+              r.at("code/__torch__.py") += "  def forward(self):\n    pass\n";
+            }).find("is not a declaration"),
             std::string::npos);
 }
 
@@ -105,11 +106,13 @@ TEST(ArchiveCheckTest, ClassesThatContainThemselvesOrAreNotDefinedAreRefused) {
 }
 
 TEST(ArchiveCheckTest, RecordsOfOtherKindsAreRefused) {
-  EXPECT_NE(LoadEdited([](Records& r) { r["code/__torch__/evil.py"] = "import os\n"; })
-                .find("unexpected record 'code/__torch__/evil.py'"),
+  EXPECT_NE(LoadEdited([](Records& r) {
+              r["code/__torch__/evil.py"] = "import os\n";
+            }).find("unexpected record 'code/__torch__/evil.py'"),
             std::string::npos);
-  EXPECT_NE(LoadEdited([](Records& r) { r.at("constants.pkl") = "\x80\x02(K\x01t."; })
-                .find("unexpected contents of 'constants.pkl'"),
+  EXPECT_NE(LoadEdited([](Records& r) {
+              r.at("constants.pkl") = "\x80\x02(K\x01t.";
+            }).find("unexpected contents of 'constants.pkl'"),
             std::string::npos);
 }
 
