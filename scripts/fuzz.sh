@@ -9,7 +9,7 @@
 # The checkpoint harness needs LibTorch and is built by its own preset (`cmake --preset fuzz-torch && cmake --build
 # --preset fuzz-torch`, TORCH_BUILD); it runs when named, or with the others when its binary exists.
 #   scripts/fuzz.sh [SECONDS] [HARNESS...]      environment: BUILD (build-fuzz), TORCH_BUILD (build-fuzz-torch),
-#                                               SHARED (../shared), JOBS, SEED
+#                                               SHARED (../shared), JOBS, SEED, RUNS (stop after RUNS inputs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECS=${1:-30}
@@ -88,9 +88,11 @@ for h in "${HARNESSES[@]}"; do
   extra=()  # the checkpoint harness has no coverage feedback (GCC): keep mutating its real seeds
   [[ $h == checkpoint ]] && extra=(-keep_seed=1)
   set +e
+  t0=$(date +%s)
   "$(binary "$h")" "$CORPUS/$h" -max_total_time="$SECS" -max_len="$max_len" -timeout=20 -rss_limit_mb=3072 \
-    -print_final_stats=1 -seed="${SEED:-0}" -artifact_prefix="$ART/$h-" "${extra[@]}" ${JOBS:+-jobs=$JOBS -workers=$JOBS} > "$log" 2>&1
+    -print_final_stats=1 -seed="${SEED:-0}" -artifact_prefix="$ART/$h-" "${extra[@]}" ${JOBS:+-jobs=$JOBS -workers=$JOBS} ${RUNS:+-runs=$RUNS} > "$log" 2>&1
   rc=$?
+  secs=$(( $(date +%s) - t0 ))  # the run's own length (RUNS may end it before SECS)
   set -e
   # (|| true: a harness without coverage feedback, the checkpoint one, prints no cov/ft)
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
@@ -104,7 +106,7 @@ for h in "${HARNESSES[@]}"; do
     # The report's first lines and the input, so that a CI log alone shows what was found.
     grep -m 8 -E 'ERROR|runtime error|SUMMARY|uncaught|Test unit written|^Base64' "$log" | sed "s/^/  $h: /" >&2 || true
   fi
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$h" "$SECS" "${execs:-?}" "$(( ${execs:-0} / (SECS > 0 ? SECS : 1) ))" \
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$h" "$secs" "${execs:-?}" "$(( ${execs:-0} / (secs > 0 ? secs : 1) ))" \
     "${cov:-?}" "${ft:-?}" "$corpus" "$result"
 done
 exit $status
