@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sratrl/core/check.h"
+#include "sratrl/core/json_value.h"
 #include "sratrl/env/registry.h"
 
 namespace sratrl::env {
@@ -85,11 +86,13 @@ class DiffTable {
 template <typename T>
 T Get(const json& j, const char* key, const std::string& where) {
   if (!j.contains(key)) throw InputError(fmt::format("{}: missing key '{}'", where, key));
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception& e) {
-    throw InputError(fmt::format("{}: key '{}' has the wrong type ({})", where, key, e.what()));
-  }
+  return JsonAs<T>(j.at(key), fmt::format("{}: key '{}'", where, key));
+}
+
+// json::value(key, default), checked as As.
+template <typename T>
+T ValueOr(const json& j, const char* key, T def) {
+  return j.contains(key) ? JsonAs<T>(j.at(key), fmt::format("case: config '{}'", key)) : def;
 }
 
 }  // namespace
@@ -133,7 +136,7 @@ RecordedEpisode ParseEpisodeJson(const std::string& json_text, const std::string
       if (!row.is_array() || row.size() != 7) throw InputError(vw + ": expected 7 fields (x, y, heading, speed, lane, target_lane, crashed)");
       try {
         st.vehicles.push_back({row[0].get<double>(), row[1].get<double>(), row[2].get<double>(), row[3].get<double>(),
-                               row[4].get<int>(), row[5].get<int>(), row[6].get<bool>()});
+                               JsonAs<int>(row[4], vw + " lane"), JsonAs<int>(row[5], vw + " target_lane"), row[6].get<bool>()});
       } catch (const json::exception& e) {
         throw InputError(fmt::format("{}: wrong field type ({})", vw, e.what()));
       }
@@ -163,35 +166,38 @@ EnvConfig ConfigFromCase(const json& doc, const std::string& math) {
   };
   check_type("observation", "Kinematics");
   check_type("action", "DiscreteMetaAction");
-  if (cfg.value("controlled_vehicles", 1) != 1) throw InputError("case: only controlled_vehicles = 1 is supported");
-  if (cfg.value("neighbour_vehicles_connected_lanes", false)) {
+  if (ValueOr(cfg, "controlled_vehicles", 1) != 1) throw InputError("case: only controlled_vehicles = 1 is supported");
+  if (ValueOr(cfg, "neighbour_vehicles_connected_lanes", false)) {
     throw InputError("case: neighbour_vehicles_connected_lanes = true is not supported");
   }
-  c.lanes = cfg.value("lanes_count", c.lanes);
-  c.vehicles_count = cfg.value("vehicles_count", c.vehicles_count);
-  c.simulation_frequency = cfg.value("simulation_frequency", c.simulation_frequency);
-  c.policy_frequency = cfg.value("policy_frequency", c.policy_frequency);
-  c.duration = cfg.value("duration", c.duration);
-  c.vehicles_density = cfg.value("vehicles_density", c.vehicles_density);
-  c.ego_spacing = cfg.value("ego_spacing", c.ego_spacing);
+  c.lanes = ValueOr(cfg, "lanes_count", c.lanes);
+  c.vehicles_count = ValueOr(cfg, "vehicles_count", c.vehicles_count);
+  c.simulation_frequency = ValueOr(cfg, "simulation_frequency", c.simulation_frequency);
+  c.policy_frequency = ValueOr(cfg, "policy_frequency", c.policy_frequency);
+  c.duration = ValueOr(cfg, "duration", c.duration);
+  c.vehicles_density = ValueOr(cfg, "vehicles_density", c.vehicles_density);
+  c.ego_spacing = ValueOr(cfg, "ego_spacing", c.ego_spacing);
   if (cfg.contains("initial_lane_id") && !cfg.at("initial_lane_id").is_null()) {
-    c.initial_lane = cfg.at("initial_lane_id").get<int>();
+    c.initial_lane = JsonAs<int>(cfg.at("initial_lane_id"), "case: config 'initial_lane_id'");
   }
-  c.collision_reward = cfg.value("collision_reward", c.collision_reward);
-  c.right_lane_reward = cfg.value("right_lane_reward", c.right_lane_reward);
-  c.high_speed_reward = cfg.value("high_speed_reward", c.high_speed_reward);
+  c.collision_reward = ValueOr(cfg, "collision_reward", c.collision_reward);
+  c.right_lane_reward = ValueOr(cfg, "right_lane_reward", c.right_lane_reward);
+  c.high_speed_reward = ValueOr(cfg, "high_speed_reward", c.high_speed_reward);
   if (cfg.contains("reward_speed_range")) {
     c.reward_speed_min = cfg.at("reward_speed_range").at(0).get<double>();
     c.reward_speed_max = cfg.at("reward_speed_range").at(1).get<double>();
   }
-  c.normalize_reward = cfg.value("normalize_reward", c.normalize_reward);
-  c.offroad_terminal = cfg.value("offroad_terminal", c.offroad_terminal);
+  c.normalize_reward = ValueOr(cfg, "normalize_reward", c.normalize_reward);
+  c.offroad_terminal = ValueOr(cfg, "offroad_terminal", c.offroad_terminal);
   c.math = math;
   Validate(c);
   return c;
 }
 
-std::vector<sim::VehicleInit> VehiclesFromCase(const json& vehicles) {
+// The recorded vehicles of a case; their lane indices must name lanes of the case's road (`lanes` of them): the
+// simulator indexes its per-lane tables with them (found by the reference_json harness: a lane index of 3 on a
+// 3-lane road read past the lane tables in the reset's cost).
+std::vector<sim::VehicleInit> VehiclesFromCase(const json& vehicles, int lanes) {
   std::vector<sim::VehicleInit> out;
   for (const json& v : vehicles) {
     const std::string where = fmt::format("initial.vehicles[{}]", out.size());
@@ -200,11 +206,18 @@ std::vector<sim::VehicleInit> VehiclesFromCase(const json& vehicles) {
     init.y = Get<double>(v, "y", where);
     init.heading = Get<double>(v, "heading", where);
     init.speed = Get<double>(v, "speed", where);
-    init.lane = v.at("lane_index").at(2).get<int>();
-    init.target_lane = v.at("target_lane_index").at(2).get<int>();
+    init.lane = JsonAs<int>(v.at("lane_index").at(2), "case: " + where + ".lane_index");
+    init.target_lane = JsonAs<int>(v.at("target_lane_index").at(2), "case: " + where + ".target_lane_index");
+    for (const auto& [name, lane] :
+         {std::pair{"lane_index", init.lane}, std::pair{"target_lane_index", init.target_lane}}) {
+      if (lane < 0 || lane >= lanes) {
+        throw InputError(
+            fmt::format("case: {}.{} is lane {}, outside the road's lanes 0..{}", where, name, lane, lanes - 1));
+      }
+    }
     init.target_speed = Get<double>(v, "target_speed", where);
     init.crashed = Get<bool>(v, "crashed", where);
-    init.check_collisions = v.value("check_collisions", true);
+    init.check_collisions = ValueOr(v, "check_collisions", true);
     if (!Get<bool>(v, "is_ego", where)) {
       init.timer = Get<double>(v, "timer", where);
       init.delta = v.at("idm_params").at("DELTA").get<double>();
@@ -221,7 +234,7 @@ void CompareVehicles(DiffTable& d, const std::string& prefix, const json& rows, 
   }
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const json& r = rows[k];
-    const int index = r.at(0).get<int>();
+    const int index = JsonAs<int>(r.at(0), fmt::format("case: {} row {}", prefix, k));
     if (index < 0 || index >= t.size()) {
       throw InputError(fmt::format("case: {} row {} names vehicle {} of {}", prefix, k, index, t.size()));
     }
@@ -265,7 +278,7 @@ CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_see
   try {
     const EnvConfig config = ConfigFromCase(doc, math);
     HighwayEnv env(config);
-    const auto recorded = VehiclesFromCase(doc.at("initial").at("vehicles"));
+    const auto recorded = VehiclesFromCase(doc.at("initial").at("vehicles"), config.lanes);
     std::vector<float> obs(static_cast<std::size_t>(env.obs_size()));
     DiffTable d;
     d.SetContext("initial");
@@ -297,24 +310,24 @@ CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_see
     env.SetFrameObserver([&](int frame) {
       for (const json& f : frames) {
         d.SetContext(fmt::format("frame {}", frame));
-        if (f.at("frame").get<int>() == frame)
+        if (JsonAs<int>(f.at("frame"), "case: a frame's 'frame'") == frame)
           CompareVehicles(d, "frame", f.at("vehicles"), env.world().traffic(), false);
       }
     });
     const json& steps = doc.at("steps");
     std::size_t policy_steps = 0;
-    for (const json& s : steps) policy_steps += s.at("t").get<int>() > 0 ? 1 : 0;
+    for (const json& s : steps) policy_steps += JsonAs<int>(s.at("t"), "case: a step's 't'") > 0 ? 1 : 0;
     if (policy_steps == 0) throw InputError("case: 'steps' holds no policy step after t = 0: nothing to compare");
     if (doc.contains("actions") && doc.at("actions").size() != policy_steps) {
       throw InputError(fmt::format("case: 'actions' has {} entries, 'steps' {} policy steps", doc.at("actions").size(),
                                    policy_steps));
     }
     for (const json& s : steps) {
-      const int t_step = s.at("t").get<int>();
+      const int t_step = JsonAs<int>(s.at("t"), "case: a step's 't'");
       d.SetContext(fmt::format("step {}", t_step));
       if (t_step > 0) {
         StepResult r;
-        obs = env.Step(s.at("action").get<int>(), &r);
+        obs = env.Step(JsonAs<int>(s.at("action"), "case: a step's 'action'"), &r);
         d.SetContext(fmt::format("step {}", t_step));
         d.Add("reward", s.at("reward").get<double>(), r.reward);
         d.AddBool("terminated", s.at("terminated").get<bool>(), r.terminated);

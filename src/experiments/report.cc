@@ -13,6 +13,7 @@
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/json_value.h"
 #include "sratrl/core/stats.h"
 #include "sratrl/env/episode_json.h"
 #include "sratrl/experiments/plan.h"
@@ -303,7 +304,7 @@ Table BoundTable(const std::vector<RunData>& runs) {
                    ratio = num("bound_over_gap"), lemma = num("lemma_bound"), finite = num("finite_horizon_bound");
       const double d_min = j.at("delta").at("min").get<double>(), d_q01 = j.at("delta").at("q0.01").get<double>();
       const Iv mix = iv("j_mix"), teacher = iv("j_teacher"), gap = iv("gap");
-      const int episodes = j.at("episodes").get<int>();
+      const int episodes = JsonAs<int>(j.at("episodes"), "bound.json: 'episodes'");
       auto ci = [](const Iv& v) { return fmt::format("{:.2f} [{:.2f}, {:.2f}]", v.mean, v.lo, v.hi); };
       t.md += fmt::format("| {} | {:.3f} | {:.3f} | {:.2g} | {:.2g} | {:.2f} | {} | {} | {} | {:.3g} | {:.3g} | {:.3g} | "
                           "{:.3g} | {} |\n",
@@ -410,7 +411,7 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
       try {
         const auto j = nlohmann::json::parse(ReadFile((p / "train.json").string()));
         r.algo = j.at("algo").get<std::string>();
-        r.seed = j.at("seed").get<std::uint64_t>();
+        r.seed = JsonAs<std::uint64_t>(j.at("seed"), "'" + (p / "train.json").string() + "': 'seed'");
       } catch (const nlohmann::json::exception& e) {
         throw InputError("malformed '" + (p / "train.json").string() + "': " + e.what());
       }

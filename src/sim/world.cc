@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 
 #include "sratrl/sim/bicycle.h"
 #include "sratrl/sim/collision.h"
@@ -32,6 +33,11 @@ World::World(const SimParams& params)
       simd_(SimdAvailable()) {}
 
 void World::Reset(std::span<const VehicleInit> vehicles, int ego_speed_index) {
+  for (const VehicleInit& v : vehicles) {  // the per-lane tables are indexed by these: a reader must have checked them
+    if (v.lane < 0 || v.lane >= params_.road.lanes || v.target_lane < 0 || v.target_lane >= params_.road.lanes) {
+      throw std::invalid_argument("World::Reset: a vehicle's lane or target lane is not a lane of the road");
+    }
+  }
   Traffic& t = traffic_;
   t.Resize(static_cast<int>(vehicles.size()));
   for (std::size_t i = 0; i < vehicles.size(); ++i) {

@@ -73,6 +73,16 @@ TEST(HighwayEnvReference, ImpossibleConfigsAndEmptyCasesAreInputErrorsNamingTheP
             "case: 'steps' holds no policy step after t = 0: nothing to compare");
   EXPECT_EQ(error_of([](auto& d) { d["actions"] = nlohmann::json::array(); }), "case: 'actions' has 0 entries, 'steps' 40 policy steps");
   EXPECT_EQ(error_of([](auto& d) { d["steps"][1]["vehicles"][0][0] = 99; }), "case: vehicle row 0 names vehicle 99 of 21");
+  // Found by the reference_json harness (finding 6): a recorded lane index beyond the road read past the lane tables.
+  EXPECT_EQ(error_of([](auto& d) { d["initial"]["vehicles"][2]["lane_index"][2] = 4; }),
+            "case: initial.vehicles[2].lane_index is lane 4, outside the road's lanes 0..3");
+  EXPECT_EQ(error_of([](auto& d) { d["initial"]["vehicles"][0]["target_lane_index"][2] = -1; }),
+            "case: initial.vehicles[0].target_lane_index is lane -1, outside the road's lanes 0..3");
+  // Found reading finding 6's code: an integer field holding a float beyond int was cast unchecked (UB).
+  EXPECT_EQ(error_of([](auto& d) { d["initial"]["vehicles"][1]["lane_index"][2] = 1e30; }),
+            "case: initial.vehicles[1].lane_index is 1e+30, not an integer in range");
+  EXPECT_EQ(error_of([](auto& d) { d["config"]["lanes_count"] = 4.5; }),
+            "case: config 'lanes_count' is 4.5, not an integer in range");
   EXPECT_EQ(error_of([](auto&) {}), "(no error)");
 }
 
