@@ -112,20 +112,24 @@ struct PpoTrainer::State {
   }
 
   // The checkpoint's learner archive: the three networks (the actor under "actor", the layout FrozenPolicy reads) and
-  // their optimisers.
+  // their optimisers, each a sub-archive under its name; Save and Load visit them in this one list.
+  template <class Self, class Visit>
+  static void ForEachPart(Self& self, Visit visit) {
+    visit("actor", *self.actor);
+    visit("vr", *self.vr);
+    visit("vc", *self.vc);
+    visit("opt_actor", *self.opt_actor);
+    visit("opt_vr", *self.opt_vr);
+    visit("opt_vc", *self.opt_vc);
+  }
+
   void Save(torch::serialize::OutputArchive& a) const {
     torch::serialize::OutputArchive learner;
-    auto sub = [&](const char* name, const auto& saveable) {
+    ForEachPart(*this, [&](const char* name, const auto& saveable) {
       torch::serialize::OutputArchive s;
       saveable.save(s);
       learner.write(name, s);
-    };
-    sub("actor", *actor);
-    sub("vr", *vr);
-    sub("vc", *vc);
-    sub("opt_actor", *opt_actor);
-    sub("opt_vr", *opt_vr);
-    sub("opt_vc", *opt_vc);
+    });
     a.write("learner", learner);
     a.write("multiplier", DoublesTensor(multiplier->State()));
     a.write("episode_window", DoublesTensor(episode_window.State()));
@@ -138,17 +142,11 @@ struct PpoTrainer::State {
   std::int64_t Load(torch::serialize::InputArchive& a) {  // returns the step count
     torch::serialize::InputArchive learner;
     a.read("learner", learner);
-    auto sub = [&](const char* name, auto& loadable) {
+    ForEachPart(*this, [&](const char* name, auto& loadable) {
       torch::serialize::InputArchive s;
       learner.read(name, s);
       loadable.load(s);
-    };
-    sub("actor", *actor);
-    sub("vr", *vr);
-    sub("vc", *vc);
-    sub("opt_actor", *opt_actor);
-    sub("opt_vr", *opt_vr);
-    sub("opt_vc", *opt_vc);
+    });
     multiplier->SetState(TensorDoubles(ReadTensor(a, "multiplier")));
     episode_window.SetState(TensorDoubles(ReadTensor(a, "episode_window")));
     std::vector<double> c = TensorDoubles(ReadTensor(a, "counters"));

@@ -133,6 +133,13 @@ constexpr std::uint64_t kEvalSeedBase = 1000000000ULL;  // evaluation episodes n
 struct EpisodeStats {
   double ret = 0, cost = 0, speed_sum = 0;
   std::int64_t steps = 0;
+
+  void Add(const env::StepResult& r) {
+    ret += r.reward;
+    cost += r.cost;
+    speed_sum += r.info.speed;
+    ++steps;
+  }
 };
 
 struct Evaluation {
@@ -162,12 +169,7 @@ struct EpisodeTally {
   double sum_ret = 0, sum_cost = 0, sum_vel = 0, crashes = 0;
   std::int64_t finished = 0;  // in this epoch
 
-  void Step(const env::StepResult& r) {
-    current.ret += r.reward;
-    current.cost += r.cost;
-    current.speed_sum += r.info.speed;
-    ++current.steps;
-  }
+  void Step(const env::StepResult& r) { current.Add(r); }
   /// Ends the running episode at training step `t`, adds its episodes.csv row to `episodes_csv`; returns it.
   EpisodeStats EpisodeEnd(bool crashed, std::int64_t t, const TeacherColumns& teacher, std::string& episodes_csv) {
     const EpisodeStats e = current;
@@ -233,10 +235,7 @@ inline Evaluation Evaluate(env::HighwayEnv& e, const std::function<int(const flo
     env::StepResult r;
     do {
       r = e.Step(act(obs.data()), obs.data());
-      st.ret += r.reward;
-      st.cost += r.cost;
-      st.speed_sum += r.info.speed;
-      ++st.steps;
+      st.Add(r);
     } while (!r.terminated && !r.truncated);
     out.ret += st.ret;
     out.cost += st.cost;
