@@ -49,6 +49,44 @@ double MeasureGemmRate(std::int64_t n, double seconds, torch::ScalarType type) {
   return 2.0 * static_cast<double>(n * n * n) * static_cast<double>(iters) / Seconds(start);
 }
 
+// One step's matrix products alone (rl::SacLagStepGemms, each with the operand layout autograd gives it, into
+// preallocated outputs), repeated for `seconds`: the step's time if everything but its GEMMs cost nothing. Against the
+// FLOP floor it shows how far below peak the step's own shapes run; against the step, the time of everything else.
+double GemmOnlyMs(const std::vector<rl::StepGemm>& gemms, bool bf16, double seconds) {
+  struct Operands {
+    torch::Tensor a, b, c;
+  };
+  std::vector<Operands> ops;
+  for (const rl::StepGemm& g : gemms) {
+    const auto type = bf16 && g.hidden_to_hidden ? torch::kBFloat16 : torch::kFloat32;
+    const auto opts = torch::TensorOptions().dtype(type);
+    Operands x;
+    switch (g.kind) {
+      case rl::StepGemm::Kind::kForward:  // x · Wᵀ
+        x.a = torch::randn({g.m, g.k}, opts);
+        x.b = torch::randn({g.n, g.k}, opts).t();
+        break;
+      case rl::StepGemm::Kind::kWeightGrad:  // gradᵀ · x
+        x.a = torch::randn({g.k, g.m}, opts).t();
+        x.b = torch::randn({g.k, g.n}, opts);
+        break;
+      case rl::StepGemm::Kind::kInputGrad:  // grad · W
+        x.a = torch::randn({g.m, g.k}, opts);
+        x.b = torch::randn({g.k, g.n}, opts);
+        break;
+    }
+    x.c = torch::empty({g.m, g.n}, opts);
+    ops.push_back(std::move(x));
+  }
+  long steps = 0;
+  const auto start = Clock::now();
+  while (steps == 0 || Seconds(start) < seconds) {
+    for (Operands& x : ops) torch::mm_out(x.c, x.a, x.b);
+    ++steps;
+  }
+  return 1e3 * Seconds(start) / static_cast<double>(steps);
+}
+
 int Run(const BenchSacOptions& o) {
   TuneAllocator();
   torch::set_num_threads(o.threads);
@@ -103,6 +141,8 @@ int Run(const BenchSacOptions& o) {
   const double fp32_floor_ms = 1e3 * flops / gemm_fp32;
   const double floor_ms = bf16 ? 1e3 * (flops_bf16 / gemm_bf16 + (flops - flops_bf16) / gemm_fp32) : fp32_floor_ms;
   const double median_ms = Median(step_ms);
+  const double gemm_only_ms =
+      GemmOnlyMs(rl::SacLagStepGemms(o.batch, c.obs_dim, c.num_actions, c.hidden), bf16, std::min(2.0, o.seconds));
   const nlohmann::json j = {
       {"grad_step_ms", median_ms},  {"flop_floor_ms", floor_ms},  {"floor_multiple", median_ms / floor_ms},
       {"step_gflop", flops * 1e-9}, {"gemm_gflops", gemm_fp32 * 1e-9}, {"forward_us", Median(forward_us)},
@@ -110,7 +150,8 @@ int Run(const BenchSacOptions& o) {
       {"critic_norm", o.critic_norm}, {"blas", LoadedBlas()},     {"all_grad_step_ms", step_ms},
       {"precision", o.precision},   {"fp32_floor_ms", fp32_floor_ms}, {"bf16_gemm_gflops", gemm_bf16 * 1e-9},
       {"bf16_share_of_flops", flops_bf16 / flops}, {"cpu_bf16", rl::CpuHasBf16()},
-      {"parallel_critics", o.parallel_critics}};
+      {"parallel_critics", o.parallel_critics}, {"gemm_only_ms", gemm_only_ms},
+      {"non_gemm_ms", median_ms - gemm_only_ms}};
   fmt::print("{}\n", j.dump());
   return 0;
 }

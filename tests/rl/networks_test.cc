@@ -1,5 +1,7 @@
-// The MLPs' bf16 mode (networks.h): which products it rounds, how close it stays to fp32, where gradients land.
+// The MLPs' bf16 mode (networks.h): which products it rounds, how close it stays to fp32, where gradients land;
+// the step's product list of the benchmark (step_flops.h).
 #include "sratrl/rl/networks.h"
+#include "sratrl/rl/step_flops.h"
 
 #include <gtest/gtest.h>
 
@@ -61,6 +63,22 @@ TEST(MlpPrecisionTest, NamesParseAndUnknownOnesAreRefused) {
   EXPECT_EQ(ParsePrecision("bf16"), Precision::kBf16);
   EXPECT_STREQ(PrecisionName(Precision::kBf16), "bf16");
   EXPECT_THROW((void)ParsePrecision("fp16"), std::invalid_argument);
+}
+
+// The step's product list (the benchmark's GEMM-only replay) against the closed form of its FLOPs: widths 25-256-256-5,
+// B = 256. A forward pass costs 2B(25·256 + 256² + 256·5) = 37,486,592; a training pass adds the weight gradients
+// of all three layers and the input gradients of the last two: 109,182,976. The step: 7 forward-only passes and 4
+// training passes.
+TEST(StepFlopsTest, ProductsOfOneStepSumToTheClosedForm) {
+  const std::vector<std::int64_t> hidden = {256, 256};
+  const std::vector<StepGemm> gemms = SacLagStepGemms(256, 25, 5, hidden);
+  EXPECT_EQ(gemms.size(), 7u * 3u + 4u * 8u);
+  EXPECT_DOUBLE_EQ(SacLagStepFlops(256, 25, 5, hidden), 7 * 37486592.0 + 4 * 109182976.0);
+  // Only the 256×256 layer is hidden-to-hidden: 2B·256² per product, 7 forwards + 4 × 3 training products.
+  EXPECT_DOUBLE_EQ(SacLagStepFlops(256, 25, 5, hidden, true), (7 + 4 * 3) * 2.0 * 256 * 256 * 256);
+  for (const StepGemm& g : gemms) {
+    EXPECT_FALSE(g.kind == StepGemm::Kind::kInputGrad && g.n == 25) << "the observation needs no gradient";
+  }
 }
 
 }  // namespace
