@@ -18,3 +18,18 @@ for s in 0 1 2; do
   one sratrl $s &
   wait
 done
+
+# Session 15: SRATRL seed 4 in both precisions, two at a time (runs/sratrl-{fp32,bf16}_s4), after retraining the
+# teacher with its programme command (its metrics.csv came out identical to the one of ../main-1e5-3seeds):
+#   $BIN train --algo sac-lag --scenario source --density low --seed 0 --steps 100000 --epoch-steps 4000 \
+#     --update-after 1000 --eval-episodes 10 --out runs/teacher_s0
+seed4() {  # precision
+  local out=runs/sratrl-$1_s4 resume=""
+  [ -f $out/checkpoint.pt ] && resume="--resume"
+  $BIN train --algo sratrl --scenario lanechange --density medium --seed 4 --steps 100000 --epoch-steps 4000 \
+    --update-after 1000 --eval-episodes 10 --out $out --teacher runs/teacher_s0 --record-every 5 --precision $1 $resume
+  for d in low medium high; do
+    [ -f $out/eval_lanechange_$d.json ] || $BIN eval --run $out --scenario lanechange --density $d --episodes 100 --seeds 0,1,2
+  done
+}
+[ "${SEED4:-0}" = 1 ] && { seed4 fp32 & seed4 bf16 & wait; }
