@@ -52,6 +52,15 @@ mkdir -p "$CORPUS/episode_json"
 "$BUILD/apps/sratrl" rollout --scenario lanechange --policy random --episodes 1 --seed 3 \
   --json-out "$CORPUS/episode_json/rollout.json" > /dev/null 2>&1 || true
 seed reference_json "$SHARED"/reference/highway/case_slow_d1_s0.json
+# ... and the same case cut to its first 2 actions (50 KB, a few ms per input instead of ~10: a whole case simulates
+# 40 steps), so that the fuzzer spends its time in the reader rather than in the simulator.
+[[ -f $SHARED/reference/highway/case_slow_d1_s0.json ]] && python3 -c '
+import json, sys
+case = json.load(open(sys.argv[1]))
+case["actions"], case["steps"] = case["actions"][:2], case["steps"][:3]
+case["frames"] = [f for f in case["frames"] if f["frame"] < 20]
+json.dump(case, open(sys.argv[2], "w"), separators=(",", ":"))' \
+  "$SHARED/reference/highway/case_slow_d1_s0.json" "$CORPUS/reference_json/case_slow_2_steps.json"
 # CommonRoad: the smallest real windows and a minimal valid one.
 seed commonroad "$SHARED"/data/ngsim/commonroad/USA_US101-1_2_T-1.xml "$SHARED"/data/ngsim/commonroad/USA_US101-8_2_T-1.xml
 text commonroad tiny.xml '<commonRoad commonRoadVersion="2020a" benchmarkID="tiny" timeStepSize="0.1"><lanelet id="1"><leftBound><point><x>0</x><y>2</y></point><point><x>100</x><y>2</y></point></leftBound><rightBound><point><x>0</x><y>-2</y></point><point><x>100</x><y>-2</y></point></rightBound><adjacentRight ref="2" drivingDir="same"/></lanelet><lanelet id="2"><leftBound><point><x>0</x><y>-2</y></point><point><x>100</x><y>-2</y></point></leftBound><rightBound><point><x>0</x><y>-6</y></point><point><x>100</x><y>-6</y></point></rightBound><adjacentLeft ref="1" drivingDir="same"/></lanelet><dynamicObstacle id="7"><type>car</type><shape><rectangle><length>4.5</length><width>1.8</width></rectangle></shape><initialState><position><point><x>20</x><y>0</y></point></position><orientation><exact>0</exact></orientation><time><exact>0</exact></time><velocity><exact>10</exact></velocity></initialState><trajectory><state><position><point><x>21</x><y>0</y></point></position><orientation><exact>0</exact></orientation><time><exact>1</exact></time><velocity><exact>10</exact></velocity></state></trajectory></dynamicObstacle><planningProblem id="9"><initialState><position><point><x>0</x><y>-4</y></point></position><orientation><exact>0</exact></orientation><time><exact>0</exact></time><velocity><exact>12</exact></velocity></initialState></planningProblem></commonRoad>'
