@@ -327,7 +327,11 @@ CaseComparison CompareHighwayEnvCase(const std::string& json_text, bool from_see
       d.SetContext(fmt::format("step {}", t_step));
       if (t_step > 0) {
         StepResult r;
-        obs = env.Step(JsonAs<int>(s.at("action"), "case: a step's 'action'"), &r);
+        const int action = JsonAs<int>(s.at("action"), "case: a step's 'action'");
+        if (action < 0 || action >= kNumActions) {
+          throw InputError(fmt::format("case: step {}: action {} outside [0, {})", t_step, action, kNumActions));
+        }
+        obs = env.Step(action, &r);
         d.SetContext(fmt::format("step {}", t_step));
         d.Add("reward", s.at("reward").get<double>(), r.reward);
         d.AddBool("terminated", s.at("terminated").get<bool>(), r.terminated);

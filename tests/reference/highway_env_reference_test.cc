@@ -83,6 +83,7 @@ TEST(HighwayEnvReference, ImpossibleConfigsAndEmptyCasesAreInputErrorsNamingTheP
             "case: initial.vehicles[1].lane_index is 1e+30, not an integer in range");
   EXPECT_EQ(error_of([](auto& d) { d["config"]["lanes_count"] = 4.5; }),
             "case: config 'lanes_count' is 4.5, not an integer in range");
+  EXPECT_EQ(error_of([](auto& d) { d["steps"][3]["action"] = 7; }), "case: step 3: action 7 outside [0, 5)");
   EXPECT_EQ(error_of([](auto&) {}), "(no error)");
 }
 
