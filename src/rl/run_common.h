@@ -390,7 +390,8 @@ inline void RequireFinite(std::int64_t epoch, std::initializer_list<std::pair<co
 /// timing.csv are written after it and again on --resume, so a kill between two writes never leaves a run whose
 /// metrics are ahead of its checkpoint or its actor file (`reproduce` counts a run as finished by its metrics).
 /// Wall times are not state: timing.csv's rows are not in the checkpoint (which stays identical between identical
-/// runs) but kept from the file across a resume.
+/// runs) but kept from the file across a resume; the epoch's row is written just before its commit, so that no kill
+/// loses it (found by the kill test: a kill between the commit and the CSV writes dropped that epoch's row).
 struct EpochTiming {
   double wall_s = 0, env_steps = 0, env_s = 0, grad_steps = 0, grad_s = 0;
 };
@@ -406,6 +407,9 @@ struct RunRows {
     auto rate = [](double n, double s) { return s > 0 ? n / s : 0.0; };
     timing_csv += fmt::format("{},{},{},{}\n", row.epoch, timing.wall_s, rate(timing.env_steps, timing.env_s),
                               rate(timing.grad_steps, timing.grad_s));
+    // timing.csv before the commit: a kill right after the commit would otherwise lose the epoch's wall time for
+    // good (it is in no checkpoint); a row ahead of the checkpoint is dropped by Load and written again.
+    WriteFileAtomic(out + "/timing.csv", std::string(kTimingHeader) + "\n" + timing_csv);
     torch::serialize::OutputArchive a;
     save(a);
     Save(a);
