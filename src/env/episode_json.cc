@@ -257,7 +257,18 @@ void CompareVehicles(DiffTable& d, const std::string& prefix, const json& rows, 
   }
 }
 
+// The recorded observation must have the simulator's shape (found by the reference_json harness: a recorded row with
+// more entries than the observation has columns read past its buffer).
 void CompareObs(DiffTable& d, const json& expected, const std::vector<float>& obs, int cols) {
+  const std::size_t rows = obs.size() / static_cast<std::size_t>(cols);
+  bool shaped = expected.is_array() && expected.size() == rows;
+  for (std::size_t r = 0; shaped && r < rows; ++r) {
+    shaped = expected[r].is_array() && expected[r].size() == static_cast<std::size_t>(cols);
+  }
+  if (!shaped) {
+    throw InputError(fmt::format("case: a recorded observation is not {} rows of {} values: {:.80}", rows, cols,
+                                 expected.dump()));
+  }
   for (std::size_t r = 0; r < expected.size(); ++r) {
     for (std::size_t c = 0; c < expected[r].size(); ++c) {
       d.Add("obs", expected[r][c].get<double>(), obs[r * static_cast<std::size_t>(cols) + c],

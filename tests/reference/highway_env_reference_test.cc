@@ -84,6 +84,9 @@ TEST(HighwayEnvReference, ImpossibleConfigsAndEmptyCasesAreInputErrorsNamingTheP
   EXPECT_EQ(error_of([](auto& d) { d["config"]["lanes_count"] = 4.5; }),
             "case: config 'lanes_count' is 4.5, not an integer in range");
   EXPECT_EQ(error_of([](auto& d) { d["steps"][3]["action"] = 7; }), "case: step 3: action 7 outside [0, 5)");
+  // Found by the reference_json harness (finding 7): a recorded observation row longer than the observation's.
+  EXPECT_EQ(error_of([](auto& d) { d["initial"]["obs"][0].push_back(0.5); }).substr(0, 54),
+            "case: a recorded observation is not 5 rows of 5 values");
   EXPECT_EQ(error_of([](auto&) {}), "(no error)");
 }
 
