@@ -89,10 +89,10 @@ T Get(const json& j, const char* key, const std::string& where) {
   return JsonAs<T>(j.at(key), fmt::format("{}: key '{}'", where, key));
 }
 
-// json::value(key, default), checked as As.
+// json::value(key, default), read through JsonAs; `where` names the object in the error.
 template <typename T>
-T ValueOr(const json& j, const char* key, T def) {
-  return j.contains(key) ? JsonAs<T>(j.at(key), fmt::format("case: config '{}'", key)) : def;
+T ValueOr(const json& j, const char* key, T def, const std::string& where = "case: config") {
+  return j.contains(key) ? JsonAs<T>(j.at(key), fmt::format("{} '{}'", where, key)) : def;
 }
 
 }  // namespace
@@ -217,7 +217,7 @@ std::vector<sim::VehicleInit> VehiclesFromCase(const json& vehicles, int lanes) 
     }
     init.target_speed = Get<double>(v, "target_speed", where);
     init.crashed = Get<bool>(v, "crashed", where);
-    init.check_collisions = ValueOr(v, "check_collisions", true);
+    init.check_collisions = ValueOr(v, "check_collisions", true, "case: " + where);
     if (!Get<bool>(v, "is_ego", where)) {
       init.timer = Get<double>(v, "timer", where);
       init.delta = v.at("idm_params").at("DELTA").get<double>();

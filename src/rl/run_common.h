@@ -409,7 +409,7 @@ struct RunRows {
                               rate(timing.grad_steps, timing.grad_s));
     // timing.csv before the commit: a kill right after the commit would otherwise lose the epoch's wall time for
     // good (it is in no checkpoint); a row ahead of the checkpoint is dropped by Load and written again.
-    WriteFileAtomic(out + "/timing.csv", std::string(kTimingHeader) + "\n" + timing_csv);
+    WriteTiming(out);
     torch::serialize::OutputArchive a;
     save(a);
     Save(a);
@@ -432,8 +432,13 @@ struct RunRows {
                                      path, t, rows_t));
       }
     });
+    WriteTiming(out);
     Write(out, actor);
   }
+  void WriteTiming(const std::string& out) const {
+    WriteFileAtomic(out + "/timing.csv", std::string(kTimingHeader) + "\n" + timing_csv);
+  }
+  /// The files derived from the checkpoint (timing.csv apart: it is written before the commit).
   void Write(const std::string& out, const torch::nn::Module& actor) const {
     SavePolicyFile(actor, out);
     std::string csv = EpochCsvHeader();
@@ -443,7 +448,6 @@ struct RunRows {
                     "episode,env_steps,return,cost,crashed,steps,velocity,teacher_steps,first_teacher_step,"
                     "cost_teacher,takeovers\n" +
                         episodes_csv);
-    WriteFileAtomic(out + "/timing.csv", std::string(kTimingHeader) + "\n" + timing_csv);
   }
   void Save(torch::serialize::OutputArchive& a) const {
     std::string csv;
