@@ -25,6 +25,7 @@ struct BenchSacOptions {
   std::string precision = "fp32";
   std::string trace;
   bool parallel_critics = false;
+  bool autograd = false;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -95,6 +96,7 @@ int Run(const BenchSacOptions& o) {
   c.critic_layer_norm = o.critic_norm == "layer";
   c.precision = rl::ParsePrecision(o.precision);
   c.parallel_critics = o.parallel_critics;
+  c.hand_backward = !o.autograd;
   rl::SacLag sac(c, 0);
   rl::ReplayBuffer buffer(4096, c.obs_dim);
   Pcg64 rng(1);
@@ -150,7 +152,8 @@ int Run(const BenchSacOptions& o) {
       {"critic_norm", o.critic_norm}, {"blas", LoadedBlas()},     {"all_grad_step_ms", step_ms},
       {"precision", o.precision},   {"fp32_floor_ms", fp32_floor_ms}, {"bf16_gemm_gflops", gemm_bf16 * 1e-9},
       {"bf16_share_of_flops", flops_bf16 / flops}, {"cpu_bf16", rl::CpuHasBf16()},
-      {"parallel_critics", o.parallel_critics}, {"gemm_only_ms", gemm_only_ms},
+      {"parallel_critics", o.parallel_critics}, {"backward", o.autograd ? "autograd" : "hand"},
+      {"gemm_only_ms", gemm_only_ms},
       {"non_gemm_ms", median_ms - gemm_only_ms}};
   fmt::print("{}\n", j.dump());
   return 0;
@@ -179,6 +182,8 @@ SubCommand AddBenchSac(CLI::App* bench) {
       ->check(CLI::IsMember({"fp32", "bf16"}))
       ->capture_default_str();
   cmd->add_flag("--parallel-critics", o->parallel_critics, "reward and cost critics as two concurrent tasks");
+  cmd->add_flag("--autograd", o->autograd,
+                "the networks' backward by autograd (the reference) instead of the hand-written one (bit-identical)");
   cmd->add_option("--trace", o->trace, "also write a Chrome trace of 200 profiled steps to this file");
   return {cmd, [o] { return Run(*o); }};
 }

@@ -20,12 +20,36 @@ void Step(torch::optim::Optimizer& opt, const torch::Tensor& loss) {
   opt.step();
 }
 
-// zero grad, backward, clip each network's gradient norm, Adam.
-void Step(FlatParams& params, FlatAdam& opt, const torch::Tensor& loss, std::size_t networks, double clip) {
-  params.ZeroGrad();
-  loss.backward();
+// One network's training pass. By hand, the network runs on its tape and its output is an autograd leaf: the loss's
+// graph starts there, and Backward carries the gradient on through the network; otherwise autograd runs through the
+// whole network (the reference).
+struct TrainPass {
+  TrainPass(Mlp& network, MlpTape& its_tape, const torch::Tensor& x, bool hand)
+      : net(network),
+        tape(its_tape),
+        by_hand(hand),
+        out(hand ? network->ForwardTape(x, its_tape).requires_grad_() : network->forward(x)) {}
+  Mlp& net;
+  MlpTape& tape;
+  bool by_hand;
+  torch::Tensor out;
+};
+
+// The gradient of `loss` into the networks' .grad (all of params' networks, each trained by one pass), each
+// network's gradient norm clipped, Adam.
+void Step(FlatParams& params, FlatAdam& opt, const torch::Tensor& loss, const std::vector<TrainPass*>& passes,
+          double clip) {
+  if (passes.front()->by_hand) {
+    std::vector<torch::Tensor> outs;
+    for (const TrainPass* p : passes) outs.push_back(p->out);
+    const std::vector<torch::Tensor> grads = torch::autograd::grad({loss}, outs);
+    for (std::size_t k = 0; k < passes.size(); ++k) passes[k]->net->Backward(passes[k]->tape, grads[k]);
+  } else {
+    params.ZeroGrad();
+    loss.backward();
+  }
   if (clip > 0) {
-    for (std::size_t k = 0; k < networks; ++k) params.ClipGradNorm(k, clip);
+    for (std::size_t k = 0; k < passes.size(); ++k) params.ClipGradNorm(k, clip);
   }
   opt.Step();
 }
@@ -173,8 +197,7 @@ torch::Tensor SacLag::CostTarget(const Batch& b, const PolicyOutput& next) {
     if (config_.clip_targets) yc = yc.clamp(0.0, config_.cost_max * static_cast<double>(config_.episode_steps));
     return yc;
   }
-  torch::Tensor yc =
-      b.cost + config_.gamma * (1 - b.terminal) * (next.probs * qc_target_->forward(b.next_obs)).sum(-1);
+  torch::Tensor yc = b.cost + config_.gamma * (1 - b.terminal) * (next.probs * qc_target_->forward(b.next_obs)).sum(-1);
   if (config_.clip_targets) yc = yc.clamp(0.0, config_.cost_max / (1 - config_.gamma));
   return yc;
 }
@@ -209,8 +232,10 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     return weighted && rho.defined() ? (rho * (q - target).square()).mean() : torch::mse_loss(q, target);
   };
   // 1. Reward critics (rho-weighted squared TD errors; EGPO-D's conservative term on takeover rows).
+  const bool by_hand = config_.hand_backward;
   const auto reward_critics = [&] {
-    const torch::Tensor q1_all = q1_->forward(b.obs), q2_all = q2_->forward(b.obs);
+    TrainPass pass1(q1_, tape_q1_, b.obs, by_hand), pass2(q2_, tape_q2_, b.obs, by_hand);
+    const torch::Tensor &q1_all = pass1.out, &q2_all = pass2.out;
     const torch::Tensor q1 = PickAction(q1_all, b.action);
     const torch::Tensor q2 = PickAction(q2_all, b.action);
     torch::Tensor loss_q = weighted_mse(q1, y, true) + weighted_mse(q2, y, true);
@@ -219,15 +244,15 @@ UpdateMetrics SacLag::Update(const Batch& b) {
       const torch::Tensor gap1 = q1 - PickAction(q1_all, proposed), gap2 = q2 - PickAction(q2_all, proposed);
       loss_q = 0.5 * loss_q - config_.alpha_cql * ((b.source * gap1).mean() + (b.source * gap2).mean());
     }
-    Step(flat_q_, opt_q_, loss_q, 2, config_.grad_clip);
+    Step(flat_q_, opt_q_, loss_q, {&pass1, &pass2}, config_.grad_clip);
     m.loss_q = loss_q.item<double>();
     m.q_mean = q1.mean().item<double>();
   };
   // 2. Cost critic.
   const auto cost_critic = [&] {
-    const torch::Tensor loss_qc =
-        weighted_mse(PickAction(qc_->forward(CostInput(b.obs, b.time)), b.action), yc, config_.rho_on_cost_critic);
-    Step(flat_qc_, opt_qc_, loss_qc, 1, config_.grad_clip);
+    TrainPass pass(qc_, tape_qc_, CostInput(b.obs, b.time), by_hand);
+    const torch::Tensor loss_qc = weighted_mse(PickAction(pass.out, b.action), yc, config_.rho_on_cost_critic);
+    Step(flat_qc_, opt_qc_, loss_qc, {&pass}, config_.grad_clip);
     m.loss_qc = loss_qc.item<double>();
   };
   if (!config_.use_cost) {
@@ -239,7 +264,8 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     cost_critic();
   }
   // 3. Actor, against the updated critics.
-  const PolicyOutput pi = EvaluatePolicy(actor_, b.obs);
+  TrainPass actor_pass(actor_, tape_actor_, b.obs, by_hand);
+  const PolicyOutput pi = PolicyFromLogits(actor_pass.out);
   torch::Tensor qmin, qcs;
   {
     torch::NoGradGuard no_grad;
@@ -252,7 +278,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   if (rho.defined()) per_state = rho * per_state;
   torch::Tensor loss_pi = per_state.mean();
   if (config_.normalize_actor) loss_pi = loss_pi / (1 + beta);
-  Step(flat_actor_, opt_actor_, loss_pi, 1, config_.grad_clip);
+  Step(flat_actor_, opt_actor_, loss_pi, {&actor_pass}, config_.grad_clip);
   m.loss_pi = loss_pi.item<double>();
   // 4. Temperature: log alpha falls when the entropy is above the target.
   const torch::Tensor entropy = -(pi.probs * pi.log_probs).sum(-1).detach();

@@ -1,11 +1,14 @@
 // The MLPs' bf16 mode (networks.h): which products it rounds, how close it stays to fp32, where gradients land;
 // the step's product list of the benchmark (step_flops.h).
 #include "sratrl/rl/networks.h"
-#include "sratrl/rl/step_flops.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
+#include <string>
+
+#include "sratrl/rl/step_flops.h"
 
 namespace sratrl::rl {
 namespace {
@@ -56,6 +59,45 @@ TEST(MlpPrecisionTest, Bf16GradientsReachTheFp32MasterWeights) {
     const double cosine = (g32[k] * g16[k]).sum().item<double>() / (g32[k].norm() * g16[k].norm()).item<double>();
     EXPECT_GT(cosine, 0.999) << "parameter " << k;
   }
+}
+
+// The hand-written training pass (ForwardTape + Backward) against autograd through the same network: the output
+// and every parameter's gradient bit for bit, with and without LayerNorm, in both precisions. The widths differ
+// (25-64-48-5) so that a transposed operand cannot pass; .grad starts as NaN so that a gradient not written fails.
+TEST(MlpTapeTest, HandBackwardGivesAutogradsOutputAndGradientsBitForBit) {
+  for (const bool layer_norm : {true, false}) {
+    for (const Precision p : {Precision::kFp32, Precision::kBf16}) {
+      SCOPED_TRACE(std::string(PrecisionName(p)) + (layer_norm ? " layer norm" : " no layer norm"));
+      torch::manual_seed(6);
+      Mlp m(25, 5, std::vector<std::int64_t>{64, 48}, false, layer_norm);
+      m->set_precision(p);
+      const torch::Tensor x = torch::randn({32, 25}), grad_out = torch::randn({32, 5});
+      m->zero_grad();
+      const torch::Tensor out = m->forward(x);
+      out.backward(grad_out);
+      std::vector<torch::Tensor> expected;
+      for (const auto& w : m->parameters()) expected.push_back(w.grad().clone());
+      for (auto& w : m->parameters()) w.mutable_grad().fill_(std::nan(""));
+      MlpTape tape;
+      const torch::Tensor hand = m->ForwardTape(x, tape);
+      EXPECT_FALSE(hand.requires_grad()) << "no graph";
+      EXPECT_TRUE(torch::equal(hand, out.detach()));
+      m->Backward(tape, grad_out);
+      const auto params = m->named_parameters();
+      ASSERT_EQ(params.size(), expected.size());
+      for (std::size_t k = 0; k < params.size(); ++k) {
+        EXPECT_TRUE(torch::equal(params[k].value().grad(), expected[k])) << params[k].key();
+      }
+    }
+  }
+}
+
+TEST(MlpTapeTest, TanhNetworksAndABackwardWithoutItsForwardAreRefused) {
+  Mlp ppo(4, 5, std::vector<std::int64_t>{8}, /*tanh=*/true);
+  MlpTape tape;
+  EXPECT_THROW((void)ppo->ForwardTape(torch::zeros({2, 4}), tape), c10::Error);
+  Mlp m(4, 5, std::vector<std::int64_t>{8});
+  EXPECT_THROW(m->Backward(MlpTape{}, torch::zeros({2, 5})), c10::Error);
 }
 
 TEST(MlpPrecisionTest, NamesParseAndUnknownOnesAreRefused) {

@@ -310,6 +310,52 @@ TEST(SacLagTest, ParallelCriticsAreBitIdenticalToTheSerialOrder) {
   }
 }
 
+// The hand-written backward (the default) against autograd through the whole networks, every loss term switched on:
+// rho-weighted critics (also on the cost critic), value shaping, EGPO-D's conservative term, the episodic cost
+// critic with its time input, the normalised actor loss; both precisions; 25 steps of batches with teacher rows.
+TEST(SacLagTest, HandBackwardIsBitIdenticalToAutogradThroughTheNetworks) {
+  torch::set_num_threads(1);
+  for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    SCOPED_TRACE(PrecisionName(precision));
+    SacLagConfig c = TinyConfig();
+    c.hidden = {48, 40};
+    c.precision = precision;
+    c.compat_weighting = c.value_shaping = c.rho_on_cost_critic = c.normalize_actor = true;
+    c.alpha_cql = 0.5;
+    c.episodic_cost = true;
+    SacLagConfig reference = c;
+    reference.hand_backward = false;
+    SacLag hand(c, 17), autograd(reference, 17);
+    for (int k = 0; k < 25; ++k) {
+      torch::manual_seed(100 + k);
+      Batch b;
+      b.obs = torch::randn({32, kObsDim});
+      b.next_obs = torch::randn({32, kObsDim});
+      b.action = torch::randint(0, 5, {32}, torch::kInt64);
+      b.reward = torch::rand({32});
+      b.cost = torch::rand({32});
+      b.terminal = (torch::rand({32}) < 0.2).to(torch::kFloat32);
+      b.time = torch::randint(0, 4, {32}).to(torch::kFloat32) / 4;
+      b.source = (torch::rand({32}) < 0.4).to(torch::kFloat32);
+      // Read as log pi_T of the executed action (shaping, rho) and as the proposed action (EGPO-D) at once.
+      b.extra = torch::randint(0, 5, {32}).to(torch::kFloat32);
+      const UpdateMetrics mh = hand.Update(b), ma = autograd.Update(b);
+      ASSERT_EQ(mh.loss_q, ma.loss_q) << "step " << k;
+      ASSERT_EQ(mh.loss_qc, ma.loss_qc) << "step " << k;
+      ASSERT_EQ(mh.loss_pi, ma.loss_pi) << "step " << k;
+      ASSERT_EQ(mh.alpha, ma.alpha) << "step " << k;
+      ASSERT_EQ(mh.beta, ma.beta) << "step " << k;
+    }
+    for (auto [a, b] : {std::pair{hand.q1(), autograd.q1()},
+                        {hand.q2(), autograd.q2()},
+                        {hand.qc(), autograd.qc()},
+                        {hand.actor(), autograd.actor()}}) {
+      const auto pa = a->parameters(), pb = b->parameters();
+      for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pb[i])) << "parameter " << i;
+    }
+  }
+}
+
 TEST(SacLagTest, CheckpointRoundTripContinuesIdentically) {
   const SacLagConfig c = TinyConfig();
   SacLag a(c, 21);

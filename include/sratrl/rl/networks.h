@@ -29,24 +29,45 @@ enum class Precision { kFp32, kBf16 };
 /// than fp32), so callers fall back to fp32.
 [[nodiscard]] bool CpuHasBf16();
 
+/// What a training pass keeps for MlpImpl::Backward: per Linear its input (and, under bf16, its bf16 operands),
+/// per hidden layer its LayerNorm input, mean and 1/std. One per network; each pass overwrites it.
+struct MlpTape {
+  std::vector<torch::Tensor> input, input_bf16, weight_bf16, pre_norm, mean, rstd;
+};
+
 /// Multi-layer perceptron with ReLU (SAC family) or tanh (PPO, spec §3.2) between layers and a linear output;
 /// layer_norm puts a LayerNorm (with its affine weight and bias) after each hidden Linear.
+///
+/// Besides autograd (forward), a ReLU MLP has a hand-written training pass: ForwardTape runs the same kernels
+/// without building a graph and keeps what Backward needs; Backward takes the loss's gradient with respect to the
+/// output and writes every parameter's .grad (overwriting it) with the kernels autograd would call, in its operand
+/// layouts, so the gradients are bit-identical to loss.backward()'s (tested). It saves the graph, the gradient
+/// accumulations and their allocations: most of a training pass's non-GEMM time at these sizes (docs/learning.md).
 class MlpImpl : public torch::nn::Module {
  public:
   MlpImpl(std::int64_t in, std::int64_t out, const std::vector<std::int64_t>& hidden, bool tanh = false,
           bool layer_norm = false);
   torch::Tensor forward(const torch::Tensor& x) { return forward(x, precision_); }
   torch::Tensor forward(const torch::Tensor& x, Precision p);
+  /// The output of forward(x) without autograd, keeping in `tape` what Backward needs (ReLU MLPs only).
+  torch::Tensor ForwardTape(const torch::Tensor& x, MlpTape& tape);
+  /// Writes d loss / d parameter into every parameter's .grad, given d loss / d output of the pass on `tape`.
+  void Backward(const MlpTape& tape, const torch::Tensor& grad_out);
   [[nodiscard]] bool tanh() const { return tanh_; }
   void set_precision(Precision p) { precision_ = p; }
 
  private:
   torch::Tensor ForwardBf16(torch::Tensor x);
+  // Whether Linear k multiplies in bf16: the first and the last stay fp32.
+  [[nodiscard]] bool Bf16Layer(std::size_t k) const {
+    return precision_ == Precision::kBf16 && k > 0 && k + 1 < linear_.size();
+  }
 
   bool tanh_;
-  std::size_t linears_;  // Linear layers in net_: the first and the last stay fp32 under bf16
   Precision precision_ = Precision::kFp32;
   torch::nn::Sequential net_;
+  std::vector<torch::nn::Linear> linear_;   // the Linears of net_, in order (for the tape)
+  std::vector<torch::nn::LayerNorm> norm_;  // its LayerNorms (empty without layer_norm)
 };
 TORCH_MODULE(Mlp);
 
@@ -58,6 +79,7 @@ struct PolicyOutput {
 };
 
 /// log_softmax then exp (never the log of a softmax; spec §0.5 rule 2).
+[[nodiscard]] PolicyOutput PolicyFromLogits(const torch::Tensor& logits);
 [[nodiscard]] PolicyOutput EvaluatePolicy(Mlp& actor, const torch::Tensor& obs);
 
 /// Copies `from`'s parameters into `to` (same architecture).

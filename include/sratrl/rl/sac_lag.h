@@ -43,6 +43,9 @@ struct SacLagConfig {
   // Update the reward critics and the cost critic as two concurrent tasks (the second on LibTorch's inter-op pool);
   // bit-identical to the serial order (tested), faster only with a free core.
   bool parallel_critics = false;
+  // The training passes' backward by hand (MlpImpl::ForwardTape / Backward; autograd only from the loss to the
+  // networks' outputs); bit-identical to autograd through the whole networks (false, the reference; tested).
+  bool hand_backward = true;
   bool critic_layer_norm = true;  // LayerNorm after each hidden layer of the critics (networks.h; docs/learning.md)
   // Option (off by default): clip the critics' targets to the range the true values can take, given the per-step
   // reward range [reward_min, reward_max] and cost range [0, cost_max]: soft Q in [r_min + shaping_min,
@@ -146,6 +149,7 @@ class SacLag {
   // Each network's parameters live in one flat buffer (twin critics and their targets share one); see flat_params.h.
   FlatParams flat_actor_, flat_q_, flat_qc_, flat_q_target_, flat_qc_target_;
   FlatAdam opt_actor_, opt_q_, opt_qc_;
+  MlpTape tape_actor_, tape_q1_, tape_q2_, tape_qc_;  // of the training passes (hand_backward)
   torch::Tensor log_alpha_;
   std::unique_ptr<torch::optim::Adam> opt_alpha_;
   std::unique_ptr<LagrangeMultiplier> multiplier_;
