@@ -210,6 +210,11 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   const double alpha = alpha_, beta = this->beta();  // the values before this step's updates (spec §1.5, §6.6)
   const bool cql = config_.alpha_cql > 0;
   torch::Tensor y, yc, rho;  // rho: per-row weights of CW (undefined = all 1)
+  // The actor's training pass (used in step 3) runs first: the actor does not change before then, so its output
+  // on s also gives the current student's log pi for rho (spec §6.7 step 2) without another forward.
+  const bool by_hand = config_.hand_backward;
+  TrainPass actor_pass(actor_, tape_actor_, b.obs, by_hand);
+  const PolicyOutput pi = PolicyFromLogits(actor_pass.out);
   {
     torch::NoGradGuard no_grad;
     const PolicyOutput next = EvaluatePolicy(actor_, b.next_obs);
@@ -221,7 +226,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
       m.teacher_share = n_teacher / static_cast<double>(b.source.size(0));
       if (config_.compat_weighting && n_teacher > 0) {
         // The current student before this step's actor update (spec §6.7 step 2).
-        const torch::Tensor logp_s = PickAction(torch::log_softmax(actor_->forward(b.obs), -1), b.action);
+        const torch::Tensor logp_s = PickAction(pi.log_probs.detach(), b.action);
         rho = CompatibilityWeights(logp_s, b.extra, b.source, config_.rho_min, config_.rho_max);
         m.rho_teacher = ((rho * b.source).sum() / n_teacher).item<double>();
       }
@@ -232,7 +237,6 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     return weighted && rho.defined() ? (rho * (q - target).square()).mean() : torch::mse_loss(q, target);
   };
   // 1. Reward critics (rho-weighted squared TD errors; EGPO-D's conservative term on takeover rows).
-  const bool by_hand = config_.hand_backward;
   const auto reward_critics = [&] {
     TrainPass pass1(q1_, tape_q1_, b.obs, by_hand), pass2(q2_, tape_q2_, b.obs, by_hand);
     const torch::Tensor &q1_all = pass1.out, &q2_all = pass2.out;
@@ -264,8 +268,6 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     cost_critic();
   }
   // 3. Actor, against the updated critics.
-  TrainPass actor_pass(actor_, tape_actor_, b.obs, by_hand);
-  const PolicyOutput pi = PolicyFromLogits(actor_pass.out);
   torch::Tensor qmin, qcs;
   {
     torch::NoGradGuard no_grad;

@@ -2,7 +2,6 @@
 // its reduction to SAC-Lag, its takeover routing in the training loop; EGPO-D and Fine-tuning runs; exact resume
 // of every teacher-guided run.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -10,8 +9,8 @@
 #include <sstream>
 
 #include "sratrl/core/atomic_file.h"
-#include "sratrl/env/episode_json.h"
 #include "sratrl/core/check.h"
+#include "sratrl/env/episode_json.h"
 #include "sratrl/env/registry.h"
 #include "sratrl/rl/policy_io.h"
 #include "sratrl/rl/trainer.h"
@@ -97,6 +96,29 @@ TEST(SratrlUpdateTest, TeacherRowsAreDownWeightedWhereTheStudentDisagrees) {
   EXPECT_LT(m.rho_teacher, 0.35);
 }
 
+TEST(SratrlUpdateTest, RhoIsThatOfTheStudentBeforeItsUpdateExactly) {
+  // The update takes the student's log pi for rho from the actor's own training pass: it must be bit for bit the
+  // student's separate forward before any of the step's updates.
+  for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
+    SacLagConfig c = TinyConfig();
+    c.compat_weighting = true;
+    c.precision = precision;
+    SacLag sac(c, 4);
+    for (int k = 0; k < 5; ++k) {
+      const Batch b = RandomBatch(32, 20, -0.5f, 30 + k);
+      torch::Tensor expected;
+      {
+        torch::NoGradGuard no_grad;
+        const torch::Tensor logp = torch::log_softmax(sac.actor()->forward(b.obs), -1);
+        const torch::Tensor rho = CompatibilityWeights(logp.gather(1, b.action.view({-1, 1})).squeeze(1), b.extra,
+                                                       b.source, c.rho_min, c.rho_max);
+        expected = (rho * b.source).sum() / b.source.sum();
+      }
+      EXPECT_EQ(sac.Update(b).rho_teacher, expected.item<double>()) << PrecisionName(precision) << " step " << k;
+    }
+  }
+}
+
 TEST(SratrlUpdateTest, RhoWeightsTheRewardCriticsTheCostCriticAndTheActorLoss) {
   // Every row a teacher row with log pi_T = 3 (> log 1, so exp(log pi_S - 3) < e^-3 and rho clips at rho_min = 0.1):
   // each rho-weighted loss is exactly 0.1 times its unweighted value. The critics do not move (lr 0), so the actor
@@ -143,7 +165,7 @@ TEST(EgpoUpdateTest, ConservativeTermRaisesTheExecutedActionAndLowersTheProposal
   c.lagrange_mode = "external";
   SacLag sac(c, 2);
   Batch b = RandomBatch(64, 64, 0.0f, 11);
-  b.action.fill_(0);  // executed: the teacher's a_T
+  b.action.fill_(0);    // executed: the teacher's a_T
   b.extra.fill_(3.0f);  // proposed and rejected: a_S
   b.reward.zero_();
   b.terminal.fill_(1.0f);
