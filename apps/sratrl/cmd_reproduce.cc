@@ -36,6 +36,7 @@ struct ReproduceOptions {
   std::vector<std::string> methods;
   bool no_ablations = false;
   std::string ngsim = "auto";
+  std::string precision;
   int jobs = 0;
   double progress_seconds = 60;
   std::string emit_slurm;
@@ -64,6 +65,7 @@ experiments::Budget ResolveBudget(const ReproduceOptions& o) {
   if (o.eval_episodes > 0) b.eval_episodes = o.eval_episodes;
   if (!o.methods.empty()) b.methods = o.methods;
   if (o.no_ablations) b.ablations = false;
+  if (!o.precision.empty()) b.precision = o.precision;
   // The recorded windows: ../shared next to the source tree unless named; "none" leaves Table III out.
   const std::string windows = o.ngsim == "auto" ? SRATRL_SOURCE_DIR "/../shared/data/ngsim/commonroad" : o.ngsim;
   if (o.ngsim != "none" && fs::is_directory(windows)) {
@@ -291,6 +293,9 @@ Command AddReproduce(CLI::App& app) {
                   "folder of recorded US-101 windows for Table III (auto: ../shared/data/ngsim/commonroad next to "
                   "the sources, when there; none: skip)")
       ->capture_default_str();
+  cmd->add_option("--precision", o->precision,
+                  "fp32 | bf16: the SAC family's hidden products (train --precision; default fp32)")
+      ->check(CLI::IsMember({"fp32", "bf16"}));
   cmd->add_option("--jobs", o->jobs, "jobs in parallel (default: the number of cores)")->check(Range(1, 1024));
   cmd->add_option("--progress-seconds", o->progress_seconds, "print the running jobs' progress this often")
       ->check(Range(0.1, 86400.0))
@@ -303,7 +308,7 @@ Command AddReproduce(CLI::App& app) {
   return {cmd, [o, cmd] {
             // The arguments that define the programme (not where or how it runs), for Slurm tasks and report.md.
             for (const char* name : {"--budget", "--seeds", "--ablation-seeds", "--eval-seeds", "--steps",
-                                     "--teacher-steps", "--eval-episodes", "--methods", "--ngsim"}) {
+                                     "--teacher-steps", "--eval-episodes", "--methods", "--ngsim", "--precision"}) {
               const CLI::Option* opt = cmd->get_option(name);
               if (opt->count() == 0 && std::string(name) != "--budget") continue;
               o->argv.emplace_back(name);

@@ -118,6 +118,7 @@ std::vector<Job> Plan(const Budget& b) {
               "--eval-episodes", std::to_string(steps <= 1 ? 0 : b.epoch_eval_episodes),
               "--out",          "runs/" + run};
     j.args.insert(j.args.end(), extra.begin(), extra.end());
+    if (b.precision != "fp32" && algo != "ppo-lag") j.args.insert(j.args.end(), {"--precision", b.precision});
     j.deps = std::move(deps);
     j.stage = stage;
     j.weight = static_cast<double>(std::max<std::int64_t>(steps, 100));

@@ -80,6 +80,29 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
   EXPECT_EQ(ngsim, 10u + 2u);
 }
 
+TEST(PlanTest, Bf16ReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
+  const auto precision_of = [](const Job& j) {
+    const auto at = std::find(j.args.begin(), j.args.end(), "--precision");
+    return at == j.args.end() ? std::string("none") : *(at + 1);
+  };
+  Budget b = BudgetByName("full");
+  for (const Job& j : Plan(b)) EXPECT_EQ(precision_of(j), "none") << j.name;
+  b.precision = "bf16";
+  std::map<std::string, std::string> of;
+  for (const Job& j : Plan(b)) {
+    of[j.name] = precision_of(j);
+    const bool ppo = std::find(j.args.begin(), j.args.end(), "ppo-lag") != j.args.end();
+    if (!j.is_train || ppo) {
+      EXPECT_EQ(of[j.name], "none") << j.name;
+    }
+  }
+  for (const char* name : {"train teacher_s0", "train student-init_s0", "train sratrl_s0", "train sac-lag_s0",
+                           "train egpo_s0", "train ft_s0", "train sratrl-no-ci_s0"}) {
+    EXPECT_EQ(of[name], "bf16") << name;
+  }
+  EXPECT_EQ(of["train ppo-lag_s0"], "none");
+}
+
 TEST(PlanTest, BudgetsScaleAndBadNamesAreInputErrors) {
   EXPECT_EQ(BudgetByName("full").student_steps, 500000);
   EXPECT_LT(BudgetByName("smoke").student_steps, BudgetByName("quick").student_steps);
@@ -188,8 +211,9 @@ TEST(ReportTest, TablesAreMeanAndStdOverSeedsOfTheRunFiles) {
 
 // eval --ngsim's episodes of one run: two windows (3 s and 8 s) in both modes, returns r and r + 2, one crash.
 void WriteNgsim(const std::string& dir, const std::string& name, double r) {
-  std::string csv = "mode,window,seed,return,cost,crashed,crash_cause,velocity,steps,goal,started_on_goal,switches,"
-                    "expired,duration,lanes\n";
+  std::string csv =
+      "mode,window,seed,return,cost,crashed,crash_cause,velocity,steps,goal,started_on_goal,switches,"
+      "expired,duration,lanes\n";
   for (const char* mode : {"recording", "continue"}) {
     csv += fmt::format("{},a,0,{},1,1,replayed,10,3,0,0,1,0,3.1,5\n", mode, r);
     csv += fmt::format("{},b,0,{},1,0,none,12,8,1,0,3,0,8.0,6\n", mode, r + 2);
@@ -299,7 +323,8 @@ TEST(SmokeReportTest, TablesAreCompleteAndAgreeWithThePerRunEvaluations) {
     EXPECT_EQ(j["windows"], 48) << run;
     const double crash = j["recording"]["all"]["crash_ratio"]["mean"];
     EXPECT_NE(ngsim.find(fmt::format("ngsim,{},crash_ratio,ngsim,{},", RunVariant(run), crash)), std::string::npos)
-        << run << "\n" << ngsim;
+        << run << "\n"
+        << ngsim;
   }
   // The lane-change snapshots: every evaluation recorded its first episode, and the report draws and shows them.
   for (const char* d : {"low", "medium", "high"}) {

@@ -26,6 +26,9 @@ struct Budget {
   bool ablations = true;  // progressive and per-component ablations, r* sensitivity
   std::vector<std::string> methods = {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft"};
   std::string ngsim;  // folder of recorded US-101 windows (absolute): Table III evaluations; empty: none
+  // The SAC family's `train --precision` (ppo-lag always trains in fp32); "fp32" adds no flag, so the default
+  // programme's commands stay as they were.
+  std::string precision = "fp32";
 };
 
 /// The named budgets: smoke (minutes, CI), quick (about an hour on 2 cores), full (the paper's 5e5 steps).
