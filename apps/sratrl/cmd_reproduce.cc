@@ -37,6 +37,7 @@ struct ReproduceOptions {
   bool no_ablations = false;
   std::string ngsim = "auto";
   std::string precision;
+  std::string scenario, teacher_algo, cadence;
   int jobs = 0;
   double progress_seconds = 60;
   std::string emit_slurm;
@@ -66,6 +67,9 @@ experiments::Budget ResolveBudget(const ReproduceOptions& o) {
   if (!o.methods.empty()) b.methods = o.methods;
   if (o.no_ablations) b.ablations = false;
   if (!o.precision.empty()) b.precision = o.precision;
+  if (!o.scenario.empty()) b.scenario = o.scenario;
+  if (!o.teacher_algo.empty()) b.teacher_algo = o.teacher_algo;
+  if (o.cadence == "literal") b.updates_per_phase = 1;
   // The recorded windows: ../shared next to the source tree unless named; "none" leaves Table III out.
   const std::string windows = o.ngsim == "auto" ? SRATRL_SOURCE_DIR "/../shared/data/ngsim/commonroad" : o.ngsim;
   if (o.ngsim != "none" && fs::is_directory(windows)) {
@@ -257,7 +261,8 @@ int Reproduce(const ReproduceOptions& o) {
                               {"teacher_steps", b.teacher_steps}, {"student_steps", b.student_steps},
                               {"main_seeds", b.main_seeds}, {"ablation_seeds", b.ablation_seeds},
                               {"eval_seeds", b.eval_seeds}, {"eval_episodes", b.eval_episodes},
-                              {"methods", b.methods}, {"ablations", b.ablations}};
+                              {"methods", b.methods}, {"ablations", b.ablations}, {"scenario", b.scenario},
+                              {"teacher_algo", b.teacher_algo}, {"updates_per_phase", b.updates_per_phase}};
   for (const Job& j : jobs) programme["jobs"].push_back({{"name", j.name}, {"command", "sratrl " + Joined(j.args)}});
   WriteFileAtomic(o.out + "/programme.json", programme.dump(2) + "\n");
   const int parallel = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -296,6 +301,15 @@ Command AddReproduce(CLI::App& app) {
   cmd->add_option("--precision", o->precision,
                   "fp32 | bf16: the SAC family's hidden products (train --precision; default fp32)")
       ->check(CLI::IsMember({"fp32", "bf16"}));
+  cmd->add_option("--scenario", o->scenario,
+                  "the target task (default lanechange-cal; lanechange: the task of the results before issue #28)")
+      ->check(CLI::IsMember({"lanechange", "lanechange-cal"}));
+  cmd->add_option("--teacher-algo", o->teacher_algo, "the teacher on source: sac (the paper's, default) | sac-lag")
+      ->check(CLI::IsMember({"sac", "sac-lag"}));
+  cmd->add_option("--cadence", o->cadence,
+                  "the SAC family's updates: utd1 (100 gradient steps every 100 env steps, default) | literal (one "
+                  "mini-batch every 100 env steps, the paper's words)")
+      ->check(CLI::IsMember({"utd1", "literal"}));
   cmd->add_option("--jobs", o->jobs, "jobs in parallel (default: the number of cores)")->check(Range(1, 1024));
   cmd->add_option("--progress-seconds", o->progress_seconds, "print the running jobs' progress this often")
       ->check(Range(0.1, 86400.0))
@@ -308,7 +322,8 @@ Command AddReproduce(CLI::App& app) {
   return {cmd, [o, cmd] {
             // The arguments that define the programme (not where or how it runs), for Slurm tasks and report.md.
             for (const char* name : {"--budget", "--seeds", "--ablation-seeds", "--eval-seeds", "--steps",
-                                     "--teacher-steps", "--eval-episodes", "--methods", "--ngsim", "--precision"}) {
+                                     "--teacher-steps", "--eval-episodes", "--methods", "--ngsim", "--precision", "--scenario",
+                                     "--teacher-algo", "--cadence"}) {
               const CLI::Option* opt = cmd->get_option(name);
               if (opt->count() == 0 && std::string(name) != "--budget") continue;
               o->argv.emplace_back(name);

@@ -7,33 +7,16 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/registry.h"
+#include "sratrl/env/task_measure.h"
 
 namespace sratrl::cli {
 namespace {
 
-// Mean vehicle count, density per km and lane over the occupied stretch, and the mean centre gap between
-// consecutive cars of a lane.
 void PrintStats(const env::EnvConfig& c, int resets) {
-  env::HighwayEnv e(c);
-  double vehicles = 0, per_km_lane = 0, gap_sum = 0;
-  long gaps = 0;
-  for (int k = 0; k < resets; ++k) {
-    e.Reset(static_cast<std::uint64_t>(k));
-    const auto& t = e.world().traffic();
-    vehicles += t.size();
-    std::vector<std::vector<double>> xs(static_cast<std::size_t>(c.lanes));
-    for (int i = 0; i < t.size(); ++i) xs[static_cast<std::size_t>(t.lane[i])].push_back(t.x[i]);
-    double lo = t.x[0], hi = t.x[0];
-    for (int i = 0; i < t.size(); ++i) lo = std::min(lo, t.x[i]), hi = std::max(hi, t.x[i]);
-    per_km_lane += t.size() / ((hi - lo) / 1000.0) / c.lanes;
-    for (auto& lane : xs) {
-      std::sort(lane.begin(), lane.end());
-      for (std::size_t j = 1; j < lane.size(); ++j) gap_sum += lane[j] - lane[j - 1], ++gaps;
-    }
-  }
+  const env::TrafficStats s = env::MeasureInitialTraffic(c, resets);
   fmt::print("scenario={} density={} resets={}\n", c.scenario, c.density, resets);
-  fmt::print("vehicles={:.1f} per_km_per_lane={:.1f} mean_same_lane_gap_m={:.1f}\n", vehicles / resets,
-             per_km_lane / resets, gaps ? gap_sum / static_cast<double>(gaps) : 0.0);
+  fmt::print("vehicles={:.1f} per_km_per_lane={:.1f} mean_same_lane_gap_m={:.1f}\n", s.vehicles, s.per_km_lane,
+             s.mean_gap);
 }
 
 }  // namespace

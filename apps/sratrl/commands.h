@@ -56,6 +56,7 @@ template <typename T>
 using SubCommand = Command;
 
 Command AddRollout(CLI::App& app);
+Command AddCalibrate(CLI::App& app);
 Command AddCompare(CLI::App& app);
 Command AddBench(CLI::App& app);
 Command AddScenario(CLI::App& app);

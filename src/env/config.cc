@@ -84,6 +84,10 @@ const std::vector<Field>& Fields() {
       F("offroad_terminal", &C::offroad_terminal, "leaving the road terminates the episode"),
       F("t_safe", &C::t_safe, 0.01, 100.0, "THW cost: T_safe [s]"),
       F("cost_eps", &C::cost_eps, 1e-6, 100.0, "THW cost: epsilon of max(v, eps) [m/s]"),
+      F("cost_neighbours", &C::cost_neighbours, {"front-rear", "front"},
+        "THW cost: front and rear neighbours, or the leaders only (current and target lane)"),
+      F("cost_gap", &C::cost_gap, {"bumper", "centre"}, "THW cost: bumper-to-bumper or centre-to-centre gap"),
+      F("cost_combine", &C::cost_combine, {"max", "sum"}, "THW cost: worst neighbour, or the sum over them"),
       F("math", &C::math, {"simd", "exact"}, "simd (SLEEF) or exact (glibc, bit-identical)"),
   };
   return fields;
@@ -232,19 +236,12 @@ std::vector<std::string> ConfigDifferences(const EnvConfig& a, const EnvConfig& 
 }
 
 void ApplyDensityPreset(EnvConfig* c, const std::string& name) {
-  // Spacing d = d_s + v / zeta at v = 22.5 m/s: low 85 m, medium 57 m, high 40 m centre to centre
-  // (about 12, 17.5 and 25 vehicles per km and lane). See docs/scenarios.md.
-  if (name == "low") {
-    c->spacing_ds = 40.0;
-    c->spacing_zeta = 0.5;
-  } else if (name == "medium") {
-    c->spacing_ds = 25.0;
-    c->spacing_zeta = 0.7;
-  } else if (name == "high") {
-    c->spacing_ds = 12.0;
-    c->spacing_zeta = 0.8;
-  } else if (name != "custom") {
-    throw InputError("unknown density '" + name + "' (expected low, medium, high or custom)");
+  if (name != "custom") {
+    const std::vector<DensityPreset>& presets = ScenarioDensityPresets(c->scenario);
+    const auto it = std::find_if(presets.begin(), presets.end(), [&](const DensityPreset& p) { return p.name == name; });
+    if (it == presets.end()) throw InputError("unknown density '" + name + "' (expected low, medium, high or custom)");
+    c->spacing_ds = it->spacing_ds;
+    c->spacing_zeta = it->spacing_zeta;
   }
   c->density = name;
 }

@@ -35,6 +35,7 @@ sim::SimParams MakeSimParams(const EnvConfig& c) {
 HighwayEnv::HighwayEnv(const EnvConfig& config, std::uint64_t seed)
     : config_(config), params_(MakeSimParams(config)), world_(params_), rng_(seed) {
   Validate(config_);
+  cost_rule_ = {config_.cost_neighbours == "front-rear", config_.cost_gap == "centre", config_.cost_combine == "sum"};
   frames_ = config_.frames_per_step();
   // highway-env normalises y by DEFAULT_WIDTH (4 m) * lanes; with other widths we scale by the real width.
   obs_y_range_ = config_.lane_width * config_.lanes;
@@ -144,10 +145,12 @@ double HighwayEnv::CurrentCost() const {
   double cost = 0;
   auto add_lane = [&](int lane) {
     const sim::Neighbours nb = world_.FindNeighbours(0, lane);
-    for (const int v : {nb.front, nb.rear}) {
+    for (const int v : {nb.front, cost_rule_.rear ? nb.rear : -1}) {
       if (v < 0) continue;
-      const double gap = std::abs(t.x[v] - t.x[0]) - (t.length[0] + t.length[v]) / 2;  // bumper to bumper
-      cost = std::max(cost, ThwCost(gap, t.speed[0], config_.t_safe, config_.cost_eps));
+      const double centre = std::abs(t.x[v] - t.x[0]);
+      const double gap = cost_rule_.centre ? centre : centre - (t.length[0] + t.length[v]) / 2;  // bumper to bumper
+      const double c = ThwCost(gap, t.speed[0], config_.t_safe, config_.cost_eps);
+      cost = cost_rule_.sum ? cost + c : std::max(cost, c);
     }
   };
   add_lane(t.lane[0]);

@@ -40,6 +40,22 @@ EnvConfig LaneChange() {
   return c;
 }
 
+// The target task calibrated so that the paper's reported outcomes are attainable by a privileged driver
+// (issue #28; every choice and its measured reason in docs/scenarios.md, "lanechange-cal").
+EnvConfig LaneChangeCal() {
+  EnvConfig c = LaneChange();
+  c.scenario = "lanechange-cal";
+  // The leaders only: a follower's headway is its driver's, and with the rear cars counted even the privileged
+  // planner pays 0.5-0.8 per episode (the paper's best row pays 0.09-0.16).
+  c.cost_neighbours = "front";
+  // Traffic that flows at the paper's speeds at every density (its velocities barely fall with density): desired
+  // speeds 24-28 m/s instead of highway-env's 21-24, which IDM compresses to ~16 m/s at lanechange's high density.
+  c.traffic_speed_min = 24.0;
+  c.traffic_speed_max = 28.0;
+  ApplyDensityPreset(&c, "medium");
+  return c;
+}
+
 // The teacher's source task: same road, observation and actions, sparser and shorter traffic, no goal lane,
 // intrinsic displacement reward only (paper eq. 3).
 EnvConfig Source() {
@@ -52,17 +68,43 @@ EnvConfig Source() {
   return c;
 }
 
+// Spacing d = d_s + v / zeta at v = 22.5 m/s: low 85 m, medium 57 m, high 40 m centre to centre (about 12, 17.5
+// and 25 vehicles per km and lane). See docs/scenarios.md.
+const std::vector<DensityPreset>& LaneChangeDensities() {
+  static const std::vector<DensityPreset> presets = {{"low", 40.0, 0.5}, {"medium", 25.0, 0.7}, {"high", 12.0, 0.8}};
+  return presets;
+}
+
+// Calibrated (docs/scenarios.md, "lanechange-cal"): one safety distance d_s, the density set by zeta alone (the
+// paper: "a larger zeta results in a smaller vehicle spacing"); at 26 m/s 102, 73 and 52 m centre to centre.
+const std::vector<DensityPreset>& CalibratedDensities() {
+  static const std::vector<DensityPreset> presets = {{"low", 15.0, 0.3}, {"medium", 15.0, 0.45}, {"high", 15.0, 0.7}};
+  return presets;
+}
+
 }  // namespace
 
 const std::vector<ScenarioInfo>& Scenarios() {
   static const std::vector<ScenarioInfo> scenarios = {
-      {"highway-v0", "highway-env's highway-v0, exactly (4 lanes, 50 cars, 15 Hz sim, 1 Hz policy, 40 s)", HighwayV0},
-      {"highway-fast-v0", "highway-env's highway-fast-v0 (3 lanes, 20 cars, 5 Hz, ego-only collisions)", HighwayFastV0},
+      {"highway-v0", "highway-env's highway-v0, exactly (4 lanes, 50 cars, 15 Hz sim, 1 Hz policy, 40 s)", HighwayV0, {}},
+      {"highway-fast-v0", "highway-env's highway-fast-v0 (3 lanes, 20 cars, 5 Hz, ego-only collisions)", HighwayFastV0,
+       {}},
       {"lanechange", "paper target task: reach the rightmost lane; reward w_s r_s + w_e r_e + w_g r_g, THW cost",
-       LaneChange},
-      {"source", "paper source task for the teacher: sparse traffic, intrinsic reward |p_t - p_t-1|", Source},
+       LaneChange, LaneChangeDensities()},
+      {"lanechange-cal",
+       "the target task calibrated so the paper's reported outcomes are attainable (THW cost of the leaders; "
+       "docs/scenarios.md)",
+       LaneChangeCal, CalibratedDensities()},
+      {"source", "paper source task for the teacher: sparse traffic, intrinsic reward |p_t - p_t-1|", Source, {}},
   };
   return scenarios;
+}
+
+const std::vector<DensityPreset>& ScenarioDensityPresets(const std::string& scenario) {
+  for (const auto& s : Scenarios()) {
+    if (s.name == scenario && !s.densities.empty()) return s.densities;
+  }
+  return LaneChangeDensities();  // scenarios without a table of their own (and hand-built configs)
 }
 
 std::vector<std::string> ScenarioNames() {

@@ -62,7 +62,7 @@ class Expert final : public ScriptedPolicy {
         bool alive = Advance(sim, a1, weight, &score);
         for (int k = 2; alive && k < c_.horizon; ++k) {
           weight *= c_.discount;
-          alive = Advance(sim, FollowerAction(sim), weight, &score);
+          alive = Advance(sim, FollowerAction(sim, c_.headway, c_.follower_to_goal), weight, &score);
         }
         // Past the horizon the last step's reward is assumed to persist until the episode ends (lane and speed
         // held): what makes reaching the goal lane early worth more than a few steps of the horizon.
@@ -100,22 +100,40 @@ class Expert final : public ScriptedPolicy {
 
 }  // namespace
 
-int FollowerAction(const HighwayEnv& env, double headway) {
+int FollowerAction(const HighwayEnv& env, double headway, bool toward_goal) {
   const auto& t = env.world().traffic();
   const double v = t.speed[0];
-  const sim::Neighbours nb = env.world().FindNeighbours(0, t.target_lane[0]);
+  const double length = sim::BodyParams{}.length;
+  // Keeping `headway` to a leader at gap `gap` (bumper to bumper) closing at `closing`, plus the braking distance
+  // needed to shed the closing speed at 3 m/s^2.
+  auto needed = [&](double closing) { return headway * v + (closing > 0 ? closing * closing / 6.0 : 0.0); };
+  const int lane = t.target_lane[0];
+  if (toward_goal && lane == t.lane[0] && lane < env.config().goal_lane_index()) {
+    // One lane toward the goal when the new leader is at least `headway` away and the new follower at least 1 s.
+    const sim::Neighbours nb = env.world().FindNeighbours(0, lane + 1);
+    const bool front_ok = nb.front < 0 || t.x[nb.front] - t.x[0] - length >= needed(v - t.speed[nb.front]);
+    const bool rear_ok = nb.rear < 0 || t.x[0] - t.x[nb.rear] - length >= t.speed[nb.rear] +
+                                            std::pow(std::max(0.0, t.speed[nb.rear] - v), 2) / 6.0;
+    if (front_ok && rear_ok) return kLaneRight;
+  }
+  const sim::Neighbours nb = env.world().FindNeighbours(0, lane);
   if (nb.front < 0) return kFaster;
-  const double gap = t.x[nb.front] - t.x[0] - sim::BodyParams{}.length;  // bumper to bumper
+  const double gap = t.x[nb.front] - t.x[0] - length;
   const double closing = v - t.speed[nb.front];
-  // Braking distance needed to shed the closing speed at 3 m/s^2, on top of the headway.
-  const double needed = headway * v + (closing > 0 ? closing * closing / 6.0 : 0.0);
-  if (gap < needed) return kSlower;
-  if (gap > needed + 2.0 * v && closing < 0) return kFaster;
+  if (gap < needed(closing)) return kSlower;
+  if (gap > needed(closing) + 2.0 * v && closing < 0) return kFaster;
   return kIdle;
 }
 
+ExpertConfig CautiousExpert() {
+  ExpertConfig c;
+  c.cost_weight = 64;
+  c.follower_to_goal = true;
+  return c;
+}
+
 const std::vector<std::string>& ScriptedPolicyNames() {
-  static const std::vector<std::string> names = {"idle", "random", "keep-right", "expert"};
+  static const std::vector<std::string> names = {"idle", "random", "keep-right", "expert", "expert-cautious"};
   return names;
 }
 
@@ -124,6 +142,7 @@ std::unique_ptr<ScriptedPolicy> MakeScriptedPolicy(const std::string& name, cons
   if (name == "random") return std::make_unique<Random>();
   if (name == "keep-right") return std::make_unique<KeepRight>();
   if (name == "expert") return std::make_unique<Expert>(expert);
+  if (name == "expert-cautious") return std::make_unique<Expert>(CautiousExpert());
   throw InputError(fmt::format("unknown policy '{}' (known: {})", name, fmt::join(ScriptedPolicyNames(), ", ")));
 }
 

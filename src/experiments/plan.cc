@@ -13,7 +13,7 @@ namespace sratrl::experiments {
 namespace {
 
 constexpr const char* kDensities[] = {"low", "medium", "high"};
-constexpr const char* kScriptedPolicies[] = {"idle", "random", "keep-right", "expert"};
+constexpr const char* kScriptedPolicies[] = {"idle", "random", "keep-right", "expert", "expert-cautious"};
 
 struct Variant {
   std::string name, algo;
@@ -119,6 +119,9 @@ std::vector<Job> Plan(const Budget& b) {
               "--out",          "runs/" + run};
     j.args.insert(j.args.end(), extra.begin(), extra.end());
     if (b.precision != "fp32" && algo != "ppo-lag") j.args.insert(j.args.end(), {"--precision", b.precision});
+    if (b.updates_per_phase > 0 && algo != "ppo-lag" && steps > 1) {
+      j.args.insert(j.args.end(), {"--updates-per-phase", std::to_string(b.updates_per_phase)});
+    }
     j.deps = std::move(deps);
     j.stage = stage;
     j.weight = static_cast<double>(std::max<std::int64_t>(steps, 100));
@@ -127,10 +130,13 @@ std::vector<Job> Plan(const Budget& b) {
     jobs.push_back(std::move(j));
   };
   const std::string teacher = "teacher_s0";
-  train(teacher, "sac-lag", "source", 0, b.teacher_steps, {}, {}, 0);
+  if (b.teacher_algo != "sac" && b.teacher_algo != "sac-lag") {
+    throw InputError("unknown teacher algorithm '" + b.teacher_algo + "' (sac or sac-lag)");
+  }
+  train(teacher, b.teacher_algo, "source", 0, b.teacher_steps, {}, {}, 0);
   // The initial student: the untrained weights every SAC-family student of that seed starts from (Table VI).
   for (const std::uint64_t s : b.main_seeds) {
-    train(fmt::format("student-init_s{}", s), "sac-lag", "lanechange", s, 1, {}, {}, 0);
+    train(fmt::format("student-init_s{}", s), "sac-lag", b.scenario, s, 1, {}, {}, 0);
   }
   auto add_variants = [&](const std::vector<Variant>& variants, const std::vector<std::uint64_t>& seeds) {
     for (const Variant& v : variants) {
@@ -142,7 +148,7 @@ std::vector<Job> Plan(const Budget& b) {
           extra.insert(extra.begin(), {"--teacher", "runs/" + teacher});
           deps.push_back("train " + teacher);
         }
-        train(fmt::format("{}_s{}", v.name, s), v.algo, "lanechange", s, b.student_steps, extra, deps, 1);
+        train(fmt::format("{}_s{}", v.name, s), v.algo, b.scenario, s, b.student_steps, extra, deps, 1);
       }
     }
   };
@@ -154,12 +160,12 @@ std::vector<Job> Plan(const Budget& b) {
       Job e;
       e.run = fmt::format("scripted-{}", policy);
       e.name = fmt::format("eval {} {}", e.run, d);
-      const std::string base = fmt::format("runs/{}/eval_lanechange_{}", e.run, d);
-      e.args = {"eval",       "--policy", policy, "--scenario", "lanechange", "--density", d, "--episodes",
+      const std::string base = fmt::format("runs/{}/eval_{}_{}", e.run, b.scenario, d);
+      e.args = {"eval",       "--policy", policy, "--scenario", b.scenario, "--density", d, "--episodes",
                 std::to_string(b.eval_episodes), "--seeds", SeedList(b.eval_seeds), "--out", base, "--record", "1"};
       e.stage = 0;
       e.weight = static_cast<double>(b.eval_episodes * static_cast<int>(b.eval_seeds.size())) *
-                 (std::string(policy) == "expert" ? 0.5 : 0.05);
+                 (std::string(policy).rfind("expert", 0) == 0 ? 0.5 : 0.05);
       e.output = base + ".json";
       jobs.push_back(std::move(e));
     }
@@ -174,12 +180,12 @@ std::vector<Job> Plan(const Budget& b) {
       e.name = fmt::format("eval {} {}", t.run, d);
       e.run = t.run;
       // --record 1: the first evaluation episode, the same for every policy, for the report's snapshots.
-      e.args = {"eval",     "--run",   "runs/" + t.run,          "--scenario", "lanechange", "--density", d,
+      e.args = {"eval",     "--run",   "runs/" + t.run,          "--scenario", b.scenario, "--density", d,
                 "--episodes", std::to_string(b.eval_episodes), "--seeds", SeedList(b.eval_seeds), "--record", "1"};
       e.deps = {t.name};
       e.stage = 2;
       e.weight = static_cast<double>(b.eval_episodes * static_cast<int>(b.eval_seeds.size())) * 0.5;
-      e.output = fmt::format("runs/{}/eval_lanechange_{}.json", t.run, d);
+      e.output = fmt::format("runs/{}/eval_{}_{}.json", t.run, b.scenario, d);
       jobs.push_back(std::move(e));
     }
   }

@@ -119,7 +119,8 @@ std::string Label(const std::string& variant) {
       {"scripted-idle", "idle (scripted)"},
       {"scripted-random", "random (scripted)"},
       {"scripted-keep-right", "keep-right (scripted)"},
-      {"scripted-expert", "expert (scripted, privileged planner)"}};
+      {"scripted-expert", "expert (scripted, privileged planner)"},
+      {"scripted-expert-cautious", "cautious expert (scripted, privileged planner, cost weight 64)"}};
   const auto it = labels.find(variant);
   return it == labels.end() ? variant : it->second;
 }
@@ -390,7 +391,20 @@ The paper does not state its episode length, reward weights or cost limit, so ab
 
 }  // namespace
 
+// The programme's target task (programme.json's "scenario"; programmes before issue #28 have none: lanechange).
+std::string TargetScenario(const std::string& dir) {
+  const fs::path p = fs::path(dir) / "programme.json";
+  if (!fs::exists(p)) return "lanechange";
+  try {
+    const auto j = nlohmann::json::parse(ReadFile(p.string()));
+    return j.value("scenario", std::string("lanechange"));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("malformed '" + p.string() + "': " + e.what());
+  }
+}
+
 std::vector<RunData> ReadRuns(const std::string& dir) {
+  const std::string target = TargetScenario(dir);
   std::vector<RunData> runs;
   const fs::path root = fs::path(dir) / "runs";
   if (!fs::is_directory(root)) throw InputError("no runs folder in '" + dir + "'");
@@ -424,7 +438,7 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
       }
     }
     for (const char* d : kDensities) {
-      const fs::path e = p / fmt::format("eval_lanechange_{}.json", d);
+      const fs::path e = p / fmt::format("eval_{}_{}.json", target, d);
       if (!fs::exists(e)) continue;
       try {
         const auto j = nlohmann::json::parse(ReadFile(e.string()));
@@ -477,7 +491,8 @@ std::string DrawSnapshots(const std::string& dir, const std::vector<RunData>& ru
     std::sort(candidates.begin(), candidates.end(), [](const RunData* a, const RunData* b) { return a->seed < b->seed; });
     std::error_code ec;
     for (const RunData* run : candidates) {
-      const fs::path folder = fs::path(dir) / "runs" / run->name / ("eval_lanechange_" + density + "_episodes");
+      const fs::path folder =
+          fs::path(dir) / "runs" / run->name / fmt::format("eval_{}_{}_episodes", TargetScenario(dir), density);
       std::vector<fs::path> files;
       for (const auto& f : fs::directory_iterator(folder, ec)) {
         if (f.path().extension() == ".json") files.push_back(f.path());
@@ -505,8 +520,10 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   fs::create_directories(fs::path(dir) / "tables");
   fs::create_directories(fs::path(dir) / "figures");
   const auto methods =
-      Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft", "scripted-expert", "scripted-random"});
-  const auto card = Present(runs, {"scripted-idle", "scripted-random", "scripted-keep-right", "scripted-expert"});
+      Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft", "scripted-expert", "scripted-expert-cautious",
+                     "scripted-random"});
+  const auto card = Present(runs, {"scripted-idle", "scripted-random", "scripted-keep-right", "scripted-expert",
+                                   "scripted-expert-cautious"});
   const auto progressive = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-ci-rs", "sratrl-no-ci-rs-cw"});
   const auto components = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-rs", "sratrl-no-cw"});
   const auto teacher = Present(runs, {"teacher", "student-init", "sratrl"});
@@ -566,9 +583,10 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   md += fmt::format("Version: sratrl {}. Every run directory holds its config.toml, train.json (full training "
                     "config, seed, version), metrics.csv, episodes.csv and its evaluations.\n\n",
                     SRATRL_VERSION);
-  md += "Protocol: every method trains on `lanechange` at medium density; the teacher trains on `source`. Every final "
+  md += fmt::format("Protocol: every method trains on `{}` at medium density; the teacher trains on `source`. Every final "
         "policy is evaluated greedily on low, medium and high density with the same evaluation episodes "
-        "(env seed s·10⁶ + k). Cells are mean ± std over training seeds of each seed's evaluation mean.\n\n";
+        "(env seed s·10⁶ + k). Cells are mean ± std over training seeds of each seed's evaluation mean.\n\n",
+                    TargetScenario(dir));
   auto section = [&](const std::string& title, const std::string& name, const std::string& figure) {
     const auto it = std::find_if(tables.begin(), tables.end(), [&](const auto& t) { return t.first == name; });
     if (it == tables.end()) return;
@@ -610,7 +628,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
     if (!snapshots_header) {
       md += "## Lane-change snapshots (the paper's comparative visualisation figure)\n\nThe first evaluation episode (the same env seed for "
             "every policy), initial state / lane change under way / on the goal lane, the goal lane's reference line "
-            "in yellow; each method's lowest training seed. Episodes: `runs/RUN/eval_lanechange_D_episodes/` "
+            "in yellow; each method's lowest training seed. Episodes: `runs/RUN/eval_TASK_D_episodes/` "
             "(`sratrl view` plays them).\n\n";
       snapshots_header = true;
     }

@@ -109,6 +109,7 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
   c.hidden = info.hidden;
   c.critic_layer_norm = info.critic_layer_norm;
   c.episodic_cost = info.episodic_cost;
+  c.use_cost = info.algo != "sac";  // plain SAC trains no cost critic (its weights are the untrained ones)
   auto learner = std::make_unique<SacLag>(c, 0);
   ReadArchive(path, [&](torch::serialize::InputArchive& archive) {
     torch::serialize::InputArchive sub;

@@ -325,10 +325,13 @@ void SacLag::InitFromTeacher(SacLag& teacher) {
   HardCopy(*actor_, *teacher.actor_);
   HardCopy(*q1_, *teacher.q1_);
   HardCopy(*q2_, *teacher.q2_);
-  HardCopy(*qc_, *teacher.qc_);
   HardCopy(*q1_target_, *teacher.q1_);
   HardCopy(*q2_target_, *teacher.q2_);
-  HardCopy(*qc_target_, *teacher.qc_);
+  // A teacher without a cost critic (SAC, the paper's) leaves the student its own fresh one.
+  if (teacher.config_.use_cost) {
+    HardCopy(*qc_, *teacher.qc_);
+    HardCopy(*qc_target_, *teacher.qc_);
+  }
   {
     torch::NoGradGuard no_grad;
     log_alpha_.copy_(teacher.log_alpha_);

@@ -83,7 +83,7 @@ struct Trainer::State {
     } else if (cfg.algo == "ft") {
       const std::unique_ptr<SacLag> source = LoadLearner(cfg.teacher);
       if (source->config().critic_layer_norm != cfg.sac.critic_layer_norm ||
-          source->config().episodic_cost != cfg.sac.episodic_cost) {
+          (source->config().use_cost && source->config().episodic_cost != cfg.sac.episodic_cost)) {
         throw InputError(fmt::format("ft: the teacher '{}' has other critics (critic_layer_norm {}, episodic cost {}; "
                                      "this run {}, {}): use the teacher's --critic-norm and --cost-horizon",
                                      cfg.teacher, source->config().critic_layer_norm, source->config().episodic_cost,

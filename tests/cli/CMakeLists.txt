@@ -56,6 +56,10 @@ if(SRATRL_WITH_TORCH)  # train and eval exist only with LibTorch
   sratrl_cli_test(cli_train_refuses_to_overwrite_a_run 2 "already holds a run: --resume continues it" bash -c
     "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' && '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run' >/dev/null && exec '$<TARGET_FILE:sratrl>' train --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --out '${CMAKE_CURRENT_BINARY_DIR}/overwrite_run'")
 endif()
+# Issue #28: the task's frontier without training (JSON layout, determinism, the figure).
+add_test(NAME cli_calibrate_json_and_figure COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_check.py
+         $<TARGET_FILE:sratrl> ${CMAKE_CURRENT_BINARY_DIR}/calibrate)
+set_tests_properties(cli_calibrate_json_and_figure PROPERTIES LABELS cli)
 sratrl_cli_test(cli_rollout_record_episode_out_of_range 2 "--record-episode 5 is not one of the 2 episodes"
   $<TARGET_FILE:sratrl> rollout --episodes 2 --record-episode 5 --json-out ${CMAKE_CURRENT_BINARY_DIR}/never.json)
 sratrl_cli_test(cli_bench_sim_rejects_zero_hz 105 "--sim-hz: Value 0 not in range" $<TARGET_FILE:sratrl> bench sim

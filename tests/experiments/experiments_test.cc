@@ -64,7 +64,7 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
   // quick: teacher, 2 initial students, 5 methods x 2 seeds, 8 ablation / sensitivity variants x 1 seed.
   EXPECT_EQ(trains, 1u + 2u + 10u + 8u);
   EXPECT_EQ(evals, 3 * trains);
-  EXPECT_EQ(scripted, 4u * 3u) << "idle, random, keep-right, expert x low, medium, high";
+  EXPECT_EQ(scripted, 5u * 3u) << "idle, random, keep-right, expert, expert-cautious x low, medium, high";
   EXPECT_EQ(bounds, 2u) << "one per SRATRL seed";
   EXPECT_EQ(jobs.front().name, "train teacher_s0");
   // With recorded windows: Table III for each method run (not the ablations), the expert and random.
@@ -101,6 +101,44 @@ TEST(PlanTest, Bf16ReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
     EXPECT_EQ(of[name], "bf16") << name;
   }
   EXPECT_EQ(of["train ppo-lag_s0"], "none");
+}
+
+// Issue #28: the programme's default is the calibrated task with the paper's teacher (SAC); the previous task and
+// teacher stay selectable, and the literal cadence reaches every SAC-family training job and nothing else.
+TEST(PlanTest, TheTargetTaskTheTeacherAndTheCadenceReachEveryJobTheyConcern) {
+  const auto value_of = [](const Job& j, const char* flag) {
+    const auto at = std::find(j.args.begin(), j.args.end(), flag);
+    return at == j.args.end() ? std::string("none") : *(at + 1);
+  };
+  Budget b = BudgetByName("quick");
+  for (const Job& j : Plan(b)) {
+    if (j.name == "train teacher_s0") {
+      EXPECT_EQ(value_of(j, "--algo"), "sac");
+      EXPECT_EQ(value_of(j, "--scenario"), "source");
+    } else if (j.is_train || j.args[0] == "eval") {
+      if (value_of(j, "--ngsim") == "none") {
+        EXPECT_EQ(value_of(j, "--scenario"), "lanechange-cal") << j.name;
+      }
+    }
+    if (j.args[0] == "eval" && value_of(j, "--ngsim") == "none") {
+      EXPECT_NE(j.output.find("eval_lanechange-cal_"), std::string::npos) << j.name;
+    }
+    EXPECT_EQ(value_of(j, "--updates-per-phase"), "none") << j.name;
+  }
+  b.scenario = "lanechange";
+  b.teacher_algo = "sac-lag";
+  b.updates_per_phase = 1;
+  for (const Job& j : Plan(b)) {
+    if (j.name == "train teacher_s0") {
+      EXPECT_EQ(value_of(j, "--algo"), "sac-lag");
+    } else if (j.is_train) {
+      EXPECT_EQ(value_of(j, "--scenario"), "lanechange") << j.name;
+    }
+    const bool sac_family = j.is_train && value_of(j, "--algo") != "ppo-lag" && j.steps > 1;
+    EXPECT_EQ(value_of(j, "--updates-per-phase"), sac_family ? "1" : "none") << j.name;
+  }
+  b.teacher_algo = "ppo-lag";
+  EXPECT_THROW((void)Plan(b), InputError);
 }
 
 TEST(PlanTest, BudgetsScaleAndBadNamesAreInputErrors) {
@@ -298,7 +336,7 @@ TEST(SmokeReportTest, TablesAreCompleteAndAgreeWithThePerRunEvaluations) {
     const std::string variant = RunVariant(entry.path().filename().string());
     if (variant != "sratrl" && variant != "sac-lag") continue;
     for (const char* d : {"low", "medium", "high"}) {
-      const auto j = nlohmann::json::parse(ReadFile(entry.path().string() + "/eval_lanechange_" + d + ".json"));
+      const auto j = nlohmann::json::parse(ReadFile(entry.path().string() + "/eval_lanechange-cal_" + d + ".json"));
       for (const char* m : {"average_reward", "average_cost", "crash_ratio", "average_velocity"}) {
         from_runs[variant + " " + m + " " + d].push_back(j.at(m).at("mean").get<double>());
       }
@@ -331,7 +369,7 @@ TEST(SmokeReportTest, TablesAreCompleteAndAgreeWithThePerRunEvaluations) {
     EXPECT_TRUE(fs::exists(dir + "/figures/snapshots_" + std::string(d) + ".png")) << d;
     EXPECT_NE(ReadFile(dir + "/report.md").find("figures/snapshots_" + std::string(d) + ".png"), std::string::npos);
   }
-  EXPECT_TRUE(fs::exists(dir + "/runs/sratrl_s0/eval_lanechange_medium_episodes/episode_0.json"));
+  EXPECT_TRUE(fs::exists(dir + "/runs/sratrl_s0/eval_lanechange-cal_medium_episodes/episode_0.json"));
 }
 
 }  // namespace

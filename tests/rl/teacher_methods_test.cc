@@ -387,6 +387,36 @@ TEST_F(TeacherRunTest, FineTuningStartsFromTheTeachersNetworksAndLeavesTheTeache
   EXPECT_FALSE(equal(student.actor(), teacher->actor())) << "the student did train";
 }
 
+TEST(FineTuningFromSacTest, APlainSacTeacherGivesActorAndRewardCriticsButNotItsCostCritic) {
+  // The paper's teacher is SAC (no cost critic): FT takes its actor and reward critics, and keeps the cost critic
+  // a fresh student of its seed would have (issue #28).
+  const std::string sac_dir = TempDir("sac_teacher_" + std::to_string(::getpid()));
+  {
+    Trainer t(TinyEnv(), Tiny("sac", "", 100), sac_dir);
+    t.Run(false);
+  }
+  const std::unique_ptr<SacLag> teacher = LoadLearner(sac_dir);
+  EXPECT_FALSE(teacher->config().use_cost);
+  TrainConfig c = Tiny("ft", sac_dir, 100);
+  c.seed = 9;
+  Trainer ft(TinyEnv(), c, TempDir("ft_from_sac"));
+  TrainConfig fresh_config = Tiny("sac-lag", "", 100);
+  fresh_config.seed = 9;
+  Trainer fresh(TinyEnv(), fresh_config, TempDir("fresh_student"));
+  auto equal = [](Mlp& x, Mlp& y) {
+    const auto px = x->parameters(), py = y->parameters();
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      if (!torch::equal(px[i], py[i])) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(equal(ft.learner().actor(), teacher->actor()));
+  EXPECT_TRUE(equal(ft.learner().q1(), teacher->q1()));
+  EXPECT_FALSE(equal(ft.learner().qc(), teacher->qc())) << "the teacher's cost critic was never trained";
+  EXPECT_TRUE(equal(ft.learner().qc(), fresh.learner().qc())) << "the student's own fresh cost critic";
+  std::filesystem::remove_all(sac_dir);
+}
+
 TEST_F(TeacherRunTest, TeacherMethodsWithoutTeacherAreInputErrors) {
   EXPECT_THROW(Trainer(TinyEnv(), Tiny("sratrl", "", 100), TempDir("none")), InputError);
   EXPECT_THROW(Trainer(TinyEnv(), Tiny("egpo", TempDir("missing"), 100), TempDir("none2")), InputError);

@@ -56,6 +56,11 @@ struct EnvConfig {
   // Cost (THW, paper eq. 8).
   double t_safe = 1.2;    // [s]
   double cost_eps = 0.1;  // [m/s] epsilon of max(v, eps)
+  // Which cars the THW cost takes (the paper: "in front of or behind the ego vehicle in the current lane or the
+  // target lane"), the gap it measures and how several neighbours combine; docs/scenarios.md.
+  std::string cost_neighbours = "front-rear";  // front-rear | front (the leaders only)
+  std::string cost_gap = "bumper";             // bumper (|dx| - length) | centre (|dx|)
+  std::string cost_combine = "max";            // max | sum over the neighbours
   // Numerics: "simd" (SLEEF, ~1e-15 from glibc) or "exact" (glibc, bit-identical with highway-env).
   std::string math = "simd";
 

@@ -28,7 +28,7 @@ struct StepInfo {
   bool on_goal_lane = false;  // lanechange: current lane == goal lane
   int lane = 0;               // ego's current (closest) lane
   int target_lane = 0;
-  double cost = 0;  // THW cost of this step, in [0, 1]
+  double cost = 0;  // THW cost of this step, in [0, 1] (cost_combine = sum: up to the neighbour count)
   // Reward terms: highway (collision, right_lane, high_speed, on_road) or lanechange (r_s, r_e, r_g, -).
   double term[4] = {0, 0, 0, 0};
 };
@@ -75,7 +75,8 @@ class HighwayEnv {
   [[nodiscard]] const EnvConfig& config() const { return config_; }
   /// Called after every simulation frame (for frame-level recording and checks); empty by default.
   void SetFrameObserver(std::function<void(int frame)> observer) { frame_observer_ = std::move(observer); }
-  /// THW cost of the current state (eq. 8, worst over the ego's lane and target lane neighbours).
+  /// THW cost of the current state (eq. 8): over the ego's lane and target lane neighbours that cost_neighbours
+  /// names, the worst (cost_combine = max) or the sum; 1 on a collision.
   [[nodiscard]] double CurrentCost() const;
   /// Whether every vehicle's state is finite.
   [[nodiscard]] bool StateFinite() const;
@@ -92,7 +93,15 @@ class HighwayEnv {
   void ReplayPoses(double t);  // poses_ of the replayed cars at time t (switching expired tracks in continue mode)
   void AfterReplayFrame();     // the reactive switch and crash attribution
 
+  // The cost options, parsed once (a step compares no strings).
+  struct CostRule {
+    bool rear = true;     // cost_neighbours: front-rear
+    bool centre = false;  // cost_gap: centre-to-centre
+    bool sum = false;     // cost_combine: sum
+  };
+
   EnvConfig config_;
+  CostRule cost_rule_;
   sim::SimParams params_;
   sim::World world_;
   Pcg64 rng_;

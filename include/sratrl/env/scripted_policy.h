@@ -29,17 +29,28 @@ class ScriptedPolicy {
 struct ExpertConfig {
   int horizon = 6;  // decisions simulated per sequence
   double discount = 0.9;
-  double cost_weight = 4.0;    // THW cost weighs four units of reward
+  double cost_weight = 4.0;    // THW cost weighs four units of reward: its caution, the setting `calibrate` sweeps
   double goal_weight = 2.0;    // r_g = 1 - |lane - goal| / lanes, weighted again: reaching the goal is its task
   double crash_penalty = 100;  // any crash (or leaving the road) outweighs every reward of the horizon
+  double headway = 1.8;       // [s] the time headway its lane keeper holds
+  // Whether its lane keeper also moves one lane toward the goal when both gaps allow: without it, only sequences
+  // whose first two actions are lane changes reach the goal inside the horizon, which makes it change lanes at once
+  // into whatever gap there is (docs/scenarios.md, "lanechange-cal").
+  bool follower_to_goal = false;
 };
 
-/// The cautious lane keeper the expert plans with: no lane change; SLOWER when the time headway to the own-lane
-/// leader is below `headway` seconds or the ego closes on it faster than the gap allows, FASTER when the gap is
-/// ample, else IDLE.
-[[nodiscard]] int FollowerAction(const HighwayEnv& env, double headway = 1.8);
+/// The cautious lane keeper the expert plans with: SLOWER when the time headway to the own-lane leader is below
+/// `headway` seconds or the ego closes on it faster than the gap allows, FASTER when the gap is ample, else IDLE;
+/// with `toward_goal`, first LANE_RIGHT toward the goal lane when that lane's leader is `headway` and its follower
+/// 1 s (plus braking distances) away.
+[[nodiscard]] int FollowerAction(const HighwayEnv& env, double headway = 1.8, bool toward_goal = false);
 
-/// "idle", "random", "keep-right" or "expert"; InputError for another name.
+/// The expert of the calibrated task's difficulty card: cost weight 64 (the THW cost outweighs the goal term, so it
+/// waits for a gap instead of taking the first) and a lane keeper that moves toward the goal (docs/scenarios.md).
+[[nodiscard]] ExpertConfig CautiousExpert();
+
+/// "idle", "random", "keep-right", "expert" (ExpertConfig's defaults, or `expert` where given) or "expert-cautious"
+/// (CautiousExpert()); InputError for another name.
 [[nodiscard]] std::unique_ptr<ScriptedPolicy> MakeScriptedPolicy(const std::string& name,
                                                                  const ExpertConfig& expert = {});
 [[nodiscard]] const std::vector<std::string>& ScriptedPolicyNames();

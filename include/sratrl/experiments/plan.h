@@ -29,6 +29,14 @@ struct Budget {
   // The SAC family's `train --precision` (ppo-lag always trains in fp32); "fp32" adds no flag, so the default
   // programme's commands stay as they were.
   std::string precision = "fp32";
+  // The target task every student trains and is evaluated on (issue #28: the calibrated one; "lanechange" is the
+  // task of every result before it).
+  std::string scenario = "lanechange-cal";
+  // The teacher on `source`: "sac" (the paper's: no cost critic, intrinsic reward only) or "sac-lag".
+  std::string teacher_algo = "sac";
+  // The SAC family's gradient steps per update phase (every 100 env steps): 0 = the trainer's default (100, WCSAC's
+  // reading: update-to-data 1); 1 = the paper's literal reading, one mini-batch per 100 steps. PPO-Lag is unchanged.
+  int updates_per_phase = 0;
 };
 
 /// The named budgets: smoke (minutes, CI), quick (about an hour on 2 cores), full (the paper's 5e5 steps).

@@ -122,7 +122,8 @@ class SacLag {
   /// The Lagrange multiplier; the trainer updates it when its cadence is not kGradientStep.
   LagrangeMultiplier& multiplier() { return *multiplier_; }
   /// Fine-tuning (spec §5): actor, critics and log alpha from `teacher`, targets = the copied online critics; the
-  /// multiplier and the optimiser states stay fresh. Same architecture required.
+  /// multiplier and the optimiser states stay fresh; a teacher without a cost critic (SAC) leaves the student its own
+  /// fresh cost critic. Same architecture required.
   void InitFromTeacher(SacLag& teacher);
 
   [[nodiscard]] double alpha() const { return alpha_; }

@@ -3,6 +3,7 @@
 // witness (no crash, goal lane reached) where random driving crashes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "sratrl/core/check.h"
@@ -126,6 +127,50 @@ TEST(ThwCostNeighboursTest, RearCarsTheObservationDoesNotShowStillCost) {
   e.ResetFromVehicles(v, obs.data());
   for (int row = 1; row < e.obs_rows(); ++row) EXPECT_EQ(obs[row * kObsFeatures], 0.0f) << "row " << row;
   EXPECT_NEAR(e.CurrentCost(), 1 - 10.0 / 24.0, 1e-12);
+}
+
+TEST(ThwCostOptionsTest, EachOptionChangesTheCostAsDefinedAndTheDefaultsAreTodays) {
+  CostCase k;
+  std::vector<float> obs(static_cast<std::size_t>(ScenarioDefaults("lanechange").observation_vehicles * kObsFeatures));
+  // Ego at 20 m/s (T_safe v = 24 m): front car 20 m ahead (bumper gap 15 m), rear car 13 m behind (gap 8 m).
+  const std::vector<sim::VehicleInit> v = {Car(100, 1, 20, k.w), Car(120, 1, 20, k.w), Car(87, 1, 20, k.w)};
+  auto cost = [&](const std::vector<std::string>& overrides) {
+    EnvConfig c = k.config;
+    for (const std::string& o : overrides) ApplyOverride(&c, o);
+    HighwayEnv e(c);
+    e.ResetFromVehicles(v, obs.data());
+    return e.CurrentCost();
+  };
+  const double front = 1 - 15.0 / 24.0, rear = 1 - 8.0 / 24.0;
+  EXPECT_NEAR(cost({}), rear, 1e-12) << "defaults: front and rear, bumper gap, the worst";
+  EXPECT_NEAR(cost({"cost_neighbours=front"}), front, 1e-12) << "the leader only";
+  EXPECT_NEAR(cost({"cost_combine=sum"}), front + rear, 1e-12);
+  EXPECT_NEAR(cost({"cost_gap=centre"}), 1 - 13.0 / 24.0, 1e-12) << "centre-to-centre: the rear car's 13 m";
+  EXPECT_NEAR(cost({"cost_gap=centre", "cost_neighbours=front", "cost_combine=sum"}), 1 - 20.0 / 24.0, 1e-12);
+  EXPECT_THROW(cost({"cost_neighbours=left"}), InputError);
+  EXPECT_THROW(cost({"cost_combine=mean"}), InputError);
+}
+
+TEST(CalibratedScenarioTest, ItsOwnDensityTableLeavesTheLaneChangeTaskAsItWas) {
+  const EnvConfig old = ScenarioDefaults("lanechange");
+  EXPECT_EQ(old.spacing_ds, 25.0);
+  EXPECT_EQ(old.spacing_zeta, 0.7);
+  EXPECT_EQ(old.cost_neighbours, "front-rear");
+  for (const char* d : {"low", "medium", "high"}) {
+    EnvConfig a = ScenarioDefaults("lanechange"), b = ScenarioDefaults("lanechange-cal");
+    ApplyOverride(&a, std::string("density=") + d);
+    ApplyOverride(&b, std::string("density=") + d);
+    EXPECT_EQ(a.density, d);
+    EXPECT_EQ(b.density, d);
+    const auto& presets = ScenarioDensityPresets("lanechange-cal");
+    const auto it = std::find_if(presets.begin(), presets.end(), [&](const DensityPreset& p) { return p.name == d; });
+    ASSERT_NE(it, presets.end());
+    EXPECT_EQ(b.spacing_ds, it->spacing_ds) << d;
+    EXPECT_EQ(b.spacing_zeta, it->spacing_zeta) << d;
+    EXPECT_EQ(ParseEnvConfig(ToToml(b)), b) << "round trip " << d;
+  }
+  EXPECT_EQ(ScenarioDefaults("lanechange-cal").cost_neighbours, "front");
+  EXPECT_EQ(ScenarioDefaults("source").spacing_ds, 40.0) << "the teacher's task keeps lanechange's low density";
 }
 
 // --- the expert ---------------------------------------------------------------------------------------------------
