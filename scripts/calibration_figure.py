@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Velocity against episode cost per density from `sratrl calibrate --json-out` files: the expert's caution sweep
-as a line (each point labelled with its headway), the other scripted drivers as markers, and the paper's Table II
-rows overlaid. Files of a second scenario (e.g. the previous task) are drawn in grey for comparison.
+as a line (each point labelled with its cost weight w), the other scripted drivers as markers (labelled with their
+crash ratio), and the paper's Table II rows overlaid (stars, labelled with the paper's crash ratio). Files of a second scenario (e.g. the previous task) are drawn in grey for comparison.
 Usage: calibration_figure.py OUT.png FILE.json [FILE.json ...]. Needs Debian's python3-matplotlib only."""
 import json
 import sys
@@ -26,25 +26,30 @@ MARKERS = {"idle": "s", "random": "x", "keep-right": "v"}
 def main(out, files):
     docs = [json.load(open(f)) for f in files]
     scenarios = list(dict.fromkeys(d["scenario"] for d in docs))
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), sharey=True)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 5.6), sharey=True)
     for ax, density in zip(axes, DENSITIES):
         for d in (d for d in docs if d["density"] == density):
             main_scenario = d["scenario"] == scenarios[0]
             colour = "tab:blue" if main_scenario else "0.6"
             expert = [p for p in d["points"] if p["driver"] == "expert"]
             ax.plot([p["cost"] for p in expert], [p["velocity"] for p in expert], "o-", color=colour,
-                    label=f"expert over its headway ({d['scenario']})")
-            for p in expert:
-                ax.annotate(f"{p['caution']:g} s", (p["cost"], p["velocity"]), fontsize=7, color=colour,
-                            xytext=(3, 3), textcoords="offset points")
+                    label=f"expert over its cost weight w ({d['scenario']})")
+            for i, p in enumerate(expert):
+                if i % 2 == 0 or i == len(expert) - 1:  # every other label: the cautious end crowds
+                    ax.annotate(f"w={p['caution']:g}", (p["cost"], p["velocity"]), fontsize=7, color=colour,
+                                xytext=(2, 4), textcoords="offset points")
             for p in d["points"]:
                 if p["driver"] in MARKERS:
                     ax.plot(p["cost"], p["velocity"], MARKERS[p["driver"]], color=colour, ms=7,
-                            label=f"{p['driver']} ({d['scenario']}, crash {p['crash']:.2f})")
+                            label=f"{p['driver']} ({d['scenario']})")
+                    ax.annotate(f"crash {p['crash']:.2f}", (p["cost"], p["velocity"]), fontsize=6, color=colour,
+                                xytext=(4, -8), textcoords="offset points")
         k = DENSITIES.index(density)
         for i, (method, rows) in enumerate(PAPER.items()):
             v, c, crash = rows[k]
-            ax.plot(c, v, "*", ms=12, color=f"C{i + 1}", label=f"paper: {method} (crash {crash:.2f})")
+            ax.plot(c, v, "*", ms=12, color=f"C{i + 1}", label=f"paper: {method}")
+            ax.annotate(f"{crash:.2f}", (c, v), fontsize=6, color=f"C{i + 1}", xytext=(5, 2),
+                        textcoords="offset points")
         ax.set_title(f"{density} density")
         ax.set_xlabel("episode cost (summed THW cost)")
         ax.set_xscale("symlog", linthresh=0.1)
@@ -53,14 +58,13 @@ def main(out, files):
     handles, labels = [], []
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels()):
-            stem = lab.split(" (crash")[0]
-            if stem not in [x.split(" (crash")[0] for x in labels]:
+            if lab not in labels:
                 handles.append(h)
-                labels.append(lab if "paper" in lab or "expert" in lab else stem)
+                labels.append(lab)
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
-    fig.suptitle("Task frontier: what scripted drivers reach (velocity vs episode cost), "
-                 "with the paper's Table II rows (stars)")
-    fig.tight_layout(rect=(0, 0.16, 1, 0.95))
+    fig.suptitle("Task frontier without training: velocity vs episode cost of the scripted drivers (300 episodes "
+                 "each), the paper's Table II rows as stars (small numbers: crash ratios)")
+    fig.tight_layout(rect=(0, 0.2, 1, 0.95))
     fig.savefig(out, dpi=120)
 
 
