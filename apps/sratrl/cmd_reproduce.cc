@@ -322,8 +322,8 @@ Command AddReproduce(CLI::App& app) {
   return {cmd, [o, cmd] {
             // The arguments that define the programme (not where or how it runs), for Slurm tasks and report.md.
             for (const char* name : {"--budget", "--seeds", "--ablation-seeds", "--eval-seeds", "--steps",
-                                     "--teacher-steps", "--eval-episodes", "--methods", "--ngsim", "--precision", "--scenario",
-                                     "--teacher-algo", "--cadence"}) {
+                                     "--teacher-steps", "--eval-episodes", "--methods", "--ngsim", "--precision",
+                                     "--scenario", "--teacher-algo", "--cadence"}) {
               const CLI::Option* opt = cmd->get_option(name);
               if (opt->count() == 0 && std::string(name) != "--budget") continue;
               o->argv.emplace_back(name);

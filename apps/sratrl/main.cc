@@ -74,12 +74,11 @@ int main(int argc, char** argv) {
   CLI::App app{"sratrl: highway-env-compatible simulator and safety-regulated transfer RL (SRATRL)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("sratrl ") + SRATRL_VERSION);
-  std::vector<sratrl::cli::Command> commands = {sratrl::cli::AddRollout(app), sratrl::cli::AddCalibrate(app),
-                                                sratrl::cli::AddCompare(app),
-                                                sratrl::cli::AddBench(app), sratrl::cli::AddScenario(app),
-                                                sratrl::cli::AddReproduce(app), sratrl::cli::AddReport(app),
-                                                sratrl::cli::AddRender(app), sratrl::cli::AddView(app),
-                                                sratrl::cli::AddSnapshots(app)};
+  std::vector<sratrl::cli::Command> commands = {
+      sratrl::cli::AddRollout(app),   sratrl::cli::AddCalibrate(app), sratrl::cli::AddCompare(app),
+      sratrl::cli::AddBench(app),     sratrl::cli::AddScenario(app),  sratrl::cli::AddReproduce(app),
+      sratrl::cli::AddReport(app),    sratrl::cli::AddRender(app),    sratrl::cli::AddView(app),
+      sratrl::cli::AddSnapshots(app)};
 #ifdef SRATRL_WITH_TORCH
   commands.push_back(sratrl::cli::AddTrain(app));
   commands.push_back(sratrl::cli::AddEval(app));

@@ -35,7 +35,7 @@ struct ScenarioInfo {
 /// Names of the registered scenarios.
 [[nodiscard]] std::vector<std::string> ScenarioNames();
 
-/// The density table of a scenario (InputError for an unknown scenario).
+/// The density table of a scenario (lanechange's for a scenario without one of its own, or an unknown name).
 [[nodiscard]] const std::vector<DensityPreset>& ScenarioDensityPresets(const std::string& scenario);
 
 /// The preset config of a scenario; throws InputError listing the known names for an unknown one.
