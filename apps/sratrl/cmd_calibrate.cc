@@ -23,8 +23,6 @@ struct CalibrateOptions {
   std::string json_out;
 };
 
-constexpr double kTaus[] = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
-
 nlohmann::json Point(const std::string& driver, const double* caution, const std::vector<env::ScriptedEpisode>& eps) {
   double ret = 0, cost = 0, velocity = 0, crash = 0, goal = 0;
   std::vector<std::vector<double>> costs;
@@ -34,7 +32,7 @@ nlohmann::json Point(const std::string& driver, const double* caution, const std
   }
   const double n = static_cast<double>(eps.size());
   nlohmann::json latch = nlohmann::json::array();
-  for (const double tau : kTaus) latch.push_back(rl::LatchInterventionRate(costs, tau));
+  for (const double tau : rl::kLatchTaus) latch.push_back(rl::LatchInterventionRate(costs, tau));
   return {{"driver", driver},         {"caution", caution ? nlohmann::json(*caution) : nlohmann::json(nullptr)},
           {"velocity", velocity / n}, {"cost", cost / n},
           {"crash", crash / n},       {"reward", ret / n},
@@ -50,7 +48,7 @@ int Run(const CalibrateOptions& o) {
                         {"density", config.density},
                         {"episodes", o.episodes},
                         {"seed", o.seed},
-                        {"taus", std::vector<double>(std::begin(kTaus), std::end(kTaus))},
+                        {"taus", rl::kLatchTaus},
                         {"vehicles", traffic.vehicles},
                         {"vehicles_per_km_lane", traffic.per_km_lane},
                         {"config", env::ToToml(config)},

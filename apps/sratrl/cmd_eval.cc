@@ -1,5 +1,6 @@
 // `sratrl eval` (the paper's four metrics of a trained policy) and `sratrl export` (TorchScript).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "sratrl/env/registry.h"
 #include "sratrl/ngsim/replay_scene.h"
 #include "sratrl/env/scripted_policy.h"
+#include "sratrl/rl/guidance.h"
 #include "sratrl/rl/policy_io.h"
 
 namespace sratrl::cli {
@@ -192,6 +194,11 @@ int RunEval(const EvalOptions& o) {
     goal.push_back(g / n);
   }
   const MeanStd mr = Stats(ret), mc = Stats(cost), mk = Stats(crash), mv = Stats(vel), mg = Stats(goal);
+  // What SRATRL's regulator would see from this policy: the latch's teacher share at tau = 0, 0.1, ..., 0.9.
+  std::vector<std::vector<double>> step_costs;
+  for (const auto& x : results) step_costs.push_back(x.step_costs);
+  std::vector<double> latch;
+  for (const double tau : rl::kLatchTaus) latch.push_back(rl::LatchInterventionRate(step_costs, tau));
   const nlohmann::json j = {{"run", o.run},
                             {"scenario", env.scenario},
                             {"density", env.density},
@@ -203,7 +210,8 @@ int RunEval(const EvalOptions& o) {
                             {"average_cost", {{"mean", mc.mean}, {"std", mc.std}, {"per_seed", cost}}},
                             {"crash_ratio", {{"mean", mk.mean}, {"std", mk.std}, {"per_seed", crash}}},
                             {"average_velocity", {{"mean", mv.mean}, {"std", mv.std}, {"per_seed", vel}}},
-                            {"goal_ratio", {{"mean", mg.mean}, {"std", mg.std}, {"per_seed", goal}}}};
+                            {"goal_ratio", {{"mean", mg.mean}, {"std", mg.std}, {"per_seed", goal}}},
+                            {"latch", latch}};
   if (o.out.empty() && o.run.empty()) throw InputError("--out is required with --policy");
   const std::string base = o.out.empty() ? o.run + "/eval_" + env.scenario + "_" + env.density : o.out;
   WriteFileAtomic(base + ".csv", csv);
@@ -213,6 +221,7 @@ int RunEval(const EvalOptions& o) {
       "velocity {:.2f} +- {:.2f}, goal {:.3f} +- {:.3f}\n",
       env.scenario, env.density, o.policy.empty() ? (greedy ? "greedy" : "sampled") : o.policy, o.seeds.size(),
       o.episodes, mr.mean, mr.std, mc.mean, mc.std, mk.mean, mk.std, mv.mean, mv.std, mg.mean, mg.std);
+  fmt::print("# latch curve (teacher share at tau = 0, 0.1, ..., 0.9): {:.3f}\n", fmt::join(latch, " "));
   fmt::print("# wrote {}.csv and {}.json\n", base, base);
   if (!recording.json.empty()) {
     const std::string dir = o.record_dir.empty() ? base + "_episodes" : o.record_dir;

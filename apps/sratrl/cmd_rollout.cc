@@ -86,7 +86,7 @@ int Run(const RolloutOptions& o) {
              sum_return / n, sum_cost / n, crashes / n, sum_speed / n, goals / n);
   if (o.latch_curve) {
     // What SRATRL's regulator would see from a student that drives like this policy (docs/learning.md).
-    for (const double tau : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9}) {
+    for (const double tau : rl::kLatchTaus) {
       fmt::print("# latch tau={:.1f} intervention_rate={:.4f}\n", tau, rl::LatchInterventionRate(episode_costs, tau));
     }
   }

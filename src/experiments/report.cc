@@ -1,6 +1,7 @@
 #include "sratrl/experiments/report.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -391,16 +392,38 @@ The paper does not state its episode length, reward weights or cost limit, so ab
 
 }  // namespace
 
-// The programme's target task (programme.json's "scenario"; programmes before issue #28 have none: lanechange).
+// The programme's target task: programme.json's "scenario" where it has one, else the one task that the runs'
+// evaluation files name (eval_TASK_D.json; a Slurm programme writes no programme.json), else lanechange (the runs
+// before issue #28).
 std::string TargetScenario(const std::string& dir) {
   const fs::path p = fs::path(dir) / "programme.json";
-  if (!fs::exists(p)) return "lanechange";
-  try {
-    const auto j = nlohmann::json::parse(ReadFile(p.string()));
-    return j.value("scenario", std::string("lanechange"));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("malformed '" + p.string() + "': " + e.what());
+  if (fs::exists(p)) {
+    try {
+      const auto j = nlohmann::json::parse(ReadFile(p.string()));
+      if (j.contains("scenario")) return j.at("scenario").get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError("malformed '" + p.string() + "': " + e.what());
+    }
   }
+  std::set<std::string> tasks;
+  std::error_code ec;
+  for (const auto& run : fs::directory_iterator(fs::path(dir) / "runs", ec)) {
+    for (const auto& f : fs::directory_iterator(run.path(), ec)) {
+      const std::string name = f.path().filename().string();
+      for (const char* d : kDensities) {
+        const std::string tail = fmt::format("_{}.json", d);
+        if (name.size() > 5 + tail.size() && name.rfind("eval_", 0) == 0 &&
+            name.compare(name.size() - tail.size(), tail.size(), tail) == 0) {
+          tasks.insert(name.substr(5, name.size() - 5 - tail.size()));
+        }
+      }
+    }
+  }
+  if (tasks.size() > 1) {
+    throw InputError(fmt::format("'{}' holds evaluations of several tasks ({}) and no programme.json naming one", dir,
+                                 fmt::join(tasks, ", ")));
+  }
+  return tasks.empty() ? "lanechange" : *tasks.begin();
 }
 
 std::vector<RunData> ReadRuns(const std::string& dir) {

@@ -140,6 +140,7 @@ EpisodeResult RunEpisode(const EvalPolicy& policy, env::HighwayEnv& e, std::uint
     if (rec != nullptr) (*rec)->Record(e, a, &s);
     r.ret += s.reward;
     r.cost += s.cost;
+    r.step_costs.push_back(s.cost);
     speed += s.info.speed;
     ++r.steps;
   } while (!s.terminated && !s.truncated);

@@ -68,6 +68,9 @@ struct TakeoverLatch {
   void EpisodeEnd() { *this = {}; }
 };
 
+/// The thresholds of a latch curve (rollout --latch-curve, calibrate, eval's "latch").
+inline constexpr std::array<double, 10> kLatchTaus = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+
 /// The intervention rate SRATRL's latch would produce for a driver whose per-step costs are `episodes`: the teacher
 /// acts from the step after the first cost > tau to the episode end (the driver's own later steps are not replaced
 /// in the data, so this is the rate for a student that drives like it). Teacher steps / all steps; 0 for no steps.

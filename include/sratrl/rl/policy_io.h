@@ -67,6 +67,7 @@ struct EpisodeResult {
   bool crashed = false;
   bool goal = false;  // ended on the goal lane without a crash
   int steps = 0;
+  std::vector<double> step_costs;  // per step: SRATRL's latch curve for a student that drives like this policy
 };
 
 /// Chooses an action in the current state (obs and the env, for scripted policies); `begin_episode` sees each

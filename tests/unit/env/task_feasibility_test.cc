@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "sratrl/core/check.h"
 #include "sratrl/env/highway_env.h"
@@ -207,6 +208,61 @@ TEST(ExpertTest, ReachesTheGoalLaneWithoutCrashingAtHighDensityWhereRandomCrashe
   EXPECT_GE(expert.goals, 13);
   const Outcome random = Drive("random", "high", 15);
   EXPECT_GE(random.crashes, 8) << "random crashes in at least half the episodes";
+}
+
+TEST(ExpertTest, TheLaneKeeperMovesTowardTheGoalOnlyWhenBothGapsAllow) {
+  CostCase k;
+  HighwayEnv e(k.config);
+  std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
+  constexpr int kLaneRight = 2;
+  // Ego in lane 1 at 20 m/s, nobody in lane 2: toward the goal; without the option it keeps its lane.
+  std::vector<sim::VehicleInit> v = {Car(100, 1, 20, k.w)};
+  e.ResetFromVehicles(v, obs.data());
+  EXPECT_EQ(FollowerAction(e, 1.8, true), kLaneRight);
+  EXPECT_NE(FollowerAction(e, 1.8, false), kLaneRight);
+  // A leader in lane 2 closer than 1.8 s (gap 20 m < 36 m): it waits.
+  v.push_back(Car(125, 2, 20, k.w));
+  e.ResetFromVehicles(v, obs.data());
+  EXPECT_NE(FollowerAction(e, 1.8, true), kLaneRight);
+  // A follower in lane 2 under 1 s behind (gap 10 m < 20 m): it waits too; 30 m behind: it goes.
+  v.back() = Car(85, 2, 20, k.w);
+  e.ResetFromVehicles(v, obs.data());
+  EXPECT_NE(FollowerAction(e, 1.8, true), kLaneRight);
+  v.back() = Car(65, 2, 20, k.w);
+  e.ResetFromVehicles(v, obs.data());
+  EXPECT_EQ(FollowerAction(e, 1.8, true), kLaneRight);
+}
+
+TEST(ExpertTest, TheCautiousExpertPaysLessCostThanTheDefaultOnTheCalibratedTaskAndStillReachesTheGoal) {
+  // docs/scenarios.md, "lanechange-cal": cost weight 64 and the goal-seeking lane keeper bring the episode cost to
+  // about 0 (300 episodes: 0.002 at medium) where the default expert pays 0.2.
+  EnvConfig c = ScenarioDefaults("lanechange-cal");
+  auto drive = [&](const std::string& name) {
+    HighwayEnv e(c);
+    const auto driver = MakeScriptedPolicy(name);
+    double cost = 0;
+    int goals = 0, crashes = 0;
+    for (std::uint64_t seed = 9000; seed < 9012; ++seed) {
+      e.Reset(seed);
+      driver->BeginEpisode(seed);
+      StepResult r;
+      do {
+        e.Step(driver->Act(e), &r);
+        cost += r.cost;
+      } while (!r.terminated && !r.truncated);
+      goals += r.info.on_goal_lane && !r.info.crashed ? 1 : 0;
+      crashes += r.info.crashed ? 1 : 0;
+    }
+    return std::tuple{cost / 12, goals, crashes};
+  };
+  const auto [cautious_cost, cautious_goals, cautious_crashes] = drive("expert-cautious");
+  const auto [default_cost, default_goals, default_crashes] = drive("expert");
+  EXPECT_LT(cautious_cost, 0.05);
+  EXPECT_GT(default_cost, 4 * cautious_cost + 0.05);
+  EXPECT_EQ(cautious_crashes, 0);
+  EXPECT_EQ(default_crashes, 0);
+  EXPECT_GE(cautious_goals, 11);
+  EXPECT_GE(default_goals, 11);
 }
 
 TEST(ExpertTest, PlanningDoesNotTouchTheEnvironmentItPlansOn) {
