@@ -1,8 +1,10 @@
 #include "sratrl/env/task_measure.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 
 #include "sratrl/env/highway_env.h"
@@ -34,7 +36,9 @@ std::vector<ScriptedEpisode> RunScriptedEpisodes(const EnvConfig& config, const 
                                                  const ExpertConfig& expert, const std::vector<std::uint64_t>& seeds) {
   (void)MakeScriptedPolicy(policy, expert);  // an unknown name fails here, on the caller's thread
   std::vector<ScriptedEpisode> out(seeds.size());
-  tbb::parallel_for(std::size_t{0}, seeds.size(), [&](std::size_t k) {
+  // As BatchedEnv::ForEachEnv: the atomics state TBB's happens-before edges where ThreadSanitizer sees them.
+  std::atomic<int> handed_over{0}, done{0};
+  auto episode = [&](std::size_t k) {
     HighwayEnv e(config);
     const std::unique_ptr<ScriptedPolicy> driver = MakeScriptedPolicy(policy, expert);
     std::vector<float> obs(static_cast<std::size_t>(e.obs_size()));
@@ -54,7 +58,15 @@ std::vector<ScriptedEpisode> RunScriptedEpisodes(const EnvConfig& config, const 
     ep.velocity = speed / static_cast<double>(ep.step_costs.size());
     ep.crashed = r.info.crashed;
     ep.goal = r.info.on_goal_lane && !r.info.crashed;
+  };
+  // The blocked-range form copies the body into TBB's tasks (header code TSan sees), as BatchedEnv does.
+  handed_over.store(1, std::memory_order_release);  // after every write the workers read
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, seeds.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    (void)handed_over.load(std::memory_order_acquire);
+    for (std::size_t k = r.begin(); k < r.end(); ++k) episode(k);
+    done.fetch_add(1, std::memory_order_release);
   });
+  (void)done.load(std::memory_order_acquire);
   return out;
 }
 
