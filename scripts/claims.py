@@ -1,16 +1,25 @@
 #!/usr/bin/env python3
 """The paper's claims checked against a `sratrl report` folder: claims.py DIR [DIR ...] prints one Markdown table,
-a column per folder. A claim comparing SRATRL with another row holds when SRATRL is better by more than two
-standard errors (sample std over training seeds, sqrt(s1²/n1 + s2²/n2)), does not hold when the other row is better
-by that much, and is not resolved otherwise (or with fewer than 2 seeds on a side). Reads tables/*.csv and
-figures/curves.csv only."""
+a column per folder. A claim comparing SRATRL with another method holds when SRATRL is better at the 95 % level
+(Student t with n1 + n2 - 2 degrees of freedom on the sample stds over training seeds), does not hold when the other
+is better at that level, and is not resolved otherwise (or with fewer than 2 seeds on a side). Ablations and r*
+variants are compared with SRATRL on the training seeds both have (paired t on the per-seed differences, n - 1
+degrees of freedom), from the runs' own evaluation files. Reads tables/*.csv, figures/curves.csv and
+runs/*/eval_*_{low,medium,high}.json."""
 import csv
+import json
 import math
 import os
 import sys
 from collections import defaultdict
 
 DENSITIES = ["low", "medium", "high"]
+T975 = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 9: 2.26, 10: 2.23}
+
+
+def t975(df):
+    """Two-sided 95 % Student t quantile (1.96 beyond the table)."""
+    return T975.get(df, 1.96 if df > 30 else 2.1)
 BASELINES = ["sac-lag", "ppo-lag", "egpo", "ft"]
 LABEL = {"sac-lag": "SAC-Lag", "ppo-lag": "PPO-Lag", "egpo": "EGPO-D", "ft": "FT", "sratrl-no-ci": "w/o CI",
          "sratrl-no-rs": "w/o RS", "sratrl-no-cw": "w/o CW", "sratrl-rstar-0.1": "r*=0.1",
@@ -35,8 +44,8 @@ def compare(a, b, lower_better):
     if na < 2 or nb < 2:
         return 0
     d = (mb - ma) if lower_better else (ma - mb)
-    se = math.sqrt(sa * sa / na + sb * sb / nb)
-    return 1 if d > 2 * se else (-1 if d < -2 * se else 0)
+    k = t975(na + nb - 2) * math.sqrt(sa * sa / na + sb * sb / nb)
+    return 1 if d > k else (-1 if d < -k else 0)
 
 
 def best_claim(cells, metric, lower_better, rows, density, reference="sratrl"):
@@ -86,26 +95,76 @@ def regulation(data):
             f"τ at the end {tau_end:.3f}, highest {tau_max:.3f}; n = {ir[-1][3]})")
 
 
-def ablation(cells, variant):
-    better = worse = 0
+def per_seed(folder):
+    """(variant, metric, density) -> {seed: evaluation mean} from runs/VARIANT_sSEED/eval_TASK_DENSITY.json."""
+    out = defaultdict(dict)
+    runs = os.path.join(folder, "runs")
+    for run in sorted(os.listdir(runs)) if os.path.isdir(runs) else []:
+        if "_s" not in run or run.startswith("scripted-"):
+            continue
+        variant, seed = run.rsplit("_s", 1)
+        for f in os.listdir(os.path.join(runs, run)):
+            for d in DENSITIES:
+                if f.startswith("eval_") and f.endswith(f"_{d}.json"):
+                    j = json.load(open(os.path.join(runs, run, f)))
+                    for m in ("average_reward", "average_cost", "crash_ratio"):
+                        out[(variant, m, d)][seed] = j[m]["mean"]
+    return out
+
+
+def paired(seeds, a, b, metric, density, lower_better):
+    """(+1 | -1 | 0, mean difference a - b, pairs) on the seeds both variants have; None when none."""
+    x, y = seeds.get((a, metric, density), {}), seeds.get((b, metric, density), {})
+    common = sorted(set(x) & set(y))
+    if not common:
+        return None
+    diffs = [x[s] - y[s] for s in common]
+    mean = sum(diffs) / len(diffs)
+    if len(diffs) < 2:
+        return 0, mean, len(diffs)
+    sd = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (len(diffs) - 1))
+    se = sd / math.sqrt(len(diffs))
+    better = -mean if lower_better else mean
+    k = t975(len(diffs) - 1) * se
+    return (1 if better > k and better > 0 else -1 if better < -k and better < 0 else 0), mean, len(diffs)
+
+
+def ablation(seeds, variant):
+    better = worse = identical = total = 0
     parts = []
+    n = 0
     for d in DENSITIES:
         for metric, lower in (("average_reward", False), ("average_cost", True), ("crash_ratio", True)):
-            v = compare(cells.get(("sratrl", metric, d)), cells.get((variant, metric, d)), lower)
+            v = paired(seeds, "sratrl", variant, metric, d, lower)
             if v is None:
                 continue
-            better += v == 1
-            worse += v == -1
-        a, b = cells.get(("sratrl", "average_reward", d)), cells.get((variant, "average_reward", d))
-        c, e = cells.get(("sratrl", "average_cost", d)), cells.get((variant, "average_cost", d))
-        if a and b and c and e:
-            parts.append(f"{d[0]}: Δr {a[0] - b[0]:+.2f}, Δc {c[0] - e[0]:+.2f}")
+            total += 1
+            better += v[0] == 1
+            worse += v[0] == -1
+            identical += v[1] == 0.0
+            n = v[2]
+        r = paired(seeds, "sratrl", variant, "average_reward", d, False)
+        c = paired(seeds, "sratrl", variant, "average_cost", d, True)
+        if r and c:
+            parts.append(f"{d[0]}: Δr {r[1]:+.2f}, Δc {c[1]:+.2f}")
     if not parts:
         return "not measured"
-    n = cells[(variant, "average_reward", "medium")][2]
+    if identical == total:
+        return f"not resolved: identical to SRATRL on the common seeds (n = {n})"
     verdict = ("holds" if better and not worse else "does not hold" if worse and not better else
                "mixed" if better and worse else "not resolved")
-    return f"{verdict} (full − ablated: {'; '.join(parts)}; resolved better in {better}, worse in {worse} of 9; n = {n})"
+    return (f"{verdict} (full − variant on the common seeds: {'; '.join(parts)}; resolved better in {better}, worse "
+            f"in {worse} of {total}; n = {n} pairs)")
+
+
+def rstar(seeds):
+    cells = [ablation(seeds, v) for v in ("sratrl-rstar-0.1", "sratrl-rstar-0.01", "sratrl-rstar-0.001")]
+    names = ["r*=0.1", "r*=0.01", "r*=0.001"]
+    if all(c == "not measured" for c in cells):
+        return "not measured"
+    if all(c.startswith("not resolved: identical") for c in cells):
+        return "does not hold: every r* run is identical to r* = 0.05 on the common seeds (τ never leaves 0)"
+    return "; ".join(f"vs {n}: {c}" for n, c in zip(names, cells))
 
 
 def main(dirs):
@@ -123,10 +182,10 @@ def main(dirs):
             col[f"highest reward, {dens}"] = best_claim(t, "average_reward", False, BASELINES, dens)
         col["fewer training-time crashes"] = best_claim(t, "train_crashes_total", True, BASELINES, "medium")
         col["falling intervention rate and rising τ"] = regulation(c)
+        seeds = per_seed(d)
         for v, name in (("sratrl-no-ci", "CI"), ("sratrl-no-rs", "RS"), ("sratrl-no-cw", "CW")):
-            col[f"{name} helps (full vs w/o {name})"] = ablation(t, v)
-        col["r* = 0.05 best (reward, medium)"] = best_claim(
-            t, "average_reward", False, ["sratrl-rstar-0.1", "sratrl-rstar-0.01", "sratrl-rstar-0.001"], "medium")
+            col[f"{name} helps (full vs w/o {name})"] = ablation(seeds, v)
+        col["r* = 0.05 best"] = rstar(seeds)
         cols.append(col)
         rows = list(col)
     print("| claim | " + " | ".join(os.path.basename(os.path.normpath(d)) for d in dirs) + " |")
