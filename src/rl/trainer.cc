@@ -1,6 +1,7 @@
 #include "sratrl/rl/trainer.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <bit>
 #include <cmath>
@@ -82,6 +83,12 @@ struct Trainer::State {
       teacher->RequireObsDim(env.obs_size(), fmt::format("the teacher '{}'", cfg.teacher));
     } else if (cfg.algo == "ft") {
       const std::unique_ptr<SacLag> source = LoadLearner(cfg.teacher);
+      if (source->config().obs_dim != cfg.sac.obs_dim || source->config().hidden != cfg.sac.hidden) {
+        throw InputError(fmt::format("ft: the teacher '{}' has observation width {} and hidden sizes [{}]; this run {} "
+                                     "and [{}]: fine-tuning copies its networks, so both must match",
+                                     cfg.teacher, source->config().obs_dim, fmt::join(source->config().hidden, ", "),
+                                     cfg.sac.obs_dim, fmt::join(cfg.sac.hidden, ", ")));
+      }
       if (source->config().critic_layer_norm != cfg.sac.critic_layer_norm ||
           (source->config().use_cost && source->config().episodic_cost != cfg.sac.episodic_cost)) {
         throw InputError(fmt::format("ft: the teacher '{}' has other critics (critic_layer_norm {}, episodic cost {}; "

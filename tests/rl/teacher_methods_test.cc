@@ -417,6 +417,21 @@ TEST(FineTuningFromSacTest, APlainSacTeacherGivesActorAndRewardCriticsButNotItsC
   std::filesystem::remove_all(sac_dir);
 }
 
+TEST_F(TeacherRunTest, FineTuningFromATeacherOfAnotherShapeIsAnInputErrorNamingBoth) {
+  TrainConfig wider = Tiny("ft", teacher_dir_, 100);
+  wider.sac.hidden = {32, 16};  // the teacher has [16, 16]
+  try {
+    Trainer t(TinyEnv(), wider, TempDir("ft_wider"));
+    ADD_FAILURE() << "a teacher of other hidden sizes was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("[16, 16]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[32, 16]"), std::string::npos) << e.what();
+  }
+  env::EnvConfig more_cars = TinyEnv();
+  more_cars.observation_vehicles += 2;
+  EXPECT_THROW(Trainer(more_cars, Tiny("ft", teacher_dir_, 100), TempDir("ft_obs")), InputError);
+}
+
 TEST_F(TeacherRunTest, TeacherMethodsWithoutTeacherAreInputErrors) {
   EXPECT_THROW(Trainer(TinyEnv(), Tiny("sratrl", "", 100), TempDir("none")), InputError);
   EXPECT_THROW(Trainer(TinyEnv(), Tiny("egpo", TempDir("missing"), 100), TempDir("none2")), InputError);
