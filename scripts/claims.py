@@ -172,7 +172,7 @@ def main(dirs):
     cols = []
     for d in dirs:
         t = {}
-        for name in ("comparison", "ablation_components", "sensitivity", "training_safety"):
+        for name in ("comparison", "training_safety"):  # the ablations and r* are paired from the runs' files
             t.update(table(os.path.join(d, "tables", name + ".csv")))
         c = curves(os.path.join(d, "figures", "curves.csv"))
         col = {}

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -478,6 +479,38 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
   return runs;
 }
 
+namespace {
+
+// The runs of `rows` whose training seed every row has: an ablation or r* row is compared with SRATRL on the same
+// seeds (the comparison has more seeds than the ablations).
+std::vector<RunData> CommonSeedRuns(const std::vector<RunData>& runs,
+                                    const std::vector<std::pair<std::string, std::string>>& rows) {
+  std::set<std::uint64_t> common;
+  bool first = true;
+  for (const auto& [variant, label] : rows) {
+    std::set<std::uint64_t> seeds;
+    for (const RunData& r : runs) {
+      if (r.variant == variant) seeds.insert(r.seed);
+    }
+    if (first) {
+      common = seeds;
+      first = false;
+    } else {
+      std::set<std::uint64_t> both;
+      std::set_intersection(common.begin(), common.end(), seeds.begin(), seeds.end(), std::inserter(both, both.end()));
+      common = both;
+    }
+  }
+  std::vector<RunData> out;
+  for (const RunData& r : runs) {
+    const bool in_rows = std::any_of(rows.begin(), rows.end(), [&](const auto& row) { return row.first == r.variant; });
+    if (in_rows && common.count(r.seed) != 0) out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
 Cell EvalCell(const std::vector<RunData>& runs, const std::string& variant, const std::string& density,
               const std::string& metric) {
   std::vector<double> v;
@@ -555,8 +588,14 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   std::vector<std::pair<std::string, Table>> tables;
   tables.emplace_back("comparison", DensityTable(runs, "comparison", methods));
   if (!card.empty()) tables.emplace_back("difficulty", CardTable(runs, card));
-  if (progressive.size() > 1) tables.emplace_back("ablation_progressive", DensityTable(runs, "ablation_progressive", progressive));
-  if (components.size() > 1) tables.emplace_back("ablation_components", DensityTable(runs, "ablation_components", components));
+  if (progressive.size() > 1) {
+    tables.emplace_back("ablation_progressive",
+                        DensityTable(CommonSeedRuns(runs, progressive), "ablation_progressive", progressive));
+  }
+  if (components.size() > 1) {
+    tables.emplace_back("ablation_components",
+                        DensityTable(CommonSeedRuns(runs, components), "ablation_components", components));
+  }
   auto teacher_rows = teacher;
   for (auto& [v, label] : teacher_rows) {
     if (v == "sratrl") label = "Final Student (SRATRL)";
@@ -566,7 +605,10 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   for (auto& [v, label] : sensitivity_rows) {
     if (v == "sratrl") label = "r* = 0.05 (default)";
   }
-  if (sensitivity_rows.size() > 1) tables.emplace_back("sensitivity", MetricTable(runs, "sensitivity", "medium", sensitivity_rows));
+  if (sensitivity_rows.size() > 1) {
+    tables.emplace_back("sensitivity",
+                        MetricTable(CommonSeedRuns(runs, sensitivity_rows), "sensitivity", "medium", sensitivity_rows));
+  }
   auto all_students = Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft"});
   for (const auto& row : progressive) {
     if (row.first != "sratrl") all_students.push_back(row);
@@ -637,10 +679,13 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
           "returns discounted with the run's γ, 95 % intervals over episodes (`sratrl bound`). A bound above R_max / "
           "(1−γ) says nothing: see each run's bound.json for the largest γ at which it would not be vacuous.\n\n";
   }
-  section("Progressive ablation (Table IV)", "ablation_progressive", "ablation_progressive");
-  section("Per-component ablation (Table V)", "ablation_components", "ablation_components");
+  section("Progressive ablation (Table IV; every row on the training seeds all rows have)", "ablation_progressive",
+          "ablation_progressive");
+  section("Per-component ablation (Table V; every row on the training seeds all rows have)", "ablation_components",
+          "ablation_components");
   section("Teacher and student in the target task, medium density (Table VI)", "teacher", "");
-  section("Sensitivity to r* (medium density)", "sensitivity", "sensitivity");
+  section("Sensitivity to r* (medium density; every row on the training seeds all rows have)", "sensitivity",
+          "sensitivity");
   if (fs::exists(dir + "/figures/intervention.png")) {
     md += "## Intervention rate during training, SRATRL vs EGPO-D (Fig. 8)\n\n![intervention](figures/intervention.png)\n\n";
   }
