@@ -537,7 +537,8 @@ Cell FinalCell(const std::vector<RunData>& runs, const std::string& variant, con
 /// The paper's lane-change snapshots at one density: the expert and each method's lowest-seed run on the first
 /// evaluation episode (recorded by `eval --record 1`), one row each. Returns the figure's name, or "" when no run
 /// has a recording (older programmes).
-std::string DrawSnapshots(const std::string& dir, const std::vector<RunData>& runs, const std::string& density) {
+std::string DrawSnapshots(const std::string& dir, const std::string& task, const std::vector<RunData>& runs,
+                          const std::string& density) {
   std::vector<std::pair<std::string, env::RecordedEpisode>> rows;
   for (const char* variant : {"scripted-expert", "sratrl", "sac-lag", "ppo-lag", "egpo", "ft"}) {
     std::vector<const RunData*> candidates;  // lowest seed first
@@ -547,8 +548,7 @@ std::string DrawSnapshots(const std::string& dir, const std::vector<RunData>& ru
     std::sort(candidates.begin(), candidates.end(), [](const RunData* a, const RunData* b) { return a->seed < b->seed; });
     std::error_code ec;
     for (const RunData* run : candidates) {
-      const fs::path folder =
-          fs::path(dir) / "runs" / run->name / fmt::format("eval_{}_{}_episodes", TargetScenario(dir), density);
+      const fs::path folder = fs::path(dir) / "runs" / run->name / fmt::format("eval_{}_{}_episodes", task, density);
       std::vector<fs::path> files;
       for (const auto& f : fs::directory_iterator(folder, ec)) {
         if (f.path().extension() == ".json") files.push_back(f.path());
@@ -573,6 +573,7 @@ std::string DrawSnapshots(const std::string& dir, const std::vector<RunData>& ru
 std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   const std::vector<RunData> runs = ReadRuns(dir);
   if (runs.empty()) throw InputError("no run directories under '" + dir + "/runs'");
+  const std::string task = TargetScenario(dir);
   fs::create_directories(fs::path(dir) / "tables");
   fs::create_directories(fs::path(dir) / "figures");
   const auto methods =
@@ -651,7 +652,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   md += fmt::format("Protocol: every method trains on `{}` at medium density; the teacher trains on `source`. Every final "
         "policy is evaluated greedily on low, medium and high density with the same evaluation episodes "
         "(env seed s·10⁶ + k). Cells are mean ± std over training seeds of each seed's evaluation mean.\n\n",
-                    TargetScenario(dir));
+                    task);
   auto section = [&](const std::string& title, const std::string& name, const std::string& figure) {
     const auto it = std::find_if(tables.begin(), tables.end(), [&](const auto& t) { return t.first == name; });
     if (it == tables.end()) return;
@@ -691,7 +692,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   }
   bool snapshots_header = false;
   for (const char* d : {"low", "medium", "high"}) {
-    const std::string name = DrawSnapshots(dir, runs, d);
+    const std::string name = DrawSnapshots(dir, task, runs, d);
     if (name.empty()) continue;
     if (!snapshots_header) {
       md += "## Lane-change snapshots (the paper's comparative visualisation figure)\n\nThe first evaluation episode (the same env seed for "
