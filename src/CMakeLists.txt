@@ -1,9 +1,10 @@
 # core <- sim <- (ngsim) <- env <- rl: only rl links LibTorch.
-add_library(sratrl_core core/rng.cc core/atomic_file.cc core/runtime.cc core/stats.cc)
+add_library(sratrl_core core/rng.cc core/atomic_file.cc core/runtime.cc core/stats.cc core/config_text.cc)
 add_library(sratrl::core ALIAS sratrl_core)
 target_include_directories(sratrl_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_definitions(sratrl_core PUBLIC SRATRL_VERSION="${PROJECT_VERSION}")
 sratrl_target_options(sratrl_core)
+target_link_libraries(sratrl_core PRIVATE fmt::fmt)
 
 add_library(sratrl_sim
   sim/numeric.cc sim/road.cc sim/traffic.cc sim/collision.cc sim/world.cc sim/spawn.cc

@@ -3,13 +3,16 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/config_text.h"
 #include "sratrl/core/runtime.h"
 #include "sratrl/rl/ppo_lag.h"
 #include "sratrl/rl/trainer.h"
@@ -40,8 +43,11 @@ struct TrainOptions {
 /// config files on the root app only, hence this.) An empty value leaves the option's default.
 void ApplyTrainConfig(CLI::App* cmd, const std::string& path) {
   std::vector<CLI::ConfigItem> items;
+  const std::string text = ReadFile(path);
+  CheckConfigText(text, "--train-config " + path);
   try {
-    items = CLI::ConfigTOML().from_file(path);
+    std::istringstream in(text);
+    items = CLI::ConfigTOML().from_config(in);
   } catch (const CLI::Error& e) {
     throw InputError(fmt::format("--train-config {}: {}", path, e.what()));
   }
@@ -56,6 +62,11 @@ void ApplyTrainConfig(CLI::App* cmd, const std::string& path) {
     }
     if (opt->count() > 0) continue;  // the command line wins
     if (item.inputs.empty() || (item.inputs.size() == 1 && item.inputs[0].empty())) continue;
+    // A default value sets nothing (so a --show-config file of one method can start another).
+    if (item.inputs.size() == 1 && (item.inputs[0] == opt->get_default_str() ||
+                                    (opt->get_expected_min() == 0 && item.inputs[0] == "false"))) {
+      continue;
+    }
     try {
       for (const auto& v : item.inputs) {
         if (opt->get_expected_min() > 0) {
@@ -70,6 +81,47 @@ void ApplyTrainConfig(CLI::App* cmd, const std::string& path) {
     } catch (const CLI::Error& e) {
       throw InputError(fmt::format("--train-config {}: '{}': {}", path, key, e.what()));
     }
+  }
+}
+
+// Which runs an option acts in, read from its description's "SCOPE: " prefix, so --help and this check cannot
+// disagree: "SAC family", "mode A" (the SAC family's q_budget multiplier), "sratrl --no-ci", "ppo-lag pid",
+// "ppo-lag naive", or a comma-separated list of methods. Options without such a prefix act in every run.
+bool ActsIn(const std::string& description, const TrainOptions& o) {
+  const auto colon = description.find(": ");
+  if (colon == std::string::npos) return true;
+  const std::string scope = description.substr(0, colon);
+  const std::string& algo = o.train.algo;
+  const bool sac_family = algo != "ppo-lag";
+  if (scope == "SAC family") return sac_family;
+  if (scope == "mode A") return sac_family && algo != "sac" && o.train.sac.lagrange_mode == "q_budget";
+  if (scope == "sratrl --no-ci") return algo == "sratrl" && o.no_ci;
+  if (scope == "ppo-lag pid" || scope == "ppo-lag naive") return algo == "ppo-lag" && scope.substr(8) == o.ppo.lagrangian;
+  std::vector<std::string> methods;
+  for (std::size_t b = 0; b <= scope.size();) {
+    const std::size_t e = std::min(scope.find(", ", b), scope.size());
+    methods.push_back(scope.substr(b, e - b));
+    b = e + 2;
+  }
+  const bool is_scope = std::all_of(methods.begin(), methods.end(), [](const std::string& m) {
+    return m == "sac-lag" || m == "sac" || m == "sratrl" || m == "egpo" || m == "ft" || m == "ppo-lag";
+  });
+  return !is_scope || std::find(methods.begin(), methods.end(), algo) != methods.end();
+}
+
+/// An option given (on the command line or with a non-default value in --train-config) that does nothing in this
+/// run is refused: a user who sets --r-star on a SAC-Lag run believes it acts.
+void RefuseOptionsThatDoNothing(const CLI::App& cmd, const TrainOptions& o) {
+  for (const CLI::Option* opt : cmd.get_options()) {
+    if (opt->count() == 0 || ActsIn(opt->get_description(), o)) continue;
+    const std::string& d = opt->get_description();
+    throw InputError(fmt::format("{} does nothing with --algo {}{} (it is a '{}' option)", opt->get_name(), o.train.algo,
+                                 o.train.algo == "ppo-lag" ? fmt::format(" --lagrangian {}", o.ppo.lagrangian) : "",
+                                 d.substr(0, d.find(": "))));
+  }
+  if (o.train.algo != "ppo-lag" && o.train.algo != "sac" && o.gamma >= 1 && o.cost_horizon == "bootstrap") {
+    throw InputError("--gamma 1 with --cost-horizon bootstrap: the cost budget (d/T)/(1 - gamma) is infinite; use "
+                     "--cost-horizon episode or a gamma below 1");
   }
 }
 
@@ -89,6 +141,7 @@ int Run(TrainOptions o, const CLI::App& cmd) {
     // Training over a run would silently replace it and leave its evaluations behind for `report`.
     throw InputError(fmt::format("'{}' already holds a run: --resume continues it, or choose another --out", o.out));
   }
+  RefuseOptionsThatDoNothing(cmd, o);
   o.train.sratrl.ci = !o.no_ci;
   o.train.sratrl.rs = !o.no_rs;
   o.train.sratrl.cw = !o.no_cw;
@@ -182,7 +235,7 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--algo", t.algo, "sac-lag | sac | sratrl | egpo | ft | ppo-lag")
       ->check(CLI::IsMember({"sac-lag", "sac", "sratrl", "egpo", "ft", "ppo-lag"}))
       ->capture_default_str();
-  cmd->add_option("--teacher", t.teacher, "run directory of the teacher (sratrl, egpo, ft)");
+  cmd->add_option("--teacher", t.teacher, "sratrl, egpo, ft: run directory of the teacher");
   // SRATRL's components (the paper's ablations are these switches).
   cmd->add_flag("--no-ci", o->no_ci, "sratrl: fixed intervention threshold --tau-fixed instead of the adaptive one");
   cmd->add_flag("--no-rs", o->no_rs, "sratrl: no teacher-guided value shaping");

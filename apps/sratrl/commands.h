@@ -5,6 +5,7 @@
 #include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "sratrl/env/config.h"
@@ -44,11 +45,29 @@ struct EnvOptions {
 
 /// Refuses NaN (CLI11's Range lets it through: every comparison with NaN is false).
 [[nodiscard]] CLI::Validator NotNan();
-/// CLI::Range that also refuses NaN; the bounds' type is the option's (integer bounds print as integers).
+/// Decimal digits only: CLI11 2.1 reads integers with strtoll's base 0 and leading blanks, so "0x10" was 16 and
+/// " 5" was 5, while "1e3" got a range message. No integer flag takes a negative value.
+[[nodiscard]] CLI::Validator WholeNumber();
+/// CLI::Range that also refuses NaN; the bounds' type is the option's (integer bounds print as integers, and an
+/// integer range first asks for a whole number, reporting only the first failure).
 template <typename T>
 [[nodiscard]] CLI::Validator Range(T lo, T hi) {
-  return CLI::Range(lo, hi) & NotNan();
+  if constexpr (std::is_integral_v<T>) {
+    const CLI::Validator whole = WholeNumber(), range = CLI::Range(lo, hi);
+    return CLI::Validator(
+        [whole, range](std::string& in) {
+          std::string e = whole(in);
+          return e.empty() ? range(in) : e;
+        },
+        range.get_description());
+  } else {
+    return CLI::Range(lo, hi) & NotNan();
+  }
 }
+/// Gives every option of `app` and its subcommands the checks all of them share (added where parsing starts, so no
+/// option is forgotten): integers are WholeNumbers, no number is NaN, no value
+/// is empty.
+void CheckOptionValues(CLI::App* app);
 /// A seed: decimal digits that fit in 64 bits (CLI11 2.1 wraps "-1" and truncates "1e23" into unsigned options).
 [[nodiscard]] CLI::Validator SeedValue();
 

@@ -1,6 +1,7 @@
 // sratrl: highway simulator, safe transfer RL and the paper's experiments behind one command line.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -55,6 +56,34 @@ CLI::Validator NotNan() {
       "");
 }
 
+CLI::Validator WholeNumber() {
+  return CLI::Validator(
+      [](std::string& in) -> std::string {
+        if (!in.empty() && std::all_of(in.begin(), in.end(), [](char c) { return c >= '0' && c <= '9'; })) return {};
+        std::string hint;
+        double v = 0;
+        if (CLI::detail::lexical_cast(in, v) && std::isfinite(v) && v >= 0 && v == std::floor(v) && v < 1e15 &&
+            in.find_first_of("eE") != std::string::npos) {
+          hint = fmt::format("{:.0f}", v);
+        }
+        return hint.empty() ? fmt::format("'{}' is not a whole number of decimal digits (0, 1, 2, ...)", in)
+                            : fmt::format("'{}' is not a whole number of decimal digits: write {}", in, hint);
+      },
+      "");
+}
+
+void CheckOptionValues(CLI::App* app) {
+  // An empty value given on purpose (`--density ""`) was read as "not given"; no option of ours means anything by it.
+  const CLI::Validator not_empty([](std::string& in) -> std::string { return in.empty() ? "an empty value" : ""; }, "");
+  for (CLI::Option* o : app->get_options()) {
+    const std::string type = o->get_type_name();
+    if (type == "INT" || type == "UINT") o->check(WholeNumber());
+    if (type == "FLOAT") o->check(NotNan());
+    if (o->get_expected_min() > 0) o->check(not_empty);
+  }
+  for (CLI::App* sub : app->get_subcommands({})) CheckOptionValues(sub);
+}
+
 CLI::Validator SeedValue() {
   return CLI::Validator(
       [](std::string& in) -> std::string {
@@ -85,6 +114,7 @@ int main(int argc, char** argv) {
   commands.push_back(sratrl::cli::AddExport(app));
   commands.push_back(sratrl::cli::AddBound(app));
 #endif
+  sratrl::cli::CheckOptionValues(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

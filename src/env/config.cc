@@ -10,6 +10,7 @@
 #include <variant>
 
 #include "sratrl/core/check.h"
+#include "sratrl/core/config_text.h"
 #include "sratrl/env/registry.h"
 
 namespace sratrl::env {
@@ -173,6 +174,7 @@ void SetField(EnvConfig* c, const Field& f, const toml::node& node, const std::s
 }
 
 toml::table ParseToml(std::string_view text, const std::string& source) {
+  CheckConfigText(text, source);
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
@@ -235,6 +237,21 @@ std::vector<std::string> ConfigDifferences(const EnvConfig& a, const EnvConfig& 
   return out;
 }
 
+namespace {
+
+// A preset's name stays only while its parameters do: a config that overrides spacing_ds or spacing_zeta is "custom".
+void RelabelDensity(EnvConfig* c) {
+  if (c->density == "custom") return;
+  const std::vector<DensityPreset>& presets = ScenarioDensityPresets(c->scenario);
+  const auto it =
+      std::find_if(presets.begin(), presets.end(), [&](const DensityPreset& p) { return p.name == c->density; });
+  if (it == presets.end() || it->spacing_ds != c->spacing_ds || it->spacing_zeta != c->spacing_zeta) {
+    c->density = "custom";
+  }
+}
+
+}  // namespace
+
 void ApplyDensityPreset(EnvConfig* c, const std::string& name) {
   if (name != "custom") {
     const std::vector<DensityPreset>& presets = ScenarioDensityPresets(c->scenario);
@@ -266,6 +283,7 @@ EnvConfig ParseEnvConfig(std::string_view toml_text, const std::string& source, 
     if (key.str() == "scenario" || key.str() == "density") continue;
     SetField(&c, *FindField(key.str()), node, source);
   }
+  RelabelDensity(&c);
   Validate(c);
   return c;
 }
@@ -299,6 +317,7 @@ void ApplyOverride(EnvConfig* c, std::string_view kv) {
     return;
   }
   SetField(c, *f, *t.get("v"), "override");
+  RelabelDensity(c);
 }
 
 void Validate(const EnvConfig& c) {
@@ -344,6 +363,10 @@ void Validate(const EnvConfig& c) {
     if (!(ts[k] > ts[k - 1]) || std::abs((ts[k] - ts[k - 1]) - step) > 1e-9 * std::max(1.0, std::abs(step))) {
       throw InputError(fmt::format("target_speeds [{}] must be ascending and evenly spaced", fmt::join(ts, ", ")));
     }
+  }
+  if (c.density != "custom" && c.traffic != "density") {
+    throw InputError(fmt::format("density '{}' does nothing here: its presets set the spacing of traffic = \"density\", "
+                                 "and this config's traffic is \"{}\"", c.density, c.traffic));
   }
   if (c.traffic == "density" && c.initial_lane >= 0 && c.reward == "lanechange" &&
       c.initial_lane == c.goal_lane_index()) {

@@ -186,3 +186,46 @@ sratrl_cli_test(cli_reproduce_slurm 0 "submit.sh" $<TARGET_FILE:sratrl> reproduc
   --out ${CMAKE_CURRENT_BINARY_DIR}/slurm_out --emit-slurm ${CMAKE_CURRENT_BINARY_DIR}/slurm)
 sratrl_cli_test(cli_report_without_runs 2 "no runs folder" $<TARGET_FILE:sratrl> report
   ${CMAKE_CURRENT_BINARY_DIR}/no_such_folder)
+# Issue #31: values nobody means are refused with one message; so are options that do nothing in the run.
+sratrl_cli_test(cli_integer_flags_are_decimal_digits 105 "'0x10' is not a whole number of decimal digits"
+  $<TARGET_FILE:sratrl> rollout --episodes 0x10)
+sratrl_cli_test(cli_integer_flags_refuse_blanks 105 "' 5' is not a whole number" $<TARGET_FILE:sratrl> rollout
+  --episodes " 5")
+sratrl_cli_test(cli_integer_flags_say_how_to_write_1e3 105 "'1e3' is not a whole number of decimal digits: write 1000"
+  $<TARGET_FILE:sratrl> rollout --episodes 1e3)
+sratrl_cli_test(cli_integer_flags_refuse_negatives 105 "--episodes: '-3' is not a whole number" $<TARGET_FILE:sratrl>
+  rollout --episodes -3)
+sratrl_cli_test(cli_empty_values_are_refused 105 "--density: an empty value" bash -c
+  "exec '$<TARGET_FILE:sratrl>' rollout --density ''")
+sratrl_cli_test(cli_nan_is_no_tolerance 105 "--tolerance: NaN is not a value" $<TARGET_FILE:sratrl>
+  compare-highway-env --tolerance nan ${REF}/case_aggr_d1.5_s0.json)
+sratrl_cli_test(cli_density_on_highway_env_traffic 2 "density 'low' does nothing here" $<TARGET_FILE:sratrl> rollout
+  --scenario highway-v0 --density low)
+sratrl_cli_test(cli_density_label_follows_its_spacing 0 "density=custom" $<TARGET_FILE:sratrl> rollout
+  --density low --set spacing_zeta=0.6 --episodes 1)
+string(REPEAT ".a" 100000 DEEP_KEY)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/deep_key.toml "[a${DEEP_KEY}]\nx = 1\n")
+sratrl_cli_test(cli_config_deep_key_is_refused 2 "deep_key.toml:1: a key or table header of more than 16 dotted"
+  $<TARGET_FILE:sratrl> scenario check ${CMAKE_CURRENT_BINARY_DIR}/deep_key.toml)
+sratrl_cli_test(cli_rollout_config_deep_key_is_refused 2 "deep_key.toml:1: a key or table header"
+  $<TARGET_FILE:sratrl> rollout --config ${CMAKE_CURRENT_BINARY_DIR}/deep_key.toml)
+if(SRATRL_WITH_TORCH)
+  sratrl_cli_test(cli_train_config_deep_key_is_refused 2 "--train-config .*deep_key.toml:1: a key or table header"
+    $<TARGET_FILE:sratrl> train --train-config ${CMAKE_CURRENT_BINARY_DIR}/deep_key.toml
+    --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_a_sratrl_option_elsewhere 2 "--r-star does nothing with --algo sac-lag \\(it is a 'sratrl' option\\)"
+    $<TARGET_FILE:sratrl> train --r-star 0.2 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_a_teacher_it_ignores 2 "--teacher does nothing with --algo ppo-lag"
+    $<TARGET_FILE:sratrl> train --algo ppo-lag --teacher ${CMAKE_CURRENT_BINARY_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_pid_gains_of_naive 2 "--pid-kp does nothing with --algo ppo-lag --lagrangian naive"
+    $<TARGET_FILE:sratrl> train --algo ppo-lag --pid-kp 2 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_lagrangian_outside_ppo 2 "--lagrangian does nothing with --algo sratrl"
+    $<TARGET_FILE:sratrl> train --algo sratrl --lagrangian pid --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_tau_fixed_with_ci 2 "--tau-fixed does nothing with --algo sratrl \\(it is a 'sratrl --no-ci' option\\)"
+    $<TARGET_FILE:sratrl> train --algo sratrl --tau-fixed 0.2 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_gamma_1_with_a_bootstrapped_budget 2 "the cost budget \\(d/T\\)/\\(1 - gamma\\) is infinite"
+    $<TARGET_FILE:sratrl> train --gamma 1 --cost-horizon bootstrap --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  # A --show-config file of one method starts another: its default values set nothing.
+  set(DEFAULTS_RUN ${CMAKE_CURRENT_BINARY_DIR}/from_sratrl_defaults)
+  sratrl_cli_test(cli_train_config_defaults_set_nothing 0 "epoch 1/1" bash -c "rm -rf '${DEFAULTS_RUN}' && '$<TARGET_FILE:sratrl>' train --algo sratrl --show-config > '${DEFAULTS_RUN}.toml' && exec '$<TARGET_FILE:sratrl>' train --train-config '${DEFAULTS_RUN}.toml' --algo sac-lag --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --hidden 16 --out '${DEFAULTS_RUN}'")
+endif()

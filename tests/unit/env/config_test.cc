@@ -28,11 +28,52 @@ TEST(EnvConfigTest, EveryScenarioRoundTripsThroughText) {
 TEST(EnvConfigTest, FileStartsFromItsScenarioAndAppliesDensityThenKeys) {
   const EnvConfig c = ParseEnvConfig("scenario = \"lanechange\"\ndensity = \"high\"\nspacing_ds = 15\nlanes = 3\n");
   EXPECT_EQ(c.scenario, "lanechange");
-  EXPECT_EQ(c.density, "high");
+  EXPECT_EQ(c.density, "custom") << "a preset whose spacing is overridden is that preset no longer";
   EXPECT_EQ(c.spacing_ds, 15.0) << "explicit keys win over the preset";
   EXPECT_EQ(c.spacing_zeta, 0.8) << "zeta from the high preset";
   EXPECT_EQ(c.lanes, 3);
   EXPECT_EQ(c.lane_width, 5.0) << "the rest comes from the scenario preset";
+}
+
+TEST(EnvConfigTest, ADensityLabelStaysOnlyWhileItsSpacingDoes) {
+  EnvConfig c = ScenarioDefaults("lanechange");
+  ApplyOverride(&c, "density=high");
+  ApplyOverride(&c, "lanes=3");
+  EXPECT_EQ(c.density, "high") << "keys other than the spacing keep the label";
+  ApplyOverride(&c, "spacing_zeta=0.5");
+  EXPECT_EQ(c.density, "custom");
+  EXPECT_EQ(ParseEnvConfig("scenario = \"lanechange\"\ndensity = \"low\"\nspacing_ds = 40\n").density, "low")
+      << "a key equal to the preset's value changes nothing";
+  EXPECT_EQ(ParseEnvConfig(ToToml(c)).density, "custom");
+}
+
+TEST(EnvConfigTest, ADensityPresetOnTrafficWithoutDensityIsRefused) {
+  EXPECT_NE(ErrorOf("scenario = \"highway-v0\"\ndensity = \"low\"").find("density 'low' does nothing here"),
+            std::string::npos);
+  EnvConfig c = ScenarioDefaults("highway-v0");
+  EXPECT_NE(testing::InputErrorOf([&] {
+              ApplyOverride(&c, "density=high");
+              Validate(c);
+            }).find("traffic is \"highway-env\""),
+            std::string::npos);
+}
+
+// toml++ recursed once per dotted part (a 10^5-part key was a SIGSEGV); the text is bounded before parsing.
+TEST(EnvConfigTest, KeysAndNestingBeyondTheBoundsAreRefusedBeforeParsing) {
+  std::string key = "a";
+  for (int k = 0; k < 100000; ++k) key += ".a";
+  EXPECT_NE(ErrorOf(key + " = 1").find("test.toml:1: a key or table header of more than 16 dotted parts"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("lanes = 3\n[" + key + "]\n").find("test.toml:2: a key or table header"), std::string::npos);
+  EXPECT_NE(ErrorOf("x = " + std::string(100000, '[')).find("nested more than 32 deep"), std::string::npos);
+  EXPECT_NE(ErrorOf("x = {" + key + " = 1}").find("dotted parts"), std::string::npos) << "keys in inline tables";
+  EXPECT_NE(ErrorOf(std::string(2 << 20, '#')).find("bytes is not a config file"), std::string::npos);
+  // Within the bounds nothing changes: dots and brackets inside strings, comments and numbers do not count.
+  const std::string dots(200, '.');
+  EXPECT_EQ(ErrorOf("scenario = \"lanechange\" # " + dots + "[[[[\nduration = 12.5\n"), "");
+  EXPECT_NE(ErrorOf("scenario = \"" + dots + "\"").find("unknown scenario"), std::string::npos);
+  EXPECT_NE(ErrorOf("scenario = \"\"\"\n" + dots + "\n\"\"\"").find("unknown scenario"), std::string::npos);
+  EXPECT_NE(ErrorOf("a.b.c = [[1, 2], [3]]").find("unknown key 'a'"), std::string::npos) << "parsed: within bounds";
 }
 
 TEST(EnvConfigTest, BadInputIsRejectedWithTheKeyNamed) {
