@@ -11,6 +11,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # viz: scene drawing
 find_package(pugixml REQUIRED)  # ngsim: CommonRoad XML (libpugixml-dev)
 if(SRATRL_WITH_TORCH)
   find_package(Torch REQUIRED)  # Debian's libtorch-dev (with libopenblas0-openmp, see scripts/install-deps.sh)
+  pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)  # rl: the CRC-32 checks LibTorch's zip reader skips
 endif()
 if(SRATRL_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -4,14 +4,17 @@
 // file declaring attributes and their types. Anything else is refused before LibTorch sees it.
 #include <caffe2/serialize/inline_container.h>
 #include <fmt/format.h>
+#include <unzip.h>
 
 #include <algorithm>
 #include <cctype>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "run_common.h"
 
@@ -100,9 +103,38 @@ int ClassOf(const std::string& name) {
   return std::stoi(name.substr(at, name.size() - 3 - at));
 }
 
+// LibTorch's reader skips the zip's CRC-32 checks (its miniz is built without them), so a file with a flipped bit
+// loaded as if whole. minizip checks each record's CRC once the record has been read to its end.
+void CheckArchiveIntegrity(const std::string& path) {
+  auto damaged = [&](const std::string& why) {
+    throw InputError(fmt::format("corrupt checkpoint '{}': {} (the file is damaged)", path, why));
+  };
+  const std::unique_ptr<void, int (*)(unzFile)> zip(unzOpen64(path.c_str()), unzClose);
+  if (zip == nullptr) damaged("not a zip archive");
+  std::vector<char> chunk(1 << 16);
+  int rc = unzGoToFirstFile(zip.get());
+  while (rc == UNZ_OK) {
+    char name[1024] = {};
+    if (unzGetCurrentFileInfo64(zip.get(), nullptr, name, sizeof(name) - 1, nullptr, 0, nullptr, 0) != UNZ_OK ||
+        unzOpenCurrentFile(zip.get()) != UNZ_OK) {
+      damaged(fmt::format("record '{}' cannot be read", name));
+    }
+    int n = 0;
+    while ((n = unzReadCurrentFile(zip.get(), chunk.data(), static_cast<unsigned>(chunk.size()))) > 0) {
+    }
+    const int closed = unzCloseCurrentFile(zip.get());
+    if (n < 0) damaged(fmt::format("record '{}' cannot be read", name));
+    if (closed == UNZ_CRCERROR) damaged(fmt::format("record '{}' fails its CRC-32 check", name));
+    if (closed != UNZ_OK) damaged(fmt::format("record '{}' cannot be read", name));
+    rc = unzGoToNextFile(zip.get());
+  }
+  if (rc != UNZ_END_OF_LIST_OF_FILE) damaged("its list of records is damaged");
+}
+
 }  // namespace
 
 void CheckArchiveRecords(const std::string& path) {
+  CheckArchiveIntegrity(path);
   auto refuse = [&](const std::string& why) {
     throw InputError(fmt::format("corrupt checkpoint '{}': {} (not an archive this program writes)", path, why));
   };

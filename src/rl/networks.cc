@@ -172,6 +172,15 @@ void LoadInPlace(torch::nn::Module& m, torch::serialize::InputArchive& archive) 
   }
 }
 
+void RequireFiniteParameters(const torch::nn::Module& m, const std::string& name) {
+  torch::NoGradGuard no_grad;
+  for (const auto& p : m.named_parameters()) {
+    if (!torch::isfinite(p.value()).all().item<bool>()) {
+      throw std::runtime_error("the " + name + " network's parameter '" + p.key() + "' holds NaN or infinite values");
+    }
+  }
+}
+
 void Freeze(torch::nn::Module& m) {
   for (auto& p : m.parameters()) p.set_requires_grad(false);
 }

@@ -56,6 +56,7 @@ FrozenPolicy::FrozenPolicy(const std::string& run_dir) : info_(ReadRunInfo(run_d
       learner.read("actor", actor);
     }
     actor_->load(actor);
+    RequireFiniteParameters(*actor_, "actor");
   });
   Freeze(*actor_);
   actor_->eval();

@@ -147,7 +147,10 @@ struct PpoTrainer::State {
       learner.read(name, s);
       loadable.load(s);
     });
-    multiplier->SetState(TensorDoubles(ReadTensor(a, "multiplier")));
+    RequireFiniteParameters(*actor, "actor");
+    RequireFiniteParameters(*vr, "reward value");
+    RequireFiniteParameters(*vc, "cost value");
+    multiplier->SetState(FiniteDoubles(ReadTensor(a, "multiplier"), "Lagrange multiplier's state"));
     episode_window.SetState(TensorDoubles(ReadTensor(a, "episode_window")));
     std::vector<double> c = TensorDoubles(ReadTensor(a, "counters"));
     if (c.empty()) throw InputError("corrupt checkpoint: counters");

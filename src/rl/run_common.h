@@ -288,6 +288,15 @@ inline std::vector<double> TensorDoubles(const torch::Tensor& t) {
   return {c.data_ptr<double>(), c.data_ptr<double>() + c.numel()};
 }
 
+/// A checkpoint's state vector, which must be finite (a NaN multiplier would surface later as a "diverged" run).
+inline std::vector<double> FiniteDoubles(const torch::Tensor& t, const char* what) {
+  std::vector<double> v = TensorDoubles(t);
+  for (const double x : v) {
+    if (!std::isfinite(x)) throw std::runtime_error(std::string("the ") + what + " holds NaN or infinite values");
+  }
+  return v;
+}
+
 inline torch::Tensor RngTensor(const Pcg64& rng) {
   std::vector<double> words;
   for (const std::uint64_t w : rng.GetState()) words.push_back(std::bit_cast<double>(w));

@@ -388,6 +388,7 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
     torch::serialize::InputArchive sub;
     archive.read(name, sub);
     LoadInPlace(*m, sub);
+    RequireFiniteParameters(*m, name);
   };
   load_module("actor", actor_);
   load_module("q1", q1_);
@@ -400,13 +401,14 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
     torch::NoGradGuard no_grad;
     torch::Tensor t;
     archive.read("log_alpha", t);
+    if (!torch::isfinite(t).all().item<bool>()) throw std::runtime_error("the temperature log_alpha is not finite");
     log_alpha_.copy_(t);
   }
   // Checkpoints before the one-multiplier module kept zeta / lambda as tensors with torch Adam states: their
   // value carries over, the dual optimiser restarts.
   torch::Tensor state;
   if (archive.try_read("multiplier", state)) {
-    multiplier_->SetState(TensorDoubles(state));
+    multiplier_->SetState(FiniteDoubles(state, "Lagrange multiplier's state"));
   } else if (config_.lagrange_mode != "external") {
     torch::Tensor legacy;
     archive.read(config_.lagrange_mode == "q_budget" ? "zeta" : "lambda", legacy);

@@ -4,11 +4,15 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <filesystem>
 #include <functional>
 #include <map>
 
+#include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/registry.h"
 #include "sratrl/rl/policy_io.h"
@@ -19,24 +23,36 @@ namespace {
 
 using Records = std::map<std::string, std::string>;
 
+TrainConfig TinyConfig() {
+  TrainConfig c;
+  c.total_steps = c.epoch_steps = 20;
+  c.update_after = 100;
+  c.eval_episodes = 1;
+  c.buffer_capacity = 32;
+  c.sac.hidden = {8};
+  return c;
+}
+
+env::EnvConfig TinyEnv() {
+  env::EnvConfig e = env::ScenarioDefaults("lanechange");
+  e.duration = 4;
+  return e;
+}
+
+std::filesystem::path TempDir(const std::string& what) {
+  return std::filesystem::temp_directory_path() / ("sratrl_archive_check_test_" + what + std::to_string(::getpid()));
+}
+
 // A tiny trained run (its actor.pt is the archive under test).
 const std::string& RunDir() {
   static const std::string dir = [] {
-    const auto d = std::filesystem::temp_directory_path() / ("sratrl_archive_check_test_" + std::to_string(::getpid()));
+    const auto d = TempDir("");
     std::filesystem::remove_all(d);
-    TrainConfig c;
-    c.total_steps = c.epoch_steps = 20;
-    c.update_after = 100;
-    c.eval_episodes = 1;
-    c.buffer_capacity = 32;
-    c.sac.hidden = {8};
-    env::EnvConfig e = env::ScenarioDefaults("lanechange");
-    e.duration = 4;
-    Trainer(e, c, d.string()).Run(false);
+    Trainer(TinyEnv(), TinyConfig(), d.string()).Run(false);
     std::atexit([] {
       std::error_code ec;
-      std::filesystem::remove_all(
-          std::filesystem::temp_directory_path() / ("sratrl_archive_check_test_" + std::to_string(::getpid())), ec);
+      std::filesystem::remove_all(TempDir(""), ec);
+      std::filesystem::remove_all(TempDir("resume_"), ec);
     });
     return d.string();
   }();
@@ -114,6 +130,76 @@ TEST(ArchiveCheckTest, RecordsOfOtherKindsAreRefused) {
               r.at("constants.pkl") = "\x80\x02(K\x01t.";
             }).find("unexpected contents of 'constants.pkl'"),
             std::string::npos);
+}
+
+// LibTorch's reader skips the zip's CRC-32 checks: a flipped bit in a weight loaded as if the file were whole.
+TEST(ArchiveCheckTest, AFlippedBitFailsTheRecordsCrcAndNamesTheFile) {
+  const std::string actor = RunDir() + "/actor.pt", saved = RunDir() + "/actor.pt.orig";
+  if (!std::filesystem::exists(saved)) std::filesystem::copy_file(actor, saved);
+  std::string bytes = ReadFile(saved);
+  std::size_t offset = 0;
+  {
+    caffe2::serialize::PyTorchStreamReader reader(saved);
+    const auto records = reader.getAllRecords();
+    const auto data = std::find_if(records.begin(), records.end(), [](const std::string& n) { return n.find("data/") != std::string::npos; });
+    ASSERT_NE(data, records.end());
+    offset = reader.getRecordOffset(*data);
+  }
+  bytes[offset + 2] = static_cast<char>(bytes[offset + 2] ^ 0x10);
+  WriteFileAtomic(actor, bytes);
+  std::string error = "(loaded)";
+  try {
+    FrozenPolicy p(RunDir());
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("corrupt checkpoint '" + actor + "': record '"), std::string::npos) << error;
+  EXPECT_NE(error.find("fails its CRC-32 check (the file is damaged)"), std::string::npos) << error;
+  std::filesystem::copy_file(saved, actor, std::filesystem::copy_options::overwrite_existing);
+  EXPECT_EQ(LoadEdited([](Records&) {}), "") << "the unflipped file loads";
+}
+
+// Sets the first float of every record of `bytes` bytes to NaN. A network's parameters are one flat storage, and
+// the actor and the reward critics (25 -> 8 -> 5) have the same size, 253 floats.
+constexpr std::size_t kNetworkBytes = (25 * 8 + 8 + 8 * 5 + 5) * 4;
+void NanRecordsOfSize(Records& r, std::size_t bytes) {
+  int edited = 0;
+  for (auto& [name, data] : r) {
+    if (name.find("data/") == std::string::npos || data.size() != bytes) continue;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(data.data(), &nan, 4);
+    ++edited;
+  }
+  ASSERT_GT(edited, 0);
+}
+
+TEST(ArchiveCheckTest, APolicyWithNanWeightsIsRefusedNamingTheParameter) {
+  const std::string error = LoadEdited([](Records& r) { NanRecordsOfSize(r, kNetworkBytes); });
+  EXPECT_NE(error.find("corrupt checkpoint '" + RunDir() + "/actor.pt': the actor network's parameter"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("holds NaN or infinite values"), std::string::npos) << error;
+  EXPECT_EQ(LoadEdited([](Records&) {}), "");
+}
+
+TEST(ArchiveCheckTest, AResumeFromACheckpointWithNanWeightsIsRefusedBeforeTraining) {
+  const std::filesystem::path copy = TempDir("resume_");
+  std::filesystem::remove_all(copy);
+  std::filesystem::copy(RunDir(), copy);
+  Records r = Read(RunDir() + "/checkpoint.pt");
+  NanRecordsOfSize(r, kNetworkBytes);
+  Write(r, (copy / "checkpoint.pt").string());
+  TrainConfig c = TinyConfig();
+  c.total_steps = 40;
+  std::string error = "(resumed)";
+  try {
+    Trainer(TinyEnv(), c, copy.string()).Run(true);
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("corrupt checkpoint '" + (copy / "checkpoint.pt").string() + "': the actor network's parameter"),
+            std::string::npos)
+      << error;
 }
 
 }  // namespace

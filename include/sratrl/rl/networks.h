@@ -89,6 +89,10 @@ void HardCopy(torch::nn::Module& to, const torch::nn::Module& from);
 /// cut them loose from a FlatParams buffer); a shape mismatch is an error naming the parameter.
 void LoadInPlace(torch::nn::Module& m, torch::serialize::InputArchive& archive);
 
+/// Throws std::runtime_error naming `name` and the parameter when one of `m`'s parameters holds NaN or infinity: a
+/// loaded network must be finite (the loaders turn it into "corrupt checkpoint 'PATH': ...").
+void RequireFiniteParameters(const torch::nn::Module& m, const std::string& name);
+
 /// Sets requires_grad(false) on every parameter (target networks, frozen teachers).
 void Freeze(torch::nn::Module& m);
 
