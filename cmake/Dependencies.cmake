@@ -12,6 +12,7 @@ find_package(pugixml REQUIRED)  # ngsim: CommonRoad XML (libpugixml-dev)
 if(SRATRL_WITH_TORCH)
   find_package(Torch REQUIRED)  # Debian's libtorch-dev (with libopenblas0-openmp, see scripts/install-deps.sh)
   pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)  # rl: the CRC-32 checks LibTorch's zip reader skips
+  find_package(ZLIB REQUIRED)  # rl: crc32 of a teacher's files (zlib1g-dev, minizip's own dependency)
 endif()
 if(SRATRL_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -8,7 +8,7 @@ PACKAGES=(
   # LibTorch for the learning layer; OpenBLAS (OpenMP build) so it does not fall back to the reference BLAS.
   libtorch-dev libopenblas0-openmp
   # minizip checks the CRC-32 of each record of a checkpoint (LibTorch's zip reader does not).
-  libminizip-dev
+  libminizip-dev zlib1g-dev
   # Figures of `sratrl report`.
   python3 python3-matplotlib
   # Scene drawing (render(), videos) and the Python package with its tests; python3-torch for load_policy.

@@ -50,7 +50,7 @@ if(SRATRL_WITH_TORCH)
   add_library(sratrl_rl rl/networks.cc rl/flat_params.cc rl/replay_buffer.cc rl/sac_lag.cc rl/guidance.cc rl/trainer.cc rl/ppo_lag.cc
     rl/policy_io.cc rl/lagrange.cc rl/archive_check.cc rl/bound.cc)
   add_library(sratrl::rl ALIAS sratrl_rl)
-  target_link_libraries(sratrl_rl PUBLIC sratrl_env torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::MINIZIP)
+  target_link_libraries(sratrl_rl PUBLIC sratrl_env torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::MINIZIP ZLIB::ZLIB)
   sratrl_target_options(sratrl_rl)
   # Each LibTorch translation unit costs ~18 s and 1.1 GB to compile; a precompiled header halves that.
   target_precompile_headers(sratrl_rl PRIVATE <torch/torch.h>)

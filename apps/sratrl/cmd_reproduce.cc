@@ -231,6 +231,19 @@ std::string Joined(const std::vector<std::string>& v) {
   return s;
 }
 
+// Results of another plan in --out would be reused (a finished run counts as done) while report.md states the new
+// plan: refused, naming each job and option, before anything is written.
+void RefuseOtherPlans(const std::vector<Job>& jobs, const std::string& out) {
+  const std::vector<std::string> d = experiments::PlanDifferences(jobs, out);
+  if (d.empty()) return;
+  std::string list;
+  for (std::size_t k = 0; k < d.size() && k < 8; ++k) list += "\n  " + d[k];
+  if (d.size() > 8) list += fmt::format("\n  ... and {} more", d.size() - 8);
+  throw InputError(fmt::format("'{}' holds results of another plan ({} jobs differ; recorded -> requested):{}\nrerun "
+                               "with the options they were made with, or reproduce into another --out",
+                               out, d.size(), list));
+}
+
 int Reproduce(const ReproduceOptions& o) {
   const experiments::Budget b = ResolveBudget(o);
   const std::vector<Job> jobs = experiments::Plan(b);
@@ -245,7 +258,6 @@ int Reproduce(const ReproduceOptions& o) {
                o.emit_slurm);
     return 0;
   }
-  fs::create_directories(o.out + "/runs");
   if (o.stage >= 0 || o.job_index >= 0) {
     std::vector<const Job*> stage;
     for (const Job& j : jobs) {
@@ -255,8 +267,13 @@ int Reproduce(const ReproduceOptions& o) {
       throw InputError(fmt::format("--job-index {} is outside stage {} (0..{})", o.job_index, o.stage,
                                    static_cast<int>(stage.size()) - 1));
     }
-    return RunOne(*stage[static_cast<std::size_t>(o.job_index)], o.out);
+    const Job& job = *stage[static_cast<std::size_t>(o.job_index)];
+    RefuseOtherPlans({job}, o.out);
+    fs::create_directories(o.out + "/runs");
+    return RunOne(job, o.out);
   }
+  RefuseOtherPlans(jobs, o.out);
+  fs::create_directories(o.out + "/runs");
   nlohmann::json programme = {{"version", SRATRL_VERSION}, {"command", command}, {"budget", b.name},
                               {"teacher_steps", b.teacher_steps}, {"student_steps", b.student_steps},
                               {"main_seeds", b.main_seeds}, {"ablation_seeds", b.ablation_seeds},

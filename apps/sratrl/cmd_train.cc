@@ -142,6 +142,9 @@ int Run(TrainOptions o, const CLI::App& cmd) {
     throw InputError(fmt::format("'{}' already holds a run: --resume continues it, or choose another --out", o.out));
   }
   RefuseOptionsThatDoNothing(cmd, o);
+  for (const std::string& a : CommandLine()) {
+    if (a != "--resume") o.train.command.push_back(a);
+  }
   o.train.sratrl.ci = !o.no_ci;
   o.train.sratrl.rs = !o.no_rs;
   o.train.sratrl.cw = !o.no_cw;
@@ -194,10 +197,11 @@ int Run(TrainOptions o, const CLI::App& cmd) {
   const std::int64_t epochs = (o.train.total_steps + o.train.epoch_steps - 1) / o.train.epoch_steps;
   fmt::print("# {} on {} (density {}), seed {}, {} steps, run dir {}\n", o.train.algo, env_config.scenario,
              env_config.density, o.train.seed, o.train.total_steps, o.out);
+  std::fflush(stdout);  // a log read while (or after) the first epoch runs shows which run it is
   double wall_sum = 0;  // this process's epochs, for the ETA
   std::int64_t epochs_here = 0;
   const auto progress = [&](const rl::EpochRow& r, double wall) {
-    if (epochs_here == 0 && o.resume) fmt::print("# resumed from the checkpoint: continuing at epoch {} of {}\n", r.epoch, epochs);
+    if (epochs_here == 0 && o.resume && r.epoch > 1) fmt::print("# resumed from the checkpoint: continuing at epoch {} of {}\n", r.epoch, epochs);
     wall_sum += wall;
     ++epochs_here;
     const double eta = wall_sum / static_cast<double>(epochs_here) * (static_cast<double>(epochs) - static_cast<double>(r.epoch));

@@ -28,6 +28,10 @@ struct Command {
   Handler run;
 };
 
+/// The program's arguments (without the program), as main received them.
+[[nodiscard]] const std::vector<std::string>& CommandLine();
+void SetCommandLine(int argc, char** argv);
+
 /// --scenario, --config FILE, --density, --set key=value (repeatable): the env config of a command.
 struct EnvOptions {
   std::string scenario = "lanechange";

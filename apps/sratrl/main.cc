@@ -46,6 +46,16 @@ env::EnvConfig EnvOptions::Resolve() const {
   return c;
 }
 
+namespace {
+std::vector<std::string>& Arguments() {
+  static std::vector<std::string> args;
+  return args;
+}
+}  // namespace
+
+const std::vector<std::string>& CommandLine() { return Arguments(); }
+void SetCommandLine(int argc, char** argv) { Arguments().assign(argv + 1, argv + argc); }
+
 CLI::Validator NotNan() {
   return CLI::Validator(
       [](std::string& in) -> std::string {
@@ -115,6 +125,7 @@ int main(int argc, char** argv) {
   commands.push_back(sratrl::cli::AddBound(app));
 #endif
   sratrl::cli::CheckOptionValues(&app);
+  sratrl::cli::SetCommandLine(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

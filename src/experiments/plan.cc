@@ -1,9 +1,12 @@
 #include "sratrl/experiments/plan.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
@@ -253,6 +256,95 @@ std::vector<std::string> JobCommand(const Job& job, const std::string& out_dir) 
   std::vector<std::string> args = job.args;
   if (JobResumable(job, out_dir)) args.emplace_back("--resume");
   return args;
+}
+
+namespace {
+
+// "--key value" pairs and bare flags ("") of a command's arguments (the subcommand is the key "").
+std::map<std::string, std::string> Options(const std::vector<std::string>& args) {
+  std::map<std::string, std::string> m;
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    if (!args[k].starts_with("--")) {
+      m[""] += (m[""].empty() ? "" : " ") + args[k];
+      continue;
+    }
+    const std::string& key = args[k];
+    const bool has_value = k + 1 < args.size() && !args[k + 1].starts_with("--");
+    m[key] = has_value ? args[k + 1] : "";
+    if (has_value) ++k;
+  }
+  return m;
+}
+
+std::string Differences(const std::map<std::string, std::string>& recorded,
+                        const std::map<std::string, std::string>& planned) {
+  std::vector<std::string> d;
+  const auto show = [](const std::map<std::string, std::string>& m, const std::string& key) {
+    const auto it = m.find(key);
+    return it == m.end() ? std::string("absent") : it->second.empty() ? std::string("given") : it->second;
+  };
+  std::map<std::string, int> keys;
+  for (const auto& [k, v] : recorded) keys[k] = 1;
+  for (const auto& [k, v] : planned) keys[k] = 1;
+  for (const auto& [k, unused] : keys) {
+    if (show(recorded, k) != show(planned, k)) {
+      d.push_back(fmt::format("{} ({} -> {})", k.empty() ? "command" : k, show(recorded, k), show(planned, k)));
+    }
+  }
+  return fmt::format("{}", fmt::join(d, ", "));
+}
+
+}  // namespace
+
+std::vector<std::string> PlanDifferences(const std::vector<Job>& jobs, const std::string& out_dir) {
+  std::vector<std::string> out;
+  for (const Job& job : jobs) {
+    const std::string file = out_dir + "/" + (job.is_train ? "runs/" + job.run + "/train.json" : job.output);
+    if (!std::filesystem::exists(file) || std::filesystem::is_directory(file)) continue;
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(ReadFile(file));
+    } catch (const nlohmann::json::exception&) {
+      out.push_back(fmt::format("{}: {} is not valid JSON", job.name, file));
+      continue;
+    }
+    if (!j.is_object()) continue;
+    std::map<std::string, std::string> recorded, planned = Options(job.args);
+    if (job.is_train) {
+      if (j.contains("command") && j["command"].is_array() && !j["command"].empty()) {
+        recorded = Options(j["command"].get<std::vector<std::string>>());
+      } else {  // a run from before train.json recorded its command: its step count and cadence can be compared
+        recorded = planned;
+        if (j.contains("total_steps")) recorded["--steps"] = j["total_steps"].dump();
+        if (j.contains("updates_per_phase")) {  // the cadence: 100 unless --updates-per-phase says otherwise
+          const std::string upp = planned.count("--updates-per-phase") != 0 ? planned.at("--updates-per-phase") : "100";
+          recorded["--updates-per-phase"] = j["updates_per_phase"].dump();
+          planned["--updates-per-phase"] = upp;
+        }
+      }
+      if (j.contains("plan_changes")) recorded["--steps"] = j.value("total_steps", nlohmann::json()).dump();
+    } else {
+      // What an output file records of its command: episodes and seeds.
+      planned = {};
+      const auto given = Options(job.args);
+      for (const char* key : {"episodes_per_seed", "episodes"}) {
+        if (j.contains(key) && given.count("--episodes") != 0) {
+          recorded["--episodes"] = j[key].dump();
+          planned["--episodes"] = given.at("--episodes");
+          break;
+        }
+      }
+      if (j.contains("seeds") && j["seeds"].is_array() && given.count("--seeds") != 0) {
+        std::vector<std::string> seeds;
+        for (const auto& v : j["seeds"]) seeds.push_back(v.dump());
+        recorded["--seeds"] = fmt::format("{}", fmt::join(seeds, ","));
+        planned["--seeds"] = given.at("--seeds");
+      }
+    }
+    const std::string d = Differences(recorded, planned);
+    if (!d.empty()) out.push_back(fmt::format("{} ({}): {}", job.name, file, d));
+  }
+  return out;
 }
 
 std::string RunVariant(const std::string& run) {

@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 #include <torch/script.h>
+#include <zlib.h>
 
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <nlohmann/json.hpp>
 
@@ -118,6 +120,20 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
     learner->Load(sub);
   });
   return learner;
+}
+
+std::string TeacherDigest(const std::string& run_dir, bool learner) {
+  const bool actor_file = !learner && std::filesystem::exists(run_dir + "/actor.pt");
+  uLong crc = crc32(0L, Z_NULL, 0);
+  for (const char* name : {"/train.json", "/config.toml", actor_file ? "/actor.pt" : "/checkpoint.pt"}) {
+    std::ifstream in(run_dir + name, std::ios::binary);
+    if (!in) throw InputError(fmt::format("cannot read the teacher's '{}{}'", run_dir, name));
+    std::vector<char> chunk(1 << 20);
+    while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0) {
+      crc = crc32(crc, reinterpret_cast<const Bytef*>(chunk.data()), static_cast<uInt>(in.gcount()));
+    }
+  }
+  return fmt::format("crc32:{:08x}", crc);
 }
 
 namespace {

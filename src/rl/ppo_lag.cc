@@ -194,8 +194,9 @@ void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, doub
   State& s = *s_;
   const PpoLagConfig& p = s.ppo;
   torch::set_num_threads(s.cfg.torch_threads);
-  const RunLock lock = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
-  if (resume) s.files.Resume(s.out, [&](torch::serialize::InputArchive& a) { return s.Load(a); }, *s.actor);
+  const RunStart run_start = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
+  resume = run_start.resume;
+  if (resume) s.files.Resume(s.out, [&](torch::serialize::InputArchive& a) { return s.Load(a); }, *s.actor, s.cfg.total_steps);
   const auto d = static_cast<std::size_t>(s.env.obs_size());
   const std::int64_t total_epochs = (s.cfg.total_steps + s.cfg.epoch_steps - 1) / s.cfg.epoch_steps;
   using Clock = std::chrono::steady_clock;

@@ -14,6 +14,7 @@
 #include <bit>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -57,13 +58,26 @@ class RunLock {
   int fd_ = -1;
 };
 
+/// The run's lock, and whether it resumes: a --resume of a run killed before its first checkpoint starts it afresh.
+struct RunStart {
+  RunLock lock;
+  bool resume;
+};
+
 /// A new run writes config.toml and train.json; a resumed run must have been started with the same settings:
 /// every key present in both the stored and the current files must agree, except the version and the step budget
-/// (a run may be extended), the thread count and parallel_critics (neither changes a result). The refusal names
-/// every differing key with both values. Keys the stored file lacks (written by an older version) are not compared.
-/// Returns the run's lock, taken before anything is read or written; the caller holds it while it trains.
-[[nodiscard]] inline RunLock WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
-                                                  const nlohmann::json& train, bool resume) {
+/// (a run may be extended: RunFiles::Resume records the new plan), the thread count and parallel_critics (neither
+/// changes a result). The refusal names every differing key with both values. Keys the stored file lacks (written
+/// by an older version) are not compared. A --resume of a folder whose run has train.json but no checkpoint yet (it
+/// was killed in its first epoch) starts it afresh: there is nothing to continue and nothing to keep.
+/// The lock is taken before anything is read or written; the caller holds it while it trains.
+[[nodiscard]] inline RunStart WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
+                                                   const nlohmann::json& train, bool resume) {
+  if (resume && !std::filesystem::exists(out + "/checkpoint.pt") && std::filesystem::exists(out + "/train.json")) {
+    std::fprintf(stderr, "# --resume: '%s' has no checkpoint yet (stopped in its first epoch): starting it afresh\n",
+                 out.c_str());
+    resume = false;
+  }
   if (!resume) {
     std::error_code ec;
     std::filesystem::create_directories(out, ec);
@@ -71,7 +85,7 @@ class RunLock {
     RunLock lock(out);
     WriteFileAtomic(out + "/config.toml", env::ToToml(env_config));
     WriteFileAtomic(out + "/train.json", train.dump(2) + "\n");
-    return lock;
+    return {std::move(lock), false};
   }
   if (!std::filesystem::exists(out + "/checkpoint.pt")) throw InputError("--resume: no checkpoint in '" + out + "'");
   RunLock lock(out);
@@ -89,7 +103,7 @@ class RunLock {
           for (const auto& [key, value] : b.items()) {
             const std::string name = prefix + key;
             if (name == "version" || name == "total_steps" || name == "torch_threads" || name == "parallel_critics" ||
-                !a.contains(key)) {
+                name == "command" || name == "plan_changes" || !a.contains(key)) {
               continue;
             }
             if (a[key].is_object() && value.is_object()) {
@@ -115,7 +129,7 @@ class RunLock {
                                  "settings (its train.json and config.toml), or train into a new --out",
                                  out, list));
   }
-  return lock;
+  return {std::move(lock), true};
 }
 
 /// train.json's keys that every method has (each trainer adds its own).
@@ -125,7 +139,7 @@ inline nlohmann::json CommonTrainJson(const std::string& algo, const TrainConfig
           {"seed", c.seed},                  {"total_steps", c.total_steps},
           {"epoch_steps", c.epoch_steps},    {"eval_episodes", c.eval_episodes},
           {"record_every_epochs", c.record_every_epochs}, {"torch_threads", c.torch_threads},
-          {"hidden", hidden}};
+          {"hidden", hidden},                {"command", c.command}};
 }
 
 constexpr std::uint64_t kEvalSeedBase = 1000000000ULL;  // evaluation episodes never share seeds with training
@@ -428,12 +442,15 @@ struct RunRows {
   /// --resume: the trainer's state (`load`, which returns the step count it restored) and the rows from the
   /// checkpoint, then the files derived from them again (heals a kill between the commit and the CSV writes). A
   /// checkpoint is written at epoch ends only, so its step count is its last row's.
+  /// A total step count other than the run's is its new plan: refused below the steps already trained (a run is
+  /// not cut back), else recorded in train.json (total_steps and a plan_changes entry).
   void Resume(const std::string& out, const std::function<std::int64_t(torch::serialize::InputArchive&)>& load,
-              const torch::nn::Module& actor) {
+              const torch::nn::Module& actor, std::int64_t total_steps) {
     const std::string path = out + "/checkpoint.pt";
     if (!std::filesystem::exists(path)) throw InputError("--resume: no checkpoint in '" + out + "'");
+    std::int64_t trained = 0;
     ReadArchive(path, [&](torch::serialize::InputArchive& a) {
-      const std::int64_t t = load(a);
+      const std::int64_t t = trained = load(a);
       Load(a, out);
       const double rows_t = epochs.empty() ? 0.0 : epochs.back().env_steps;
       if (static_cast<double>(t) != rows_t) {
@@ -441,8 +458,28 @@ struct RunRows {
                                      path, t, rows_t));
       }
     });
+    RecordPlan(out, trained, total_steps);
     WriteTiming(out);
     Write(out, actor);
+  }
+  static void RecordPlan(const std::string& out, std::int64_t trained, std::int64_t total_steps) {
+    if (trained > total_steps) {
+      throw InputError(fmt::format("--resume --steps {}: '{}' has trained {} steps already (a run is not cut back; "
+                                   "evaluate it as it is, or give --steps {} or more)",
+                                   total_steps, out, trained, trained));
+    }
+    const std::string file = out + "/train.json";
+    if (!std::filesystem::exists(file)) return;
+    nlohmann::json j = nlohmann::json::parse(ReadFile(file));  // (parsed by WriteOrCheckRunFiles already)
+    const std::int64_t before = j.value("total_steps", total_steps);
+    if (before == total_steps) return;
+    j["total_steps"] = total_steps;
+    j["plan_changes"].push_back({{"at_steps", trained}, {"total_steps_before", before}, {"total_steps", total_steps},
+                                 {"version", SRATRL_VERSION}});
+    WriteFileAtomic(file, j.dump(2) + "\n");
+    std::fprintf(stderr, "# --resume --steps %lld: the run's plan changes from %lld to %lld steps (train.json)\n",
+                 static_cast<long long>(total_steps), static_cast<long long>(before),
+                 static_cast<long long>(total_steps));
   }
   void WriteTiming(const std::string& out) const {
     WriteFileAtomic(out + "/timing.csv", std::string(kTimingHeader) + "\n" + timing_csv);

@@ -137,6 +137,7 @@ struct Trainer::State {
     const SacLagConfig& q = cfg.sac;
     nlohmann::json j = CommonTrainJson(cfg.algo, cfg, q.hidden);
     j.update({{"teacher", cfg.teacher},
+              {"teacher_digest", UsesTeacher(cfg.algo) ? TeacherDigest(cfg.teacher, cfg.algo == "ft") : ""},
               {"update_every", cfg.update_every},
               {"updates_per_phase", cfg.updates_per_phase},
               {"update_after", cfg.update_after},
@@ -365,9 +366,10 @@ SacLag& Trainer::learner() { return *s_->learner; }
 void Trainer::Run(bool resume, const std::function<void(const EpochRow&, double)>& on_epoch) {
   State& s = *s_;
   torch::set_num_threads(s.cfg.torch_threads);
-  const RunLock lock = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
+  const RunStart run_start = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
+  resume = run_start.resume;
   if (resume) {
-    s.files.Resume(s.out, [&](torch::serialize::InputArchive& a) { return s.Load(a); }, *s.learner->actor());
+    s.files.Resume(s.out, [&](torch::serialize::InputArchive& a) { return s.Load(a); }, *s.learner->actor(), s.cfg.total_steps);
   } else {
     s.env.Reset(s.cfg.seed, s.obs.data());
     s.recorder.EpisodeStart(s.env, s.epoch());

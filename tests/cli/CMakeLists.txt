@@ -229,3 +229,26 @@ if(SRATRL_WITH_TORCH)
   set(DEFAULTS_RUN ${CMAKE_CURRENT_BINARY_DIR}/from_sratrl_defaults)
   sratrl_cli_test(cli_train_config_defaults_set_nothing 0 "epoch 1/1" bash -c "rm -rf '${DEFAULTS_RUN}' && '$<TARGET_FILE:sratrl>' train --algo sratrl --show-config > '${DEFAULTS_RUN}.toml' && exec '$<TARGET_FILE:sratrl>' train --train-config '${DEFAULTS_RUN}.toml' --algo sac-lag --steps 10 --epoch-steps 10 --update-after 5 --eval-episodes 0 --hidden 16 --out '${DEFAULTS_RUN}'")
 endif()
+if(SRATRL_WITH_TORCH)
+  # A resume with another --steps is the run's new plan (recorded), never a cut; a run stopped before its first
+  # checkpoint starts afresh.
+  sratrl_cli_test(cli_train_resume_records_the_new_plan 0 "\"total_steps_before\": 200"
+    grep -A5 plan_changes ${CMAKE_CURRENT_BINARY_DIR}/tiny_run/train.json)
+  sratrl_cli_test(cli_train_resume_refuses_to_cut_a_run 2 "--resume --steps 100: .* has trained 300 steps already"
+    $<TARGET_FILE:sratrl> train ${TINY_TRAIN} --steps 100 --resume)
+  set_tests_properties(cli_train_resume_records_the_new_plan cli_train_resume_refuses_to_cut_a_run PROPERTIES
+                       DEPENDS cli_train_resume)
+  set(FIRST_EPOCH ${CMAKE_CURRENT_BINARY_DIR}/stopped_in_first_epoch)
+  sratrl_cli_test(cli_train_resume_before_the_first_checkpoint_starts_afresh 0 "starting it afresh"
+    bash -c "rm -rf '${FIRST_EPOCH}' && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --out '${FIRST_EPOCH}' >/dev/null && rm '${FIRST_EPOCH}/checkpoint.pt' '${FIRST_EPOCH}/metrics.csv' && exec '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --out '${FIRST_EPOCH}' --resume")
+endif()
+if(SRATRL_WITH_TORCH)
+  # The teacher is recorded by its content: replacing its files under a student refuses the student's resume.
+  set(SWAP ${CMAKE_CURRENT_BINARY_DIR}/teacher_swap)
+  sratrl_cli_test(cli_train_resume_refuses_a_changed_teacher 2 "teacher_digest \\(\"crc32:[0-9a-f]+\" -> \"crc32:[0-9a-f]+\"\\)"
+    bash -c "rm -rf '${SWAP}' && mkdir -p '${SWAP}' && T1='${SWAP}/teacher_1' T2='${SWAP}/teacher_2' && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --seed 1 --out $T1 >/dev/null && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --seed 2 --out $T2 >/dev/null && cp -r '${SWAP}/teacher_1' '${SWAP}/teacher' && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --algo sratrl --teacher '${SWAP}/teacher' --steps 100 --out '${SWAP}/student' >/dev/null && cp '${SWAP}/teacher_2/'* '${SWAP}/teacher/' && exec '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --algo sratrl --teacher '${SWAP}/teacher' --steps 200 --out '${SWAP}/student' --resume")
+endif()
+# reproduce into a folder of another plan's results refuses, naming the job and option.
+set(OTHER_PLAN ${CMAKE_CURRENT_BINARY_DIR}/other_plan)
+sratrl_cli_test(cli_reproduce_refuses_another_plans_results 2 "train teacher_s0 .*--steps \\(7 -> "
+  bash -c "rm -rf '${OTHER_PLAN}' && mkdir -p '${OTHER_PLAN}/runs/teacher_s0' && echo '{\"total_steps\": 7}' > '${OTHER_PLAN}/runs/teacher_s0/train.json' && exec '$<TARGET_FILE:sratrl>' reproduce --budget quick --out '${OTHER_PLAN}'")

@@ -105,6 +105,45 @@ TEST(PlanTest, Bf16ReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
 
 // Issue #28: the programme's default is the calibrated task with the paper's teacher (SAC); the previous task and
 // teacher stay selectable, and the literal cadence reaches every SAC-family training job and nothing else.
+// Issue #31: a folder of another plan's results was reused while report.md stated the new plan.
+TEST(PlanTest, ResultsOfAnotherPlanAreNamedWithEachDifferingOption) {
+  const std::string out = TempDir("plan_differences");
+  const std::vector<Job> jobs = Plan(BudgetByName("quick"));
+  EXPECT_TRUE(PlanDifferences(jobs, out).empty()) << "an empty folder holds no other plan";
+  const auto job = [&](const std::string& name) {
+    return *std::find_if(jobs.begin(), jobs.end(), [&](const Job& j) { return j.name == name; });
+  };
+  const Job train = job("train sratrl_s0");
+  fs::create_directories(out + "/runs/sratrl_s0");
+  nlohmann::json recorded = {{"command", train.args}, {"total_steps", train.steps}};
+  WriteFileAtomic(out + "/runs/sratrl_s0/train.json", recorded.dump());
+  EXPECT_TRUE(PlanDifferences(jobs, out).empty()) << "the same command";
+  std::vector<std::string> other = train.args;
+  *(std::find(other.begin(), other.end(), "--steps") + 1) = "999";
+  other.push_back("--no-rs");
+  WriteFileAtomic(out + "/runs/sratrl_s0/train.json", nlohmann::json{{"command", other}}.dump());
+  std::vector<std::string> d = PlanDifferences(jobs, out);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].find("train sratrl_s0"), std::string::npos) << d[0];
+  EXPECT_NE(d[0].find(fmt::format("--steps (999 -> {})", train.steps)), std::string::npos) << d[0];
+  EXPECT_NE(d[0].find("--no-rs (given -> absent)"), std::string::npos) << d[0];
+  // A run from before train.json recorded its command: its step count and cadence.
+  WriteFileAtomic(out + "/runs/sratrl_s0/train.json",
+                  nlohmann::json{{"total_steps", 7}, {"updates_per_phase", 1}}.dump());
+  d = PlanDifferences(jobs, out);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].find("--steps (7 -> "), std::string::npos) << d[0];
+  EXPECT_NE(d[0].find("--updates-per-phase (1 -> 100)"), std::string::npos) << d[0];
+  fs::remove(out + "/runs/sratrl_s0/train.json");
+  // An evaluation of other episodes or seeds.
+  const Job eval = job("eval sratrl_s0 high");
+  WriteFileAtomic(out + "/" + eval.output, nlohmann::json{{"episodes_per_seed", 3}, {"seeds", {0, 5}}}.dump());
+  d = PlanDifferences(jobs, out);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].find("--episodes (3 -> "), std::string::npos) << d[0];
+  EXPECT_NE(d[0].find("--seeds (0,5 -> "), std::string::npos) << d[0];
+}
+
 TEST(PlanTest, TheTargetTaskTheTeacherAndTheCadenceReachEveryJobTheyConcern) {
   const auto value_of = [](const Job& j, const char* flag) {
     const auto at = std::find(j.args.begin(), j.args.end(), flag);

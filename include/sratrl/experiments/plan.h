@@ -65,6 +65,11 @@ struct Job {
 /// The arguments to run now: the job's own, with --resume when a partial run exists.
 [[nodiscard]] std::vector<std::string> JobCommand(const Job& job, const std::string& out_dir);
 
+/// Where `out_dir` holds results of another plan than `jobs`: a train run started with other arguments (train.json's
+/// "command"; for runs from before it, another step count), an evaluation or bound of other episodes or seeds. One
+/// line per job, naming the run and each differing option with both values; empty when everything there agrees.
+[[nodiscard]] std::vector<std::string> PlanDifferences(const std::vector<Job>& jobs, const std::string& out_dir);
+
 /// The variant of a run directory name ("sratrl-no-ci_s2" -> "sratrl-no-ci") and its seed.
 [[nodiscard]] std::string RunVariant(const std::string& run);
 

@@ -60,6 +60,11 @@ class FrozenPolicy {
 /// not a SAC-family run or its checkpoint is missing or corrupt.
 [[nodiscard]] std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir);
 
+/// What identifies a teacher's content: "crc32:XXXXXXXX" over the files a student reads of it (train.json,
+/// config.toml and the weights: checkpoint.pt for `learner` (ft), else the file FrozenPolicy reads). train.json
+/// records it, so a resume refuses a teacher whose files changed under the student.
+[[nodiscard]] std::string TeacherDigest(const std::string& run_dir, bool learner);
+
 /// One evaluation episode.
 struct EpisodeResult {
   std::uint64_t seed = 0;

@@ -25,6 +25,7 @@ struct TrainConfig {
   // spec §4.3) or "ft" (SAC-Lag from the teacher's networks, spec §5).
   std::string algo = "sac-lag";
   std::string teacher;                   // run directory of the teacher (sratrl, egpo, ft)
+  std::vector<std::string> command;      // the arguments that started the run (train.json; reproduce compares them)
   std::int64_t total_steps = 500000;     // [PAPER]
   std::int64_t epoch_steps = 4000;       // [PAPER]
   std::int64_t update_every = 100;       // [PAPER]: a phase of updates every 100 env steps ...
