@@ -57,9 +57,20 @@ int RunBound(const BoundCliOptions& o) {
     throw InputError(fmt::format("'{}/train.json' has no numeric gamma", o.run));
   }
   b.gamma = j_train["gamma"].get<double>();
+  // Theorem 1 is about SRATRL's latch mixture; for another method's run the mixture is hypothetical: said, and
+  // recorded, rather than passed off as the run's own.
+  const std::string algo = j_train.value("algo", "sratrl");
+  const bool hypothetical = algo != "sratrl";
+  if (hypothetical) {
+    fmt::print("# note: '{}' is a {} run, which never handed control to a teacher: this is the bound of the mixture it "
+               "would make with '{}' at tau = {:.3f}, not of its training\n",
+               o.run, algo, teacher_dir, b.tau);
+  }
   const rl::BoundResult r = rl::MeasureBound(student, teacher, student.info().env, b);
   const double ratio = r.bound / std::max(std::abs(r.gap.mean), 1e-12);
   const nlohmann::json j = {{"run", o.run},
+                            {"algo", algo},
+                            {"hypothetical_mixture", hypothetical},
                             {"teacher", teacher_dir},
                             {"episodes", o.episodes * static_cast<int>(o.seeds.size())},
                             {"seeds", o.seeds},

@@ -29,6 +29,7 @@ class FfmpegSink {
     if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) {
       throw InputError("ffmpeg not found: it writes the videos (Debian: apt-get install ffmpeg), or pass --out DIR/ for PNG frames");
     }
+    CreateParentFolder(path);
     const bool gif = path.ends_with(".gif");
     if (!gif && (width % 2 != 0 || height % 2 != 0)) throw InputError("an MP4 needs an even --width and --height");
     const std::string codec = gif ? "-vf 'split[a][b];[a]palettegen[p];[b][p]paletteuse' -f gif"

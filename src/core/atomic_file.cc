@@ -42,13 +42,16 @@ class RecordingFileBuf : public std::streambuf {
 
 }  // namespace
 
-void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
+void CreateParentFolder(const std::string& path) {
   const std::filesystem::path target(path);
-  if (target.has_parent_path()) {
-    std::error_code ec;
-    std::filesystem::create_directories(target.parent_path(), ec);
-    if (ec) throw InputError("cannot create the folder of '" + path + "': " + ec.message());
-  }
+  if (!target.has_parent_path()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(target.parent_path(), ec);
+  if (ec) throw InputError("cannot create the folder of '" + path + "': " + ec.message());
+}
+
+void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  CreateParentFolder(path);
   const std::string tmp = path + ".tmp";
   auto fail = [&](const std::string& why) {
     std::error_code ignored;
@@ -72,7 +75,7 @@ void WriteFileAtomic(const std::string& path, const std::function<void(std::ostr
   if (error != 0) fail(std::strerror(error));
   if (!thrown.empty()) fail(thrown);
   std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
+  std::filesystem::rename(tmp, path, ec);
   if (ec) fail(ec.message());
 }
 

@@ -268,8 +268,14 @@ RawData ParseNgsimRaw(const std::string& text, const std::string& name, const Ra
       throw InputError(fmt::format("{}: line {}: Global_Time {} is not on NGSIM's 100 ms grid", name, line_no, r.time));
     }
     if (index[kFrame] >= 0) r.t0 = r.time - 100 * integer(kFrame, true);
-    r.local_x = *number(kLocalX);
-    r.local_y = *number(kLocalY);
+    // The position has no default: an empty or NaN cell was read through an empty optional (issue #31).
+    auto required = [&](Col c) {
+      const auto v = number(c);
+      if (!v) throw InputError(fmt::format("{}: line {}: column '{}' is empty or NaN", name, line_no, kNames[c]));
+      return *v;
+    };
+    r.local_x = required(kLocalX);
+    r.local_y = required(kLocalY);
     r.length = number(kLength).value_or(NAN) * kFeet;
     r.width = number(kWidth).value_or(NAN) * kFeet;
     r.v_class = static_cast<int>(integer(kClass, false));

@@ -141,7 +141,12 @@ if(SRATRL_WITH_TORCH)
     --teacher ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --tau 0 --episodes 2 --out ${CMAKE_CURRENT_BINARY_DIR}/bound.json)
   sratrl_cli_test(cli_bound_needs_teacher 2 "names no teacher: give --teacher" $<TARGET_FILE:sratrl> bound
     --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --tau 0 --episodes 1 --out ${CMAKE_CURRENT_BINARY_DIR}/bound.json)
-  set_tests_properties(cli_bound cli_bound_needs_teacher PROPERTIES DEPENDS cli_train_resume)
+  # The tiny run is SAC-Lag: its bound is of a hypothetical mixture, said and recorded (issue #31).
+  sratrl_cli_test(cli_bound_says_a_mixture_is_hypothetical 0 "is a sac-lag run, which never handed control to a teacher"
+    $<TARGET_FILE:sratrl> bound --run ${CMAKE_CURRENT_BINARY_DIR}/tiny_run --teacher ${CMAKE_CURRENT_BINARY_DIR}/tiny_run
+    --tau 0 --episodes 1 --out ${CMAKE_CURRENT_BINARY_DIR}/bound_hypothetical.json)
+  set_tests_properties(cli_bound cli_bound_needs_teacher cli_bound_says_a_mixture_is_hypothetical PROPERTIES
+                       DEPENDS cli_train_resume)
   sratrl_cli_test(cli_eval_ngsim_expert 0 "ngsim \\(recording, 1 windows x 1 seeds\\)" $<TARGET_FILE:sratrl> eval
     --policy expert --ngsim ${WINDOWS}/USA_US101-8_1_T-1.xml --seeds 0 --out ${CMAKE_CURRENT_BINARY_DIR}/expert_ngsim)
   sratrl_cli_test(cli_eval_ngsim_raw 0 "ngsim \\(recording, 2 windows x 1 seeds\\)" $<TARGET_FILE:sratrl> eval
@@ -252,3 +257,6 @@ endif()
 set(OTHER_PLAN ${CMAKE_CURRENT_BINARY_DIR}/other_plan)
 sratrl_cli_test(cli_reproduce_refuses_another_plans_results 2 "train teacher_s0 .*--steps \\(7 -> "
   bash -c "rm -rf '${OTHER_PLAN}' && mkdir -p '${OTHER_PLAN}/runs/teacher_s0' && echo '{\"total_steps\": 7}' > '${OTHER_PLAN}/runs/teacher_s0/train.json' && exec '$<TARGET_FILE:sratrl>' reproduce --budget quick --out '${OTHER_PLAN}'")
+# Every writer creates the folder of its output path (render's ffmpeg did not).
+sratrl_cli_test(cli_render_creates_the_folder_of_its_video 0 "^[0-9]+$" bash -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/new_folder' && '$<TARGET_FILE:sratrl>' render '${EPISODE}' --out '${CMAKE_CURRENT_BINARY_DIR}/new_folder/a/ep.mp4' >/dev/null && ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 '${CMAKE_CURRENT_BINARY_DIR}/new_folder/a/ep.mp4'")
+set_tests_properties(cli_render_creates_the_folder_of_its_video PROPERTIES DEPENDS cli_rollout_writes_episode)

@@ -9,6 +9,10 @@
 
 namespace sratrl {
 
+/// Creates the folder `path` goes into (every writer does, so an output path means the same to each); throws
+/// InputError naming `path` when it cannot.
+void CreateParentFolder(const std::string& path);
+
 /// Streams `write` into PATH.tmp (creating PATH's folder) and renames it onto PATH, so a kill never leaves a
 /// half-written file. A failed write (a full disk, a file-size limit, an unwritable folder) or an exception from
 /// `write` removes the temporary file, leaves PATH as it was and throws InputError naming PATH and the cause in one

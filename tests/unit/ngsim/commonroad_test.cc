@@ -167,6 +167,12 @@ TEST(CommonRoadTest, MalformedInputNamesTheFileTheElementOrLineAndTheProblem) {
   std::string bad_x = ok;
   bad_x.replace(bad_x.find("<x>1</x>"), 8, "<x>1m</x>");
   EXPECT_EQ(MessageOf(Minimal(bad_x)), "bad.xml: dynamicObstacle 7, state 0: <x> is not a number ('1m')");
+  for (const char* non_finite : {"nan", "inf", "-inf", "1e999"}) {  // none is a position
+    std::string x = ok;
+    x.replace(x.find("<x>1</x>"), 8, std::string("<x>") + non_finite + "</x>");
+    EXPECT_EQ(MessageOf(Minimal(x)),
+              std::string("bad.xml: dynamicObstacle 7, state 0: <x> is not a number ('") + non_finite + "')");
+  }
   std::string interval = ok;
   interval.replace(interval.find("<exact>20</exact>"), 17, "<intervalStart>1</intervalStart>");
   EXPECT_NE(MessageOf(Minimal(interval)).find("<velocity> is an interval"), std::string::npos);

@@ -251,6 +251,12 @@ TEST(NgsimRawTest, MalformedFilesNameTheFileTheLineAndTheProblem) {
             "bad.csv: line 1: no 'global_time' column (names are matched case-insensitively)");
   EXPECT_EQ(ErrorOf(h + "1,1000,6,x\n"), "bad.csv: line 2: column 'local_y': 'x' is not a number");
   EXPECT_EQ(ErrorOf(h + "1,1000,6\n"), "bad.csv: line 2: 3 fields, expected 4");
+  // Non-finite values: a position has no default (NaN or empty was read through an empty optional), infinity is
+  // not a number.
+  EXPECT_EQ(ErrorOf(h + "1,1000,nan,7\n"), "bad.csv: line 2: column 'local_x' is empty or NaN");
+  EXPECT_EQ(ErrorOf(h + "1,1000,6,\n"), "bad.csv: line 2: column 'local_y' is empty or NaN");
+  EXPECT_EQ(ErrorOf(h + "1,1000,inf,7\n"), "bad.csv: line 2: column 'local_x': 'inf' is not a number");
+  EXPECT_EQ(ErrorOf(h + "1,1000,6,-inf\n"), "bad.csv: line 2: column 'local_y': '-inf' is not a number");
   EXPECT_EQ(ErrorOf(h + "1.5,1000,6,7\n"), "bad.csv: line 2: column 'vehicle_id': 1.5 is not an integer");
   EXPECT_EQ(ErrorOf(h + "1,1050,6,7\n"), "bad.csv: line 2: Global_Time 1050 is not on NGSIM's 100 ms grid");
   EXPECT_EQ(ErrorOf("1 2 3\n"), "bad.csv: line 1: no header and 3 fields (the original .txt has 18)");
