@@ -135,6 +135,18 @@ void CheckActions(const py::array_t<int, py::array::c_style | py::array::forceca
   }
 }
 
+/// An H x W x 3 frame of `env` now (the HUD shows the last action and reward); viz's InputError is a ValueError.
+py::array_t<std::uint8_t> RenderFrame(const HighwayEnv& env, int action, double reward, int width, int height,
+                                      double scale, bool hud) {
+  sratrl::viz::Scene scene = sratrl::viz::SceneOf(env);
+  scene.action = action;
+  scene.reward = reward;
+  const sratrl::viz::Image img = sratrl::viz::Render(scene, {width, height, scale, 0.3, hud});
+  py::array_t<std::uint8_t> out({img.height, img.width, 3});
+  std::copy(img.rgb.begin(), img.rgb.end(), out.mutable_data());
+  return out;
+}
+
 class PyEnv {
  public:
   PyEnv(const EnvConfig& c, std::uint64_t seed) : env_(c, seed) {
@@ -158,6 +170,15 @@ class PyEnv {
 
   py::tuple Step(const py::handle& action) {
     if (!started_) throw py::value_error("step() before reset(): call reset() first");
+    if (last_.terminated || last_.truncated) {
+      // Gymnasium's env checker: a step after the episode ended is undefined behaviour, warned about.
+      if (PyErr_WarnEx(PyExc_UserWarning,
+                       "step() after the episode ended (terminated or truncated): call reset(); the simulation goes on "
+                       "past the episode's end",
+                       1) != 0) {
+        throw py::error_already_set();
+      }
+    }
     const int a = ActionOf(action);
     py::array_t<float> obs = NewObs();
     last_ = env_.Step(a, obs.mutable_data());
@@ -167,13 +188,7 @@ class PyEnv {
 
   py::array_t<std::uint8_t> Render(int width, int height, double scale, bool hud) const {
     if (!started_) throw py::value_error("render() before reset(): call reset() first");
-    sratrl::viz::Scene scene = sratrl::viz::SceneOf(env_);
-    scene.action = last_action_;
-    scene.reward = last_.reward;
-    const sratrl::viz::Image img = sratrl::viz::Render(scene, {width, height, scale, 0.3, hud});  // InputError: ValueError
-    py::array_t<std::uint8_t> out({img.height, img.width, 3});
-    std::copy(img.rgb.begin(), img.rgb.end(), out.mutable_data());
-    return out;
+    return RenderFrame(env_, last_action_, last_.reward, width, height, scale, hud);
   }
 
   /// Every vehicle now: x, y, heading, speed, lane, target_lane, crashed (the episode JSON's fields).
@@ -255,7 +270,17 @@ class PyVectorEnv {
   }
 
   void Reset(const py::object& seed) {
-    if (!seed.is_none()) env_->Reseed(SeedOf(seed));
+    if (py::isinstance<py::list>(seed) || py::isinstance<py::tuple>(seed)) {  // Gymnasium: one seed (or None) per env
+      const auto seeds = seed.cast<py::sequence>();
+      if (static_cast<int>(seeds.size()) != n()) {
+        throw py::value_error(fmt::format("reset(seed=[...]) needs {} seeds (one per env), got {}", n(), seeds.size()));
+      }
+      std::vector<std::optional<std::uint64_t>> each;
+      for (const auto& s : seeds) each.push_back(s.is_none() ? std::nullopt : std::optional<std::uint64_t>(SeedOf(s)));
+      env_->ReseedEach(each);
+    } else if (!seed.is_none()) {
+      env_->Reseed(SeedOf(seed));
+    }
     {
       py::gil_scoped_release release;
       env_->Reset();
@@ -329,6 +354,14 @@ class PyVectorEnv {
 
   [[nodiscard]] int n() const { return env_->size(); }
   [[nodiscard]] int obs_rows() const { return rows_; }
+  [[nodiscard]] double policy_frequency() const { return env_->env(0).config().policy_frequency; }
+
+  py::array_t<std::uint8_t> Render(int i, int width, int height, double scale) const {
+    if (!started_) throw py::value_error("render() before reset(): call reset() first");
+    if (i < 0 || i >= n()) throw py::index_error(fmt::format("env {} outside [0, {})", i, n()));
+    const auto k = static_cast<std::size_t>(i);
+    return RenderFrame(env_->env(i), actions_[k], env_->last().reward[k], width, height, scale, true);
+  }
 
  private:
   void Gather() {
@@ -418,6 +451,9 @@ PYBIND11_MODULE(_core, m) {
       .def("step", &PyVectorEnv::Step, py::arg("actions"))
       .def("buffers", &PyVectorEnv::Buffers)
       .def("_step_loop", &PyVectorEnv::StepLoop)
+      .def("render", &PyVectorEnv::Render, py::arg("index"), py::arg("width") = 600, py::arg("height") = 150,
+           py::arg("scale") = 5.5)
+      .def_property_readonly("policy_frequency", &PyVectorEnv::policy_frequency)
       .def_property_readonly("num_envs", &PyVectorEnv::n)
       .def_property_readonly("obs_rows", &PyVectorEnv::obs_rows);
 }

@@ -11,10 +11,11 @@ See README.md (Python) for installing, the vector env and loading trained polici
 from . import _core, spaces
 from .env import ACTIONS, Env, VectorEnv, make
 from .policy import Policy, load_policy
-from .spaces import Box, Discrete
+from .spaces import Box, Discrete, MultiDiscrete
 
 __version__ = _core.__version__
-__all__ = ["ACTIONS", "Box", "Discrete", "Env", "VectorEnv", "config_keys", "ids", "load_policy", "make", "Policy", "register_gymnasium",
+__all__ = ["ACTIONS", "Box", "Discrete", "Env", "VectorEnv", "config_keys", "ids", "load_policy", "make", "MultiDiscrete", "Policy",
+           "register_gymnasium",
            "spaces"]
 
 
@@ -31,6 +32,12 @@ def config_keys():
 def register_gymnasium(namespace: str = "sratrl") -> list:
     """Registers every scenario with Gymnasium as ``sratrl/<id>`` so that ``gymnasium.make("sratrl/lanechange")``
     works; returns the registered ids. Needs ``gymnasium`` importable (this package itself does not)."""
+    try:
+        import gymnasium  # noqa: F401
+    except ModuleNotFoundError as e:
+        raise ModuleNotFoundError("sratrl.register_gymnasium() needs the gymnasium package, which is not installed "
+                                  "(it is not a Debian package: pip install gymnasium); sratrl.make() works "
+                                  "without it") from e
     from ._gymnasium import register
 
     return register(namespace)

@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 
 from . import _core
-from .spaces import Box, Discrete
+from .spaces import Box, Discrete, MultiDiscrete
 
 ACTIONS = ("LANE_LEFT", "IDLE", "LANE_RIGHT", "FASTER", "SLOWER")
 
@@ -67,8 +67,32 @@ class Env(_Closable):
         self._seeded = False
         self.render_size = (600, 150)
         self.render_scale = 5.5
-        # The C++ method itself, bound to this instance: one Python frame less per step (~0.1 us).
-        self.step = self._env.step
+        self._np_random = None
+        self._np_random_seed = None
+        # The C++ method itself, bound to this instance: one Python frame less per step (~0.1 us); not where a
+        # subclass overrides step (an instance attribute would shadow its method).
+        if type(self).step is Env.step:
+            self.step = self._env.step
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """Gymnasium's per-env generator for the agent's own use (seeded by reset(seed=...)); the simulator's
+        randomness is the C++ generator, which reset(seed) seeds the same way."""
+        if self._np_random is None:
+            self._np_random_seed = secrets.randbits(63)
+            self._np_random = np.random.default_rng(self._np_random_seed)
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator):
+        self._np_random = value
+        self._np_random_seed = -1  # Gymnasium's value for "set by hand"
+
+    @property
+    def np_random_seed(self) -> int:
+        if self._np_random_seed is None:
+            _ = self.np_random
+        return self._np_random_seed
 
     @property
     def unwrapped(self) -> "Env":
@@ -89,9 +113,12 @@ class Env(_Closable):
         _check_options(options)
         if seed is None and not self._seeded:
             seed = secrets.randbits(63)
+        out = self._env.reset(seed)  # (validates the seed)
         if seed is not None:
             self._seeded = True
-        return self._env.reset(seed)
+            self._np_random_seed = int(seed)
+            self._np_random = np.random.default_rng(int(seed))
+        return out
 
     def step(self, action):
         """(obs, reward, terminated, truncated, info); replaced in __init__ by the C++ method it calls."""
@@ -130,8 +157,10 @@ class VectorEnv(_Closable):
     ``copy=True`` for fresh arrays each step.
     """
 
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": "SameStep"}
+
     def __init__(self, num_envs: int, id: str = "lanechange", seed=None, threads=None, density=None,
-                 copy: bool = False, **overrides):
+                 copy: bool = False, render_mode=None, **overrides):
         if threads is None:
             import os
 
@@ -143,15 +172,35 @@ class VectorEnv(_Closable):
         self._copy = copy
         self._buf = self._env.buffers()
         rows = self._env.obs_rows
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.render_size = (600, 150)
+        self.render_scale = 5.5
+        self.spec = None
+        self.metadata = {**VectorEnv.metadata, "render_fps": self._env.policy_frequency}
+        try:  # Gymnasium's enum where Gymnasium is installed, its value otherwise
+            from gymnasium.vector import AutoresetMode
+
+            self.metadata["autoreset_mode"] = AutoresetMode.SAME_STEP
+        except ImportError:
+            pass
         self.single_action_space = Discrete(_core.num_actions)
+        self.action_space = MultiDiscrete(np.full(num_envs, _core.num_actions))
         self.single_observation_space = Box(-1.0, 1.0, (rows, _core.obs_features), np.float32)
         self.observation_space = Box(-1.0, 1.0, (num_envs, rows, _core.obs_features), np.float32)
         b = self._buf
-        self._info = {
+        every = np.ones(num_envs, dtype=bool)
+        every.flags.writeable = False
+        step_info = {
             "cost": b["cost"], "crashed": b["crashed"], "offroad": b["offroad"], "lane": b["lane"],
             "target_lane": b["target_lane"], "on_goal_lane": b["on_goal_lane"], "speed": b["speed"],
-            "final_obs": b["final_obs"], "_final_obs": b["done"],
         }
+        # Gymnasium's vector info: each key with its mask "_key" of the envs that have it (all of them here).
+        self._reset_info = {**step_info, **{"_" + k: every for k in step_info}}
+        final_info = {**step_info, **{"_" + k: b["done"] for k in step_info}}
+        self._info = {**self._reset_info, "final_obs": b["final_obs"], "_final_obs": b["done"],
+                      "final_info": final_info, "_final_info": b["done"]}
         self._step_out = (b["obs"], b["reward"], b["terminated"], b["truncated"], self._info)
         self._started = False
 
@@ -159,9 +208,11 @@ class VectorEnv(_Closable):
         _check_options(options)
         if seed is None and not self._started:
             seed = self._seed
-        self._env.reset(seed)
+        if isinstance(seed, (list, tuple)) and len(seed) != self.num_envs:
+            raise ValueError(f"reset(seed=[...]) needs {self.num_envs} seeds (one per env), got {len(seed)}")
+        self._env.reset(list(seed) if isinstance(seed, tuple) else seed)
         self._started = True
-        info = {k: v for k, v in self._info.items() if k not in ("final_obs", "_final_obs")}
+        info = self._reset_info
         return (self._buf["obs"].copy(), _copy_dict(info)) if self._copy else (self._buf["obs"], info)
 
     def step(self, actions):
@@ -172,5 +223,14 @@ class VectorEnv(_Closable):
         return self._step_out
 
 
+    def render(self):
+        """One H x W x 3 uint8 frame per env (render_mode='rgb_array'), as a tuple; None otherwise."""
+        if self.render_mode is None:
+            warnings.warn("render() without render_mode='rgb_array' returns None", stacklevel=2)
+            return None
+        w, h = self.render_size
+        return tuple(self._env.render(i, w, h, self.render_scale) for i in range(self.num_envs))
+
+
 def _copy_dict(d):
-    return {k: v.copy() for k, v in d.items()}
+    return {k: (_copy_dict(v) if isinstance(v, dict) else v.copy()) for k, v in d.items()}

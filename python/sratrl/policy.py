@@ -15,12 +15,22 @@ class Policy:
         self._module = module
         self._torch = torch
 
+    def _width(self):
+        if not hasattr(self, "_obs_width"):
+            first = next(self._module.parameters())  # the first layer's weight: [hidden, observation width]
+            self._obs_width = int(first.shape[1])
+        return self._obs_width
+
     def _forward(self, method, obs):
         obs = np.asarray(obs, dtype=np.float32)
+        if obs.ndim not in (2, 3) or obs.shape[-1] * obs.shape[-2] != self._width():
+            raise ValueError(f"obs must be one observation (M x 5) or a batch (B x M x 5) of {self._width()} values "
+                             f"each, as the policy was trained on; got shape {obs.shape}")
         single = obs.ndim == 2
-        batch = obs.reshape(1 if single else obs.shape[0], -1)
+        # A copy where numpy's array is read-only (a VectorEnv's views): torch.from_numpy warns on those.
+        batch = np.array(obs.reshape(1 if single else obs.shape[0], -1), copy=not obs.flags.writeable, order="C")
         with self._torch.no_grad():
-            out = getattr(self._module, method)(self._torch.from_numpy(np.ascontiguousarray(batch))).numpy()
+            out = getattr(self._module, method)(self._torch.from_numpy(batch)).numpy()
         return out[0] if single else out
 
     def probabilities(self, obs) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Action and observation spaces that behave like ``gymnasium.spaces.Discrete`` and ``Box``.
+"""Action and observation spaces that behave like ``gymnasium.spaces.Discrete``, ``MultiDiscrete`` and ``Box``.
 
 Gymnasium is not a Debian package, so the package cannot depend on it; these classes offer the attributes and
 methods agents use (``n``, ``shape``, ``dtype``, ``low``, ``high``, ``sample()``, ``contains()``, ``seed()``).
@@ -123,3 +123,28 @@ class Box(Space):
             and np.array_equal(self.low, other.low)
             and np.array_equal(self.high, other.high)
         )
+
+
+class MultiDiscrete(Space):
+    """One Discrete(nvec[i]) per entry (a vector env's batched action space); samples are int64 arrays."""
+
+    def __init__(self, nvec, seed=None):
+        self.nvec = np.asarray(nvec, dtype=np.int64)
+        if self.nvec.ndim != 1 or (self.nvec < 1).any():
+            raise ValueError(f"nvec must be a 1-d array of positive ints, got {nvec!r}")
+        super().__init__(self.nvec.shape, np.int64, seed)
+
+    def sample(self, mask=None) -> np.ndarray:
+        if mask is not None:
+            raise NotImplementedError("MultiDiscrete.sample(mask) is not supported")
+        return self.np_random.integers(self.nvec).astype(np.int64)
+
+    def contains(self, x) -> bool:
+        x = np.asarray(x)
+        return (x.shape == self.shape and x.dtype.kind in "iu" and bool((x >= 0).all()) and bool((x < self.nvec).all()))
+
+    def __repr__(self) -> str:
+        return f"MultiDiscrete({self.nvec.tolist()})"
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, MultiDiscrete) and np.array_equal(self.nvec, other.nvec)

@@ -89,15 +89,19 @@ def test_reward_terms_are_named_for_the_reward():
         "collision_reward", "right_lane_reward", "high_speed_reward", "on_road_reward"}
 
 
-def test_lanechange_reward_is_the_weighted_sum_of_its_terms():
-    env = sratrl.make("lanechange", density="low")
-    env.reset(seed=2)
-    for a in [2, 2, 3, 1, 1]:
-        _, reward, terminated, _, info = env.step(a)
-        r = info["rewards"]
-        assert reward == pytest.approx(-1.0 * r["safety"] + 0.4 * r["efficiency"] + 0.6 * r["goal"], abs=1e-12)
-        if terminated:
-            break
+def test_lanechange_reward_is_the_weighted_sum_of_its_terms_on_crashing_steps_too():
+    env = sratrl.make("lanechange", density="high")
+    crashes = 0
+    for seed in range(20):
+        env.reset(seed=seed)
+        terminated = truncated = False
+        while not (terminated or truncated):
+            _, reward, terminated, truncated, info = env.step(3)  # FASTER into the traffic ahead
+            r = info["rewards"]
+            assert r["safety"] == (-1.0 if info["crashed"] else 0.0)
+            assert reward == pytest.approx(1.0 * r["safety"] + 0.4 * r["efficiency"] + 0.6 * r["goal"], abs=1e-12)
+            crashes += info["crashed"]
+    assert crashes > 0, "the property must be checked on crashing steps"
 
 
 def test_numpy_values_are_accepted_as_overrides():

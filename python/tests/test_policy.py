@@ -71,3 +71,18 @@ def test_load_policy_errors_name_the_file(tmp_path):
     bad.write_bytes(b"not a torchscript file")
     with pytest.raises(ValueError, match="bad.pt"):
         sratrl.load_policy(str(bad))
+
+
+def test_policy_reads_a_vector_envs_read_only_arrays_without_warning_and_names_a_wrong_shape(run):
+    import warnings
+
+    policy = sratrl.load_policy(str(run))
+    v = sratrl.VectorEnv(2, seed=0)
+    obs, _ = v.reset()
+    assert not obs.flags.writeable
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        actions = policy.act(obs)
+    assert actions.shape == (2,)
+    with pytest.raises(ValueError, match="of 25 values each"):
+        policy.act(np.zeros((3, 4), dtype=np.float32))

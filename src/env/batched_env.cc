@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <utility>
 
 #include "sratrl/core/check.h"
 
@@ -17,9 +18,10 @@ struct BatchedEnv::Pool {
 };
 
 BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, std::uint64_t base_seed, int threads)
-    : base_seed_(base_seed), pool_(std::make_unique<Pool>(std::max(1, threads))) {
+    : pool_(std::make_unique<Pool>(std::max(1, threads))) {
   for (int i = 0; i < std::max(1, num_envs); ++i) envs_.push_back(std::make_unique<HighwayEnv>(config, base_seed + i));
-  seeded_.assign(envs_.size(), 0);
+  next_seed_.resize(envs_.size());
+  Reseed(base_seed);
   const std::size_t n = envs_.size(), d = static_cast<std::size_t>(obs_size());
   out_.obs.assign(n * d, 0.0f);
   out_.final_obs.assign(n * d, 0.0f);
@@ -55,20 +57,23 @@ void BatchedEnv::ForEachEnv(const std::function<void(std::size_t)>& fn) {
 const std::vector<float>& BatchedEnv::Reset() {
   const auto d = static_cast<std::size_t>(obs_size());
   ForEachEnv([&](std::size_t i) {
-    const std::optional<std::uint64_t> seed = seeded_[i] ? std::nullopt : std::optional<std::uint64_t>(base_seed_ + i);
-    seeded_[i] = 1;
-    out_.info[i] = envs_[i]->Reset(seed, out_.obs.data() + i * d);
+    out_.info[i] = envs_[i]->Reset(std::exchange(next_seed_[i], std::nullopt), out_.obs.data() + i * d);
   });
+  reset_once_ = true;
   return out_.obs;
 }
 
 void BatchedEnv::Reseed(std::uint64_t base_seed) {
-  base_seed_ = base_seed;
-  std::fill(seeded_.begin(), seeded_.end(), 0);
+  for (std::size_t i = 0; i < next_seed_.size(); ++i) next_seed_[i] = base_seed + i;
+}
+
+void BatchedEnv::ReseedEach(std::span<const std::optional<std::uint64_t>> seeds) {
+  SRATRL_CHECK(seeds.size() == next_seed_.size(), "one seed per env");
+  std::copy(seeds.begin(), seeds.end(), next_seed_.begin());
 }
 
 const BatchStep& BatchedEnv::Step(std::span<const int> actions) {
-  SRATRL_CHECK(seeded_.front() != 0, "BatchedEnv::Step called before Reset");
+  SRATRL_CHECK(reset_once_, "BatchedEnv::Step called before Reset");
   SRATRL_CHECK(actions.size() == envs_.size(), "one action per env");
   const auto d = static_cast<std::size_t>(obs_size());
   ForEachEnv([&](std::size_t i) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -35,6 +36,9 @@ class BatchedEnv {
   const BatchStep& Step(std::span<const int> actions);
   /// The next Reset seeds env i with base_seed + i again (as on the first call).
   void Reseed(std::uint64_t base_seed);
+  /// The next Reset seeds env i with seeds[i]; nullopt leaves env i's generator as it is (Gymnasium's
+  /// reset(seed=[...]), None entries included). One seed per env.
+  void ReseedEach(std::span<const std::optional<std::uint64_t>> seeds);
   /// The buffers Reset (obs, info) and Step (all) write into; their addresses never change.
   [[nodiscard]] const BatchStep& last() const { return out_; }
 
@@ -46,8 +50,8 @@ class BatchedEnv {
   void ForEachEnv(const std::function<void(std::size_t)>& fn);
 
   std::vector<std::unique_ptr<HighwayEnv>> envs_;
-  std::vector<std::uint8_t> seeded_;
-  std::uint64_t base_seed_;
+  std::vector<std::optional<std::uint64_t>> next_seed_;  // the seed of env i's next Reset, if any
+  bool reset_once_ = false;
   struct Pool;  // the TBB arena, kept out of this header
   std::unique_ptr<Pool> pool_;
   BatchStep out_;
