@@ -3,6 +3,10 @@
 mean +- std band over seeds (Figs. 4-6 of the paper), the intervention rate of SRATRL vs EGPO-D (Fig. 8) and the
 r* sensitivity (Fig. 7). Usage: figures.py FIGURES_DIR. Needs Debian's python3-matplotlib only."""
 import csv
+import functools
+import glob
+import os
+import re
 import sys
 from collections import defaultdict
 
@@ -18,24 +22,42 @@ LABELS = {
     "sratrl-rstar-0.01": "r* = 0.01", "sratrl-rstar-0.001": "r* = 0.001", "sratrl-rstar-0.3": "r* = 0.3",
 }
 TITLES = {"avg_return": "Average reward", "avg_cost": "Average cost", "crash_ratio": "Crash ratio",
-          "intervention_rate": "Intervention rate", "threshold": "Threshold tau"}
+          "intervention_rate": "Intervention rate", "threshold": "Threshold \u03c4"}
+# The y-axis of each metric: what one value is, with its unit (the training episodes of each epoch).
+YLABELS = {"avg_return": "return per episode (reward summed)", "avg_cost": "cost per episode (THW cost summed)",
+           "crash_ratio": "share of episodes that crash", "intervention_rate": "share of steps the teacher drives",
+           "threshold": "\u03c4 (cost threshold, unitless)"}
+# Variants that have a threshold tau (SRATRL's latch); EGPO-D has none and gets no line in that panel.
+HAS_TAU = ("sratrl",)
 
 
 def load(path):
     data = defaultdict(lambda: ([], [], []))  # (variant, metric) -> steps, mean, std
+    seeds = {}  # variant -> number of seeds averaged
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
             steps, mean, std = data[(row["variant"], row["metric"])]
             steps.append(float(row["env_steps"]))
             mean.append(float(row["mean"]))
             std.append(float(row["std"]))
-    return data
+            seeds[row["variant"]] = int(row.get("n") or 1)
+    return data, seeds
+
+
+def task_of(out, variant):
+    """(scenario, density) the variant trained on, from its first run's config.toml (FIGURES_DIR/../runs)."""
+    for cfg in sorted(glob.glob(os.path.join(out, "..", "runs", f"{variant}_s*", "config.toml"))):
+        text = open(cfg).read()
+        found = [re.search(rf'^{k} = "([^"]*)"', text, re.M) for k in ("scenario", "density")]
+        if all(found):
+            return found[0].group(1), found[1].group(1)
+    return None
 
 
 def panel(ax, data, variants, metric, labels=LABELS):
     drawn = False
     for v in variants:
-        if (v, metric) not in data:
+        if (v, metric) not in data or (metric == "threshold" and not v.startswith(HAS_TAU)):
             continue
         steps, mean, std = data[(v, metric)]
         line, = ax.plot(steps, mean, label=labels.get(v, v))
@@ -43,18 +65,27 @@ def panel(ax, data, variants, metric, labels=LABELS):
                         color=line.get_color(), alpha=0.2)
         drawn = True
     ax.set_xlabel("environment steps")
+    ax.set_ylabel(YLABELS.get(metric, metric), fontsize=8)
+    if metric in ("threshold", "intervention_rate", "crash_ratio"):
+        ax.set_ylim(-0.02, 1.02)  # the whole range of a share or of tau, so a flat line still reads as its value
     ax.set_title(TITLES.get(metric, metric))
     ax.grid(alpha=0.3)
     return drawn
 
 
-def figure(out, name, data, variants, metrics, labels=LABELS):
+def draw(out, name, data, variants, metrics, labels=LABELS, seeds=None):
     if not any((v, m) in data for v in variants for m in metrics):
         return
-    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 3.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4.1), squeeze=False)
     for ax, metric in zip(axes[0], metrics):
         panel(ax, data, variants, metric, labels)
     axes[0][0].legend(fontsize=8)
+    drawn = [v for v in variants if any((v, m) in data for m in metrics)]
+    counts = sorted({(seeds or {}).get(v, 1) for v in drawn})
+    task = next((t for t in (task_of(out, v) for v in drawn) if t), None)
+    where = f"{task[0]}, density {task[1]}: " if task else ""
+    fig.suptitle(f"{where}training episodes per epoch; lines: mean over {'/'.join(map(str, counts))} seeds, "
+                 "shading: \u00b1 1 std over the seeds", fontsize=9)
     fig.tight_layout()
     for ext in ("png", "svg"):
         fig.savefig(f"{out}/{name}.{ext}", dpi=120)
@@ -63,7 +94,8 @@ def figure(out, name, data, variants, metrics, labels=LABELS):
 
 def main():
     out = sys.argv[1]
-    data = load(f"{out}/curves.csv")
+    data, seeds = load(f"{out}/curves.csv")
+    figure = functools.partial(draw, seeds=seeds)
     curves = ["avg_return", "avg_cost", "crash_ratio"]
     figure(out, "comparison", data, ["sratrl", "sac-lag", "ppo-lag", "egpo", "ft"], curves)
     figure(out, "ablation_progressive", data, ["sratrl", "sratrl-no-ci", "sratrl-no-ci-rs", "sratrl-no-ci-rs-cw"],

@@ -13,6 +13,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 LIMITS = {"avg_cost": "cost_limit", "cost_estimate": "q_budget"}
+BOUNDED = {"threshold", "intervention_rate", "crash_ratio", "eval_crash_ratio", "eta"}
+METHODS = {"sratrl": "SRATRL", "sac-lag": "SAC-Lag", "sac": "SAC", "ppo-lag": "PPO-Lag", "egpo": "EGPO-D",
+           "ft": "FT"}
 TITLES = {"avg_cost": "training episode cost (limit d dashed)", "cost_estimate": "cost estimate J_c (budget b dashed)",
           "multiplier": "multiplier beta", "temperature": "temperature alpha", "intervention_rate": "intervention rate",
           "threshold": "threshold tau", "shaping": "mean shaping beta log pi_T", "eta": "replay mix eta",
@@ -38,18 +41,25 @@ def main():
     axes = [[ax for row in grid for ax in row][:len(columns)]]
     for ax in [ax for row in grid for ax in row][len(columns):]:
         ax.set_visible(False)
+    seen = set()
     for run in runs:
         rows, train = read_run(run)
         steps = [float(r["env_steps"]) for r in rows]
-        label = os.path.basename(os.path.normpath(run))
+        # The method and seed name a line; the folder only where two runs share both.
+        label = f"{METHODS.get(train.get('algo'), train.get('algo', '?'))}, seed {train.get('seed', '?')}"
+        if label in seen:
+            label += f" ({os.path.basename(os.path.normpath(run))})"
+        seen.add(label)
         for ax, col in zip(axes[0], columns):
             line, = ax.plot(steps, [float(r[col]) for r in rows], marker=".", label=label)
             if col in LIMITS and LIMITS[col] in train:
                 ax.axhline(float(train[LIMITS[col]]), color=line.get_color(), linestyle="--", linewidth=0.8)
     for ax, col in zip(axes[0], columns):
         values = [abs(y) for line in ax.get_lines() for y in line.get_ydata()]
-        if values and max(values) > 100 * (sorted(values)[len(values) // 2] + 1e-9):
-            ax.set_yscale("symlog", linthresh=1.0)  # a diverging run would flatten every other line
+        # A diverging run would flatten every other line: symlog then, but never on a bounded column (tau, rates),
+        # where it left two ticks and hid the values.
+        if col not in BOUNDED and values and max(values) > 1e3 * max(1.0, sorted(values)[len(values) // 2]):
+            ax.set_yscale("symlog", linthresh=1.0)
         ax.set_title(TITLES.get(col, col), fontsize=9)
         ax.set_xlabel("env steps")
         ax.grid(alpha=0.3)
