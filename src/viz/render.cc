@@ -27,7 +27,9 @@ constexpr Rgb kOther{100 / 255.0, 200 / 255.0, 1};
 constexpr Rgb kCrashed{1, 100 / 255.0, 100 / 255.0};
 constexpr Rgb kGoal{120 / 255.0, 140 / 255.0, 100 / 255.0};
 constexpr Rgb kZone{1, 170 / 255.0, 0};
+constexpr Rgb kReference{1, 0.85, 0.1};
 constexpr int kHudHeight = 18;
+constexpr int kKeyHeight = 24;
 
 const char* const kActionNames[] = {"LANE_LEFT", "IDLE", "LANE_RIGHT", "FASTER", "SLOWER"};
 
@@ -35,6 +37,56 @@ using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_dest
 using ContextPtr = std::unique_ptr<cairo_t, decltype(&cairo_destroy)>;
 
 void SetColour(cairo_t* cr, const Rgb& c, double alpha = 1) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
+
+// A row naming every colour of the snapshots (appended below the strip).
+Image ColourKey(int width) {
+  SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, kKeyHeight), cairo_surface_destroy);
+  ContextPtr ctx(cairo_create(surface.get()), cairo_destroy);
+  cairo_t* cr = ctx.get();
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 11);
+  struct Entry {
+    Rgb colour;
+    double alpha;
+    const char* text;
+  };
+  const Entry entries[] = {{kEgo, 1, "ego"},
+                           {kOther, 1, "other cars"},
+                           {kCrashed, 1, "crashed car (x: a crash)"},
+                           {kGoal, 1, "goal lane"},
+                           {kZone, 0.5, "THW zone (T_safe x v ahead)"},
+                           {kReference, 1, "reference: median final position of the rows"}};
+  double x = 8;
+  for (const Entry& e : entries) {
+    cairo_rectangle(cr, x, 6, 18, 12);
+    cairo_set_source_rgba(cr, e.colour.r, e.colour.g, e.colour.b, e.alpha);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 1);
+    cairo_stroke(cr);
+    cairo_move_to(cr, x + 24, 16);
+    cairo_show_text(cr, e.text);
+    cairo_text_extents_t te;
+    cairo_text_extents(cr, e.text, &te);
+    x += 24 + te.x_advance + 18;
+  }
+  cairo_surface_flush(surface.get());
+  Image img{width, kKeyHeight, std::vector<std::uint8_t>(static_cast<std::size_t>(width) * kKeyHeight * 3)};
+  const unsigned char* data = cairo_image_surface_get_data(surface.get());
+  const int stride = cairo_image_surface_get_stride(surface.get());
+  for (int y = 0; y < kKeyHeight; ++y) {
+    const auto* row = reinterpret_cast<const std::uint32_t*>(data + static_cast<std::ptrdiff_t>(y) * stride);
+    for (int px = 0; px < width; ++px) {
+      std::uint8_t* out = img.rgb.data() + (static_cast<std::size_t>(y) * width + px) * 3;
+      out[0] = static_cast<std::uint8_t>(row[px] >> 16);
+      out[1] = static_cast<std::uint8_t>(row[px] >> 8);
+      out[2] = static_cast<std::uint8_t>(row[px]);
+    }
+  }
+  return img;
+}
 
 }  // namespace
 
@@ -84,11 +136,29 @@ Image Render(const Scene& s, const RenderOptions& o) {
   }
   cairo_set_dash(cr, nullptr, 0, 0);
   if (std::isfinite(s.reference_x)) {
-    SetColour(cr, {1, 0.85, 0.1});
-    cairo_set_line_width(cr, 2);
-    cairo_move_to(cr, sx(s.reference_x), top);
-    cairo_line_to(cr, sx(s.reference_x), bottom);
-    cairo_stroke(cr);
+    SetColour(cr, kReference);
+    const double rx = sx(s.reference_x);
+    if (rx >= 0 && rx <= o.width) {
+      cairo_set_line_width(cr, 2);
+      cairo_move_to(cr, rx, top);
+      cairo_line_to(cr, rx, bottom);
+      cairo_stroke(cr);
+    } else {  // out of view: an arrow at the edge with its distance, so every panel still shows where it is
+      const bool ahead = rx > o.width;
+      const double edge = ahead ? o.width - 2 : 2, dir = ahead ? -1 : 1;
+      cairo_move_to(cr, edge, top - 1);
+      cairo_line_to(cr, edge + dir * 10, top - 6);
+      cairo_line_to(cr, edge + dir * 10, top + 4);
+      cairo_close_path(cr);
+      cairo_fill(cr);
+      cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+      cairo_set_font_size(cr, 10);
+      const std::string label = fmt::format("reference {:+.0f} m", s.reference_x - ex);
+      cairo_text_extents_t te;
+      cairo_text_extents(cr, label.c_str(), &te);
+      cairo_move_to(cr, ahead ? edge - 14 - te.width : edge + 14, top + 4);
+      cairo_show_text(cr, label.c_str());
+    }
   }
 
   // THW zone: the gap the ego must keep, T_safe * v from its front bumper, in its lane and target lane.
@@ -114,7 +184,8 @@ Image Render(const Scene& s, const RenderOptions& o) {
     cairo_translate(cr, sx(v.x), sy(v.y));
     cairo_rotate(cr, v.heading);
     cairo_rectangle(cr, -v.length / 2 * o.scale, -v.width / 2 * o.scale, v.length * o.scale, v.width * o.scale);
-    SetColour(cr, v.crashed ? kCrashed : (i == 0 ? kEgo : kOther));
+    // The ego keeps its colour when it crashes (the cross below marks the crash), so a still tells which car it is.
+    SetColour(cr, i == 0 ? kEgo : (v.crashed ? kCrashed : kOther));
     cairo_fill_preserve(cr);
     SetColour(cr, {0, 0, 0});
     cairo_set_line_width(cr, 1);
@@ -229,8 +300,10 @@ Image SnapshotStrip(const std::vector<std::pair<std::string, env::RecordedEpisod
   for (const auto& [label, ep] : episodes) progress.push_back(ep.steps.back().vehicles[0].x - ep.steps.front().vehicles[0].x);
   std::nth_element(progress.begin(), progress.begin() + static_cast<std::ptrdiff_t>(progress.size() / 2), progress.end());
   const double reference = progress[progress.size() / 2];
-  Image out{panel.width * cols, panel.height * rows, {}};
+  Image out{panel.width * cols, panel.height * rows + kKeyHeight, {}};
   out.rgb.assign(static_cast<std::size_t>(out.width) * out.height * 3, 255);
+  const Image key = ColourKey(out.width);
+  std::copy(key.rgb.begin(), key.rgb.end(), out.rgb.end() - static_cast<std::ptrdiff_t>(key.rgb.size()));
   for (int r = 0; r < rows; ++r) {
     const auto& [label, ep] = episodes[static_cast<std::size_t>(r)];
     const int goal = ep.config.goal_lane_index();
