@@ -25,7 +25,7 @@ Command AddScenario(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("scenario", "list scenarios, print or check a config");
   cmd->require_subcommand(1);
   CLI::App* list = cmd->add_subcommand("list", "registered scenarios");
-  CLI::App* show = cmd->add_subcommand("show", "print a scenario's full config as TOML");
+  CLI::App* show = cmd->add_subcommand("show", "print a scenario's full config as TOML, each key with the values it accepts");
   auto env = std::make_shared<EnvOptions>();
   env->Register(show, "lanechange");
   CLI::App* stats = cmd->add_subcommand("stats", "initial traffic statistics over many resets");
@@ -40,7 +40,7 @@ Command AddScenario(CLI::App& app) {
             if (list->parsed()) {
               for (const auto& s : env::Scenarios()) fmt::print("{:<16} {}\n", s.name, s.description);
             } else if (show->parsed()) {
-              fmt::print("{}", env::ToToml(env->Resolve()));
+              fmt::print("{}", env::ToToml(env->Resolve(), /*ranges=*/true));
             } else if (stats->parsed()) {
               PrintStats(stats_env->Resolve(), *resets);
             } else if (check->parsed()) {

@@ -222,9 +222,17 @@ std::string FieldValue(const EnvConfig& c, const Field& f) {
 
 }  // namespace
 
-std::string ToToml(const EnvConfig& c) {
+std::string ToToml(const EnvConfig& c, bool ranges) {
   std::string out;
-  for (const Field& f : Fields()) out += fmt::format("{} = {}  # {}\n", f.info.name, FieldValue(c, f), f.info.doc);
+  for (const Field& f : Fields()) {
+    std::string accepts;
+    if (ranges && !f.info.choices.empty()) {
+      accepts = fmt::format("  (one of: {})", fmt::join(f.info.choices, ", "));
+    } else if (ranges && f.info.type != "string" && f.info.type != "bool") {
+      accepts = fmt::format("  (range [{}, {}])", f.info.lo, f.info.hi);
+    }
+    out += fmt::format("{} = {}  # {}{}\n", f.info.name, FieldValue(c, f), f.info.doc, accepts);
+  }
   return out;
 }
 

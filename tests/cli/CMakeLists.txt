@@ -260,3 +260,5 @@ sratrl_cli_test(cli_reproduce_refuses_another_plans_results 2 "train teacher_s0 
 # Every writer creates the folder of its output path (render's ffmpeg did not).
 sratrl_cli_test(cli_render_creates_the_folder_of_its_video 0 "^[0-9]+$" bash -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/new_folder' && '$<TARGET_FILE:sratrl>' render '${EPISODE}' --out '${CMAKE_CURRENT_BINARY_DIR}/new_folder/a/ep.mp4' >/dev/null && ffprobe -v error -count_frames -show_entries stream=nb_read_frames -of csv=p=0 '${CMAKE_CURRENT_BINARY_DIR}/new_folder/a/ep.mp4'")
 set_tests_properties(cli_render_creates_the_folder_of_its_video PROPERTIES DEPENDS cli_rollout_writes_episode)
+sratrl_cli_test(cli_scenario_show_lists_each_keys_range 0 "lanes = 4  # number of lanes  \\(range \\[1, 16\\]\\)"
+  $<TARGET_FILE:sratrl> scenario show --scenario lanechange)

@@ -81,8 +81,9 @@ struct FieldInfo {
 
 [[nodiscard]] const std::vector<FieldInfo>& EnvConfigFields();
 
-/// Prints every field as TOML, in field-table order; ParseEnvConfig(ToToml(c)) == c.
-[[nodiscard]] std::string ToToml(const EnvConfig& c);
+/// Prints every field as TOML, in field-table order; ParseEnvConfig(ToToml(c)) == c. With `ranges`, each comment
+/// ends with the values the key accepts (`scenario show`).
+[[nodiscard]] std::string ToToml(const EnvConfig& c, bool ranges = false);
 
 /// The fields in which A and B differ, in field-table order, each as `name (value in A -> value in B)`.
 [[nodiscard]] std::vector<std::string> ConfigDifferences(const EnvConfig& a, const EnvConfig& b);
