@@ -173,7 +173,7 @@ def test_render_returns_a_frame_with_the_ego_drawn_in_its_colour():
         assert sratrl.make("lanechange").render() is None
 
 
-def test_a_crashed_ego_is_drawn_red():
+def test_a_crashed_ego_keeps_the_egos_colour_under_a_red_cross():
     env = sratrl.make("lanechange", density="high", render_mode="rgb_array")
     env.reset(seed=1)
     for _ in range(30):
@@ -183,8 +183,10 @@ def test_a_crashed_ego_is_drawn_red():
     assert info["crashed"]
     lane_y = env.vehicles()[0, 1]
     y = int(round(18 + (150 - 18) / 2 + (lane_y - 1.5 * 5.0) * 5.5))
-    # Beside the centre, off the cross drawn over it.
-    np.testing.assert_array_equal(env.render()[y, 186], [255, 100, 100])
+    # Beside the centre, off the cross drawn over it: the ego's green (a still must tell which car is the ego).
+    frame = env.render()
+    np.testing.assert_array_equal(frame[y, 186], [50, 200, 0])
+    assert (frame[y - 12:y + 13, 170:210] == [204, 0, 0]).all(axis=-1).any(), "the red cross marks the crash"
 
 
 def test_importing_the_package_does_not_load_libtorch():

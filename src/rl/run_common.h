@@ -74,8 +74,9 @@ struct RunStart {
 [[nodiscard]] inline RunStart WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
                                                    const nlohmann::json& train, bool resume) {
   if (resume && !std::filesystem::exists(out + "/checkpoint.pt") && std::filesystem::exists(out + "/train.json")) {
-    std::fprintf(stderr, "# --resume: '%s' has no checkpoint yet (stopped in its first epoch): starting it afresh\n",
-                 out.c_str());
+    std::printf("# --resume: '%s' has no checkpoint yet (stopped in its first epoch): starting it afresh\n",
+                out.c_str());
+    std::fflush(stdout);
     resume = false;
   }
   if (!resume) {
@@ -477,9 +478,9 @@ struct RunRows {
     j["plan_changes"].push_back({{"at_steps", trained}, {"total_steps_before", before}, {"total_steps", total_steps},
                                  {"version", SRATRL_VERSION}});
     WriteFileAtomic(file, j.dump(2) + "\n");
-    std::fprintf(stderr, "# --resume --steps %lld: the run's plan changes from %lld to %lld steps (train.json)\n",
-                 static_cast<long long>(total_steps), static_cast<long long>(before),
-                 static_cast<long long>(total_steps));
+    std::printf("# --resume --steps %lld: the run's plan changes from %lld to %lld steps (train.json)\n",
+                static_cast<long long>(total_steps), static_cast<long long>(before), static_cast<long long>(total_steps));
+    std::fflush(stdout);
   }
   void WriteTiming(const std::string& out) const {
     WriteFileAtomic(out + "/timing.csv", std::string(kTimingHeader) + "\n" + timing_csv);

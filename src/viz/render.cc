@@ -143,21 +143,6 @@ Image Render(const Scene& s, const RenderOptions& o) {
       cairo_move_to(cr, rx, top);
       cairo_line_to(cr, rx, bottom);
       cairo_stroke(cr);
-    } else {  // out of view: an arrow at the edge with its distance, so every panel still shows where it is
-      const bool ahead = rx > o.width;
-      const double edge = ahead ? o.width - 2 : 2, dir = ahead ? -1 : 1;
-      cairo_move_to(cr, edge, top - 1);
-      cairo_line_to(cr, edge + dir * 10, top - 6);
-      cairo_line_to(cr, edge + dir * 10, top + 4);
-      cairo_close_path(cr);
-      cairo_fill(cr);
-      cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
-      cairo_set_font_size(cr, 10);
-      const std::string label = fmt::format("reference {:+.0f} m", s.reference_x - ex);
-      cairo_text_extents_t te;
-      cairo_text_extents(cr, label.c_str(), &te);
-      cairo_move_to(cr, ahead ? edge - 14 - te.width : edge + 14, top + 4);
-      cairo_show_text(cr, label.c_str());
     }
   }
 
@@ -201,6 +186,26 @@ Image Render(const Scene& s, const RenderOptions& o) {
       cairo_line_to(cr, sx(v.x) + r, sy(v.y) - r);
       cairo_stroke(cr);
     }
+  }
+
+  // A reference out of view: an arrow at the edge with its distance (over the cars, so it stays readable).
+  if (std::isfinite(s.reference_x) && (sx(s.reference_x) < 0 || sx(s.reference_x) > o.width)) {
+    SetColour(cr, kReference);
+    const double rx = sx(s.reference_x);
+    const bool ahead = rx > o.width;
+    const double edge = ahead ? o.width - 2 : 2, dir = ahead ? -1 : 1, ay = top + 7;  // inside the first lane
+    cairo_move_to(cr, edge, ay);
+    cairo_line_to(cr, edge + dir * 10, ay - 5);
+    cairo_line_to(cr, edge + dir * 10, ay + 5);
+    cairo_close_path(cr);
+    cairo_fill(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    cairo_set_font_size(cr, 10);
+    const std::string label = fmt::format("reference {:+.0f} m", s.reference_x - ex);
+    cairo_text_extents_t te;
+    cairo_text_extents(cr, label.c_str(), &te);
+    cairo_move_to(cr, ahead ? edge - 14 - te.width : edge + 14, ay + 4);
+    cairo_show_text(cr, label.c_str());
   }
 
   if (o.hud) {

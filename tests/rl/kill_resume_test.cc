@@ -290,7 +290,8 @@ TEST(KillResumeTest, ASecondProcessCannotTrainIntoARunThatIsBeingTrained) {
                                        "/.lock'): wait for it to end, or train into another --out\n");
   kill(first, SIGKILL);
   waitpid(first, &status, 0);
-  args[4] = "200";
+  // The steps it has trained (epochs of 100): a resume to there only rewrites the run's files (fewer is refused).
+  args[4] = std::to_string(100 * CheckpointEpochs(out + "/checkpoint.pt"));
   EXPECT_TRUE(RunCli(args, -1)) << "the lock must be released by the killed process";
 }
 

@@ -106,12 +106,29 @@ env::RecordedEpisode Straight(double distance, bool change) {
   return ep;
 }
 
+// The reference 50 m ahead is out of the initial panel's view (240 px at 5 px/m, the ego at 72 px): an arrow at
+// the right edge, with its distance, stands for it.
+TEST(SnapshotTest, AReferenceOutOfViewIsAnArrowAtThePanelsEdge) {
+  const RenderOptions panel{240, 110, 5.0, 0.3, false};
+  const Image img = SnapshotStrip({{"a", Straight(50, false)}}, panel);
+  const Px yellow{255, 217, 25};
+  int edge = 0, elsewhere = 0;
+  for (int y = 0; y < 110; ++y) {
+    for (int x = 0; x < 240; ++x) {
+      if (At(img, x, y) == yellow) ++(x >= 226 ? edge : elsewhere);
+    }
+  }
+  EXPECT_GT(edge, 10) << "the arrow";
+  EXPECT_GT(elsewhere, 10) << "its label, left of the arrow";
+}
+
 TEST(SnapshotTest, ThreePanelsPerEpisodeAndTheReferenceLineComparesProgress) {
   const RenderOptions panel{400, 110, 4.0, 0.3, false};
   const Image img = SnapshotStrip({{"a", Straight(40, true)}, {"b", Straight(60, false)}, {"c", Straight(50, false)}},
                                   panel);
   ASSERT_EQ(img.width, 1200);
-  ASSERT_EQ(img.height, 330);
+  ASSERT_EQ(img.height, 330 + 24) << "three rows and the colour key";
+  EXPECT_EQ(At(img, 17, 330 + 12), (Px{50, 200, 0})) << "the key's first swatch: the ego's colour";
   // Median progress 50 m: the line is 10 m ahead of a's ego in its final panel, at c's ego, 10 m behind b's.
   const int ego_x = 2 * 400 + 120, road_top_row = 17;  // in lane 0 of each row
   const Px yellow{255, 217, 25};  // (1, 0.85, 0.1)
