@@ -84,6 +84,9 @@ void ApplyTrainConfig(CLI::App* cmd, const std::string& path) {
   }
 }
 
+// The methods `--algo` takes.
+const std::vector<std::string> kMethods = {"sac-lag", "sac", "sratrl", "egpo", "ft", "ppo-lag"};
+
 // Which runs an option acts in, read from its description's "SCOPE: " prefix, so --help and this check cannot
 // disagree: "SAC family", "mode A" (the SAC family's q_budget multiplier), "sratrl --no-ci", "ppo-lag pid",
 // "ppo-lag naive", or a comma-separated list of methods. Options without such a prefix act in every run.
@@ -104,7 +107,7 @@ bool ActsIn(const std::string& description, const TrainOptions& o) {
     b = e + 2;
   }
   const bool is_scope = std::all_of(methods.begin(), methods.end(), [](const std::string& m) {
-    return m == "sac-lag" || m == "sac" || m == "sratrl" || m == "egpo" || m == "ft" || m == "ppo-lag";
+    return std::find(kMethods.begin(), kMethods.end(), m) != kMethods.end();
   });
   return !is_scope || std::find(methods.begin(), methods.end(), algo) != methods.end();
 }
@@ -237,7 +240,7 @@ Command AddTrain(CLI::App& app) {
   o->env.Register(cmd, "lanechange");
   rl::TrainConfig& t = o->train;
   cmd->add_option("--algo", t.algo, "sac-lag | sac | sratrl | egpo | ft | ppo-lag")
-      ->check(CLI::IsMember({"sac-lag", "sac", "sratrl", "egpo", "ft", "ppo-lag"}))
+      ->check(CLI::IsMember(kMethods))
       ->capture_default_str();
   cmd->add_option("--teacher", t.teacher, "sratrl, egpo, ft: run directory of the teacher");
   // SRATRL's components (the paper's ablations are these switches).

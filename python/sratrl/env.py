@@ -28,6 +28,15 @@ def _check_options(options):
         raise KeyError(f"unknown reset option(s) {sorted(options)}: sratrl envs take none")
 
 
+def _check_render_mode(render_mode):
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+
+
+def _without_render_mode():
+    warnings.warn("render() without render_mode='rgb_array' returns None", stacklevel=3)
+
+
 class _Closable:
     """close() (nothing to release: the C++ object goes with the Python one) and the context-manager protocol."""
 
@@ -53,8 +62,7 @@ class Env(_Closable):
     metadata = {"render_modes": ["rgb_array"]}
 
     def __init__(self, id: str = "lanechange", render_mode=None, density=None, **overrides):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        _check_render_mode(render_mode)
         self.id = id
         self.render_mode = render_mode
         self._env = _core.Env(id, _overrides(density, overrides))
@@ -127,7 +135,7 @@ class Env(_Closable):
     def render(self):
         """An H x W x 3 uint8 frame of the current state (render_mode='rgb_array'); None otherwise."""
         if self.render_mode is None:
-            warnings.warn("render() without render_mode='rgb_array' returns None", stacklevel=2)
+            _without_render_mode()
             return None
         w, h = self.render_size
         return self._env.render(w, h, self.render_scale, True)
@@ -172,8 +180,7 @@ class VectorEnv(_Closable):
         self._copy = copy
         self._buf = self._env.buffers()
         rows = self._env.obs_rows
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        _check_render_mode(render_mode)
         self.render_mode = render_mode
         self.render_size = (600, 150)
         self.render_scale = 5.5
@@ -226,7 +233,7 @@ class VectorEnv(_Closable):
     def render(self):
         """One H x W x 3 uint8 frame per env (render_mode='rgb_array'), as a tuple; None otherwise."""
         if self.render_mode is None:
-            warnings.warn("render() without render_mode='rgb_array' returns None", stacklevel=2)
+            _without_render_mode()
             return None
         w, h = self.render_size
         return tuple(self._env.render(i, w, h, self.render_scale) for i in range(self.num_envs))

@@ -14,17 +14,13 @@ class Policy:
     def __init__(self, module, torch):
         self._module = module
         self._torch = torch
-
-    def _width(self):
-        if not hasattr(self, "_obs_width"):
-            first = next(self._module.parameters())  # the first layer's weight: [hidden, observation width]
-            self._obs_width = int(first.shape[1])
-        return self._obs_width
+        # The observation width the policy reads: its first layer's weight is [hidden, width].
+        self._obs_width = int(next(module.parameters()).shape[1])
 
     def _forward(self, method, obs):
         obs = np.asarray(obs, dtype=np.float32)
-        if obs.ndim not in (2, 3) or obs.shape[-1] * obs.shape[-2] != self._width():
-            raise ValueError(f"obs must be one observation (M x 5) or a batch (B x M x 5) of {self._width()} values "
+        if obs.ndim not in (2, 3) or obs.shape[-1] * obs.shape[-2] != self._obs_width:
+            raise ValueError(f"obs must be one observation (M x 5) or a batch (B x M x 5) of {self._obs_width} values "
                              f"each, as the policy was trained on; got shape {obs.shape}")
         single = obs.ndim == 2
         # A copy where numpy's array is read-only (a VectorEnv's views): torch.from_numpy warns on those.

@@ -247,26 +247,28 @@ std::vector<std::string> ConfigDifferences(const EnvConfig& a, const EnvConfig& 
 
 namespace {
 
+// The scenario's preset of that name; nullptr when it has none.
+const DensityPreset* FindDensityPreset(const std::string& scenario, const std::string& name) {
+  const std::vector<DensityPreset>& presets = ScenarioDensityPresets(scenario);
+  const auto it = std::find_if(presets.begin(), presets.end(), [&](const DensityPreset& p) { return p.name == name; });
+  return it == presets.end() ? nullptr : &*it;
+}
+
 // A preset's name stays only while its parameters do: a config that overrides spacing_ds or spacing_zeta is "custom".
 void RelabelDensity(EnvConfig* c) {
   if (c->density == "custom") return;
-  const std::vector<DensityPreset>& presets = ScenarioDensityPresets(c->scenario);
-  const auto it =
-      std::find_if(presets.begin(), presets.end(), [&](const DensityPreset& p) { return p.name == c->density; });
-  if (it == presets.end() || it->spacing_ds != c->spacing_ds || it->spacing_zeta != c->spacing_zeta) {
-    c->density = "custom";
-  }
+  const DensityPreset* p = FindDensityPreset(c->scenario, c->density);
+  if (p == nullptr || p->spacing_ds != c->spacing_ds || p->spacing_zeta != c->spacing_zeta) c->density = "custom";
 }
 
 }  // namespace
 
 void ApplyDensityPreset(EnvConfig* c, const std::string& name) {
   if (name != "custom") {
-    const std::vector<DensityPreset>& presets = ScenarioDensityPresets(c->scenario);
-    const auto it = std::find_if(presets.begin(), presets.end(), [&](const DensityPreset& p) { return p.name == name; });
-    if (it == presets.end()) throw InputError("unknown density '" + name + "' (expected low, medium, high or custom)");
-    c->spacing_ds = it->spacing_ds;
-    c->spacing_zeta = it->spacing_zeta;
+    const DensityPreset* p = FindDensityPreset(c->scenario, name);
+    if (p == nullptr) throw InputError("unknown density '" + name + "' (expected low, medium, high or custom)");
+    c->spacing_ds = p->spacing_ds;
+    c->spacing_zeta = p->spacing_zeta;
   }
   c->density = name;
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "sratrl/core/atomic_file.h"
@@ -283,10 +284,10 @@ std::string Differences(const std::map<std::string, std::string>& recorded,
     const auto it = m.find(key);
     return it == m.end() ? std::string("absent") : it->second.empty() ? std::string("given") : it->second;
   };
-  std::map<std::string, int> keys;
-  for (const auto& [k, v] : recorded) keys[k] = 1;
-  for (const auto& [k, v] : planned) keys[k] = 1;
-  for (const auto& [k, unused] : keys) {
+  std::set<std::string> keys;
+  for (const auto& [k, v] : recorded) keys.insert(k);
+  for (const auto& [k, v] : planned) keys.insert(k);
+  for (const std::string& k : keys) {
     if (show(recorded, k) != show(planned, k)) {
       d.push_back(fmt::format("{} ({} -> {})", k.empty() ? "command" : k, show(recorded, k), show(planned, k)));
     }
@@ -309,8 +310,10 @@ std::vector<std::string> PlanDifferences(const std::vector<Job>& jobs, const std
       continue;
     }
     if (!j.is_object()) continue;
-    std::map<std::string, std::string> recorded, planned = Options(job.args);
+    const std::map<std::string, std::string> given = Options(job.args);
+    std::map<std::string, std::string> recorded, planned;
     if (job.is_train) {
+      planned = given;
       if (j.contains("command") && j["command"].is_array() && !j["command"].empty()) {
         recorded = Options(j["command"].get<std::vector<std::string>>());
       } else {  // a run from before train.json recorded its command: its step count and cadence can be compared
@@ -325,8 +328,6 @@ std::vector<std::string> PlanDifferences(const std::vector<Job>& jobs, const std
       if (j.contains("plan_changes")) recorded["--steps"] = j.value("total_steps", nlohmann::json()).dump();
     } else {
       // What an output file records of its command: episodes and seeds.
-      planned = {};
-      const auto given = Options(job.args);
       for (const char* key : {"episodes_per_seed", "episodes"}) {
         if (j.contains(key) && given.count("--episodes") != 0) {
           recorded["--episodes"] = j[key].dump();
