@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Trains one short run of every method with two sratrl binaries and compares their files byte for byte: the proof
+# that a refactor (or a new engine) changes no result. Usage:
+#   scripts/compare_binaries.sh OLD_BINARY NEW_BINARY [WORK_DIR]
+# Every run: lanechange-cal, medium density, seed 3, 3 epochs of 1000 steps, hidden 64, updates from step 500
+# (20 gradient steps per 100 env steps), 2 evaluation episodes per epoch; SRATRL, EGPO-D and FT learn from a
+# SAC teacher trained on `source` by OLD_BINARY. Compared: metrics.csv, episodes.csv, actor.pt and a recorded
+# training episode. Not compared: train.json (version, command), timing.csv (wall times) and checkpoint.pt (LibTorch
+# names its nested archives by memory address, so two runs of one binary differ there). Exit 1 on any difference.
+set -euo pipefail
+old=$(realpath "$1")
+new=$(realpath "$2")
+work=${3:-$(mktemp -d)}
+mkdir -p "$work"
+common=(--density medium --seed 3 --steps 3000 --epoch-steps 1000 --update-after 500 --update-every 100
+        --updates-per-phase 20 --eval-episodes 2 --hidden 64 --record-every 1)
+"$old" train --algo sac --scenario source "${common[@]}" --out "$work/teacher" > /dev/null
+status=0
+for spec in "sac-lag" "sac" "sratrl" "sratrl --no-ci --no-rs" "egpo" "ft" "ppo-lag" "ppo-lag --lagrangian pid" \
+            "sac-lag --lagrange episode"; do
+  read -r -a args <<< "$spec"
+  name=$(echo "$spec" | tr -c 'a-z0-9\n' '_')
+  teacher=()
+  case ${args[0]} in sratrl|egpo|ft) teacher=(--teacher "$work/teacher") ;; esac
+  for side in old new; do
+    bin=$old
+    [[ $side == new ]] && bin=$new
+    rm -rf "$work/$name.$side"
+    "$bin" train --algo "${args[@]}" --scenario lanechange-cal "${common[@]}" "${teacher[@]}" --out "$work/$name.$side" > /dev/null
+  done
+  same=1
+  for f in metrics.csv episodes.csv actor.pt train_episodes/epoch_1.json; do
+    if [[ -e "$work/$name.old/$f" || -e "$work/$name.new/$f" ]] && ! cmp -s "$work/$name.old/$f" "$work/$name.new/$f"; then
+      echo "DIFFERENT: $spec: $f"
+      status=1
+      same=0
+    fi
+  done
+  [[ $same == 1 ]] && echo "identical: $spec"
+done
+exit $status
