@@ -2,7 +2,7 @@
 // process into a temporary folder; each input then replaces one file of one run, chosen by its first byte (% 4):
 //   0 actor.pt of the SAC run   -> FrozenPolicy (what eval, export, bound and teachers load), then one action
 //   1 checkpoint.pt of the SAC run, without actor.pt -> FrozenPolicy from the checkpoint, and LoadLearner (ft)
-//   2 checkpoint.pt of the SAC run  -> Trainer::Run(resume) (the run is finished: nothing is trained)
+//   2 checkpoint.pt of the SAC run  -> OffPolicyTrainer::Run(resume) (the run is finished: nothing is trained)
 //   3 checkpoint.pt of the PPO run  -> PpoTrainer::Run(resume), and FrozenPolicy (a PPO actor, tanh)
 // Bit 2 of the first byte picks the encoding of the rest: the file's bytes, or the records of its zip archive
 // (u16 name length, name, u32 data length, data; written as a valid archive by LibTorch's own writer) — the zip
@@ -43,7 +43,7 @@ EnvConfig TinyEnv() {
 
 TrainConfig TinyTraining(const std::string& algo) {
   TrainConfig c;
-  c.algo = algo;
+  c.method = sratrl::MethodNamed(algo).id;
   c.total_steps = kSteps;
   c.epoch_steps = 20;
   c.update_every = 10;
@@ -81,7 +81,7 @@ const Runs& TheRuns() {
     r.root = fs::temp_directory_path() / ("sratrl_fuzz_checkpoint_" + std::to_string(::getpid()));
     r.sac = r.root / "sac";
     r.ppo = r.root / "ppo";
-    sratrl::rl::Trainer(TinyEnv(), TinyTraining("sac-lag"), r.sac.string()).Run(false);
+    sratrl::rl::OffPolicyTrainer(TinyEnv(), TinyTraining("sac-lag"), r.sac.string()).Run(false);
     sratrl::rl::PpoTrainer(TinyEnv(), TinyTraining("ppo-lag"), TinyPpo(), r.ppo.string()).Run(false);
     r.sac_checkpoint = Slurp(r.sac / "checkpoint.pt");
     r.sac_actor = Slurp(r.sac / "actor.pt");
@@ -216,7 +216,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 2:
       Put(r.sac / "checkpoint.pt", bytes);
       ExpectResumedOrRefused(
-          [&] { sratrl::rl::Trainer(TinyEnv(), TinyTraining("sac-lag"), r.sac.string()).Run(true); });
+          [&] { sratrl::rl::OffPolicyTrainer(TinyEnv(), TinyTraining("sac-lag"), r.sac.string()).Run(true); });
       Put(r.sac / "checkpoint.pt", r.sac_checkpoint);
       Put(r.sac / "actor.pt", r.sac_actor);
       break;

@@ -1,5 +1,5 @@
 # core <- sim <- (ngsim) <- env <- rl: only rl links LibTorch.
-add_library(sratrl_core core/rng.cc core/atomic_file.cc core/runtime.cc core/stats.cc core/config_text.cc)
+add_library(sratrl_core core/rng.cc core/atomic_file.cc core/runtime.cc core/stats.cc core/config_text.cc core/methods.cc)
 add_library(sratrl::core ALIAS sratrl_core)
 target_include_directories(sratrl_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_definitions(sratrl_core PUBLIC SRATRL_VERSION="${PROJECT_VERSION}")
@@ -48,7 +48,9 @@ target_compile_options(sratrl_experiments PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-
 # rl: the only layer that links LibTorch.
 if(SRATRL_WITH_TORCH)
   add_library(sratrl_rl rl/networks.cc rl/flat_params.cc rl/replay_buffer.cc rl/sac_lag.cc rl/guidance.cc rl/trainer.cc rl/ppo_lag.cc
-    rl/policy_io.cc rl/lagrange.cc rl/archive_check.cc rl/bound.cc)
+    rl/policy_io.cc rl/lagrange.cc rl/archive_check.cc rl/bound.cc
+    rl/methods/method.cc rl/methods/registry.cc rl/methods/sac_lag_method.cc rl/methods/sratrl_method.cc
+    rl/methods/egpo_method.cc rl/methods/ft_method.cc)
   add_library(sratrl::rl ALIAS sratrl_rl)
   target_link_libraries(sratrl_rl PUBLIC sratrl_env torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::MINIZIP ZLIB::ZLIB)
   sratrl_target_options(sratrl_rl)

@@ -104,8 +104,12 @@ int Run(const BenchSacOptions& o) {
   for (int k = 0; k < 4096; ++k) {
     for (auto& v : obs) v = static_cast<float>(rng.Uniform(-1, 1));
     for (auto& v : next) v = static_cast<float>(rng.Uniform(-1, 1));
-    buffer.Add(obs.data(), rng.Integers(5), rng.NextDouble(), rng.NextDouble() * 0.2, next.data(),
-               rng.NextDouble() < 0.05);
+    buffer.Add({.obs = obs.data(),
+                .action = rng.Integers(5),
+                .reward = rng.NextDouble(),
+                .cost = rng.NextDouble() * 0.2,
+                .next_obs = next.data(),
+                .terminal = rng.NextDouble() < 0.05});
   }
   for (int k = 0; k < 20; ++k) sac.Update(buffer.Sample(o.batch, rng));  // warm-up
   if (!o.trace.empty()) {

@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/methods.h"
 #include "sratrl/experiments/run_csv.h"
 #include "sratrl/rl/bound.h"
 
@@ -60,7 +61,8 @@ int RunBound(const BoundCliOptions& o) {
   // Theorem 1 is about SRATRL's latch mixture; for another method's run the mixture is hypothetical: said, and
   // recorded, rather than passed off as the run's own.
   const std::string algo = j_train.value("algo", "sratrl");
-  const bool hypothetical = algo != "sratrl";
+  const MethodInfo* method = FindMethod(algo);
+  const bool hypothetical = method == nullptr || method->guidance != Guidance::kLatch;
   if (hypothetical) {
     fmt::print("# note: '{}' is a {} run, which never handed control to a teacher: this is the bound of the mixture it "
                "would make with '{}' at tau = {:.3f}, not of its training\n",

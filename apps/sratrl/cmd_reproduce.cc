@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/methods.h"
 #include "sratrl/experiments/plan.h"
 #include "sratrl/experiments/report.h"
 
@@ -322,7 +323,7 @@ Command AddReproduce(CLI::App& app) {
                   "the target task (default lanechange-cal; lanechange: the task of the results before issue #28)")
       ->check(CLI::IsMember({"lanechange", "lanechange-cal"}));
   cmd->add_option("--teacher-algo", o->teacher_algo, "the teacher on source: sac (the paper's, default) | sac-lag")
-      ->check(CLI::IsMember({"sac", "sac-lag"}));
+      ->check(CLI::IsMember(TeacherMethodNames()));
   cmd->add_option("--cadence", o->cadence,
                   "the SAC family's updates: utd1 (100 gradient steps every 100 env steps, default) | literal (one "
                   "mini-batch every 100 env steps, the paper's words)")

@@ -13,6 +13,7 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/core/config_text.h"
+#include "sratrl/core/methods.h"
 #include "sratrl/core/runtime.h"
 #include "sratrl/rl/ppo_lag.h"
 #include "sratrl/rl/trainer.h"
@@ -36,6 +37,9 @@ struct TrainOptions {
   std::string critic_norm = "layer";
   std::string cost_horizon = "episode";
   std::string precision = "fp32";
+  std::string algo = "sac-lag";       // parsed into train.method
+  std::string lagrange = "q_budget";  // parsed into train.sac.lagrange_mode
+  std::string lagrangian = "naive";   // parsed into ppo.lagrangian
 };
 
 /// Applies a --train-config TOML file to every option the command line did not set (flags override the file), with
@@ -84,32 +88,31 @@ void ApplyTrainConfig(CLI::App* cmd, const std::string& path) {
   }
 }
 
-// The methods `--algo` takes.
-const std::vector<std::string> kMethods = {"sac-lag", "sac", "sratrl", "egpo", "ft", "ppo-lag"};
-
 // Which runs an option acts in, read from its description's "SCOPE: " prefix, so --help and this check cannot
-// disagree: "SAC family", "mode A" (the SAC family's q_budget multiplier), "sratrl --no-ci", "ppo-lag pid",
-// "ppo-lag naive", or a comma-separated list of methods. Options without such a prefix act in every run.
+// disagree. A scope is "SAC family" (the off-policy loop), "mode A" (its q_budget multiplier), or a comma-separated
+// list of method names with an optional qualifier after a space: "--no-ci" (the switch given), "pid" or "naive" (the
+// --lagrangian). Options without such a prefix act in every run.
 bool ActsIn(const std::string& description, const TrainOptions& o) {
   const auto colon = description.find(": ");
   if (colon == std::string::npos) return true;
   const std::string scope = description.substr(0, colon);
-  const std::string& algo = o.train.algo;
-  const bool sac_family = algo != "ppo-lag";
-  if (scope == "SAC family") return sac_family;
-  if (scope == "mode A") return sac_family && algo != "sac" && o.train.sac.lagrange_mode == "q_budget";
-  if (scope == "sratrl --no-ci") return algo == "sratrl" && o.no_ci;
-  if (scope == "ppo-lag pid" || scope == "ppo-lag naive") return algo == "ppo-lag" && scope.substr(8) == o.ppo.lagrangian;
+  const MethodInfo& info = Info(o.train.method);
+  const bool off_policy = info.trainer == TrainerKind::kOffPolicy;
+  if (scope == "SAC family") return off_policy;
+  if (scope == "mode A") return off_policy && info.uses_cost && o.train.sac.lagrange_mode == rl::LagrangeMode::kQBudget;
+  const std::size_t space = scope.find(' ', scope.rfind(',') == std::string::npos ? 0 : scope.rfind(',') + 2);
+  const std::string list = scope.substr(0, space), qualifier = space == std::string::npos ? "" : scope.substr(space + 1);
   std::vector<std::string> methods;
-  for (std::size_t b = 0; b <= scope.size();) {
-    const std::size_t e = std::min(scope.find(", ", b), scope.size());
-    methods.push_back(scope.substr(b, e - b));
+  for (std::size_t b = 0; b <= list.size();) {
+    const std::size_t e = std::min(list.find(", ", b), list.size());
+    methods.push_back(list.substr(b, e - b));
     b = e + 2;
   }
-  const bool is_scope = std::all_of(methods.begin(), methods.end(), [](const std::string& m) {
-    return std::find(kMethods.begin(), kMethods.end(), m) != kMethods.end();
-  });
-  return !is_scope || std::find(methods.begin(), methods.end(), algo) != methods.end();
+  if (!std::all_of(methods.begin(), methods.end(), [](const std::string& m) { return FindMethod(m) != nullptr; })) {
+    return true;  // a description that merely contains ": "
+  }
+  const bool qualified = qualifier.empty() || (qualifier == "--no-ci" && o.no_ci) || qualifier == o.lagrangian;
+  return qualified && std::find(methods.begin(), methods.end(), info.name) != methods.end();
 }
 
 /// An option given (on the command line or with a non-default value in --train-config) that does nothing in this
@@ -118,11 +121,13 @@ void RefuseOptionsThatDoNothing(const CLI::App& cmd, const TrainOptions& o) {
   for (const CLI::Option* opt : cmd.get_options()) {
     if (opt->count() == 0 || ActsIn(opt->get_description(), o)) continue;
     const std::string& d = opt->get_description();
-    throw InputError(fmt::format("{} does nothing with --algo {}{} (it is a '{}' option)", opt->get_name(), o.train.algo,
-                                 o.train.algo == "ppo-lag" ? fmt::format(" --lagrangian {}", o.ppo.lagrangian) : "",
+    const bool on_policy = Info(o.train.method).trainer == TrainerKind::kOnPolicy;
+    throw InputError(fmt::format("{} does nothing with --algo {}{} (it is a '{}' option)", opt->get_name(), o.algo,
+                                 on_policy ? fmt::format(" --lagrangian {}", o.lagrangian) : "",
                                  d.substr(0, d.find(": "))));
   }
-  if (o.train.algo != "ppo-lag" && o.train.algo != "sac" && o.gamma >= 1 && o.cost_horizon == "bootstrap") {
+  const MethodInfo& info = Info(o.train.method);
+  if (info.trainer == TrainerKind::kOffPolicy && info.uses_cost && o.gamma >= 1 && o.cost_horizon == "bootstrap") {
     throw InputError("--gamma 1 with --cost-horizon bootstrap: the cost budget (d/T)/(1 - gamma) is infinite; use "
                      "--cost-horizon episode or a gamma below 1");
   }
@@ -144,7 +149,11 @@ int Run(TrainOptions o, const CLI::App& cmd) {
     // Training over a run would silently replace it and leave its evaluations behind for `report`.
     throw InputError(fmt::format("'{}' already holds a run: --resume continues it, or choose another --out", o.out));
   }
+  o.train.method = MethodNamed(o.algo).id;
+  o.train.sac.lagrange_mode = rl::ParseLagrangeMode(o.lagrange);
+  o.ppo.lagrangian = rl::ParsePpoLagrangian(o.lagrangian);
   RefuseOptionsThatDoNothing(cmd, o);
+  const bool on_policy = Info(o.train.method).trainer == TrainerKind::kOnPolicy;
   for (const std::string& a : CommandLine()) {
     if (a != "--resume") o.train.command.push_back(a);
   }
@@ -171,7 +180,7 @@ int Run(TrainOptions o, const CLI::App& cmd) {
     }
   }
   o.train.sac.precision = rl::ParsePrecision(o.precision);
-  if (o.train.algo == "ppo-lag") {
+  if (on_policy) {
     if (precision_given && o.train.sac.precision == rl::Precision::kBf16) {
       throw InputError("--precision bf16: the SAC family only (ppo-lag trains in fp32)");
     }
@@ -187,18 +196,11 @@ int Run(TrainOptions o, const CLI::App& cmd) {
   const env::EnvConfig env_config = o.env.Resolve();
   o.ppo.cost_limit = o.train.sac.cost_limit;
   o.ppo.lambda_gae_cost = o.ppo.lambda_gae_reward;
-  const bool ppo = o.train.algo == "ppo-lag";
   // Both loops validate their configuration (and the teacher) before anything is written.
-  std::unique_ptr<rl::Trainer> sac;
-  std::unique_ptr<rl::PpoTrainer> on_policy;
-  if (ppo) {
-    on_policy = std::make_unique<rl::PpoTrainer>(env_config, o.train, o.ppo, o.out);
-  } else {
-    sac = std::make_unique<rl::Trainer>(env_config, o.train, o.out);
-  }
+  const std::unique_ptr<rl::Trainer> trainer = rl::MakeTrainer(env_config, o.train, o.ppo, o.out);
   const bool tty = isatty(fileno(stdout)) != 0;
   const std::int64_t epochs = (o.train.total_steps + o.train.epoch_steps - 1) / o.train.epoch_steps;
-  fmt::print("# {} on {} (density {}), seed {}, {} steps, run dir {}\n", o.train.algo, env_config.scenario,
+  fmt::print("# {} on {} (density {}), seed {}, {} steps, run dir {}\n", o.algo, env_config.scenario,
              env_config.density, o.train.seed, o.train.total_steps, o.out);
   std::fflush(stdout);  // a log read while (or after) the first epoch runs shows which run it is
   double wall_sum = 0;  // this process's epochs, for the ETA
@@ -223,11 +225,7 @@ int Run(TrainOptions o, const CLI::App& cmd) {
     }
     std::fflush(stdout);
   };
-  if (ppo) {
-    on_policy->Run(o.resume, progress);
-  } else {
-    sac->Run(o.resume, progress);
-  }
+  trainer->Run(o.resume, progress);
   fmt::print("# done: {}/metrics.csv\n", o.out);
   return 0;
 }
@@ -239,9 +237,9 @@ Command AddTrain(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("train", "train SAC-Lag, SAC, SRATRL, EGPO-D, Fine-tuning or PPO-Lag and write a run directory");
   o->env.Register(cmd, "lanechange");
   rl::TrainConfig& t = o->train;
-  cmd->add_option("--algo", t.algo, "sac-lag | sac | sratrl | egpo | ft | ppo-lag")
-      ->check(CLI::IsMember(kMethods))
-      ->capture_default_str();
+  std::string methods;
+  for (const MethodInfo& m : Methods()) methods += fmt::format("{}{} ({})", methods.empty() ? "" : " | ", m.name, m.summary);
+  cmd->add_option("--algo", o->algo, methods)->check(CLI::IsMember(MethodNames()))->capture_default_str();
   cmd->add_option("--teacher", t.teacher, "sratrl, egpo, ft: run directory of the teacher");
   // SRATRL's components (the paper's ablations are these switches).
   cmd->add_flag("--no-ci", o->no_ci, "sratrl: fixed intervention threshold --tau-fixed instead of the adaptive one");
@@ -266,7 +264,7 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--takeover-limit", t.egpo.takeover_limit, "egpo: allowed takeover starts per episode")
       ->check(Range(0.0, 1000.0))
       ->capture_default_str();
-  cmd->add_option("--lagrangian", o->ppo.lagrangian, "ppo-lag: naive (projected Adam) | pid (PID-Lagrangian)")
+  cmd->add_option("--lagrangian", o->lagrangian, "ppo-lag: naive (projected Adam) | pid (PID-Lagrangian)")
       ->check(CLI::IsMember({"naive", "pid"}))
       ->capture_default_str();
   cmd->add_flag("--egpo-delay", t.egpo.one_step_delay, "egpo: the authors' one-step takeover delay");
@@ -391,7 +389,7 @@ Command AddTrain(CLI::App& app) {
                   "bootstrap (Q_c through the time limit, b = (d/T)/(1-gamma))")
       ->check(CLI::IsMember({"bootstrap", "episode"}))
       ->capture_default_str();
-  cmd->add_option("--lagrange", t.sac.lagrange_mode, "q_budget (mode A) | episode (mode B)")
+  cmd->add_option("--lagrange", o->lagrange, "q_budget (mode A) | episode (mode B)")
       ->check(CLI::IsMember({"q_budget", "episode"}))
       ->capture_default_str();
   cmd->add_option("--eval-episodes", t.eval_episodes, "greedy evaluation episodes per epoch")

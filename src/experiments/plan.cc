@@ -11,6 +11,7 @@
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/methods.h"
 #include "sratrl/experiments/run_csv.h"
 
 namespace sratrl::experiments {
@@ -28,11 +29,11 @@ struct Variant {
 std::vector<Variant> MainVariants(const Budget& b) {
   std::vector<Variant> v;
   for (const std::string& m : b.methods) {
-    const bool teacher = m == "sratrl" || m == "egpo" || m == "ft";
-    if (m != "sratrl" && m != "sac-lag" && m != "ppo-lag" && m != "egpo" && m != "ft") {
-      throw InputError("unknown method '" + m + "' (sratrl, sac-lag, ppo-lag, egpo, ft)");
+    const MethodInfo* info = FindMethod(m);
+    if (info == nullptr || !info->compared) {
+      throw InputError(fmt::format("unknown method '{}' ({})", m, fmt::join(ComparedMethodNames(), ", ")));
     }
-    v.push_back({m, m, {}, teacher});
+    v.push_back({m, m, {}, info->needs_teacher});
   }
   return v;
 }
@@ -122,8 +123,9 @@ std::vector<Job> Plan(const Budget& b) {
               "--eval-episodes", std::to_string(steps <= 1 ? 0 : b.epoch_eval_episodes),
               "--out",          "runs/" + run};
     j.args.insert(j.args.end(), extra.begin(), extra.end());
-    if (b.precision != "fp32" && algo != "ppo-lag") j.args.insert(j.args.end(), {"--precision", b.precision});
-    if (b.updates_per_phase > 0 && algo != "ppo-lag" && steps > 1) {
+    const bool off_policy = MethodNamed(algo).trainer == TrainerKind::kOffPolicy;
+    if (b.precision != "fp32" && off_policy) j.args.insert(j.args.end(), {"--precision", b.precision});
+    if (b.updates_per_phase > 0 && off_policy && steps > 1) {
       j.args.insert(j.args.end(), {"--updates-per-phase", std::to_string(b.updates_per_phase)});
     }
     j.deps = std::move(deps);
@@ -134,15 +136,18 @@ std::vector<Job> Plan(const Budget& b) {
     jobs.push_back(std::move(j));
   };
   const std::string teacher = "teacher_s0";
-  if (b.teacher_algo != "sac" && b.teacher_algo != "sac-lag") {
-    throw InputError("unknown teacher algorithm '" + b.teacher_algo + "' (sac or sac-lag)");
+  const std::vector<std::string> teachers = TeacherMethodNames();
+  if (std::find(teachers.begin(), teachers.end(), b.teacher_algo) == teachers.end()) {
+    throw InputError(fmt::format("unknown teacher algorithm '{}' ({})", b.teacher_algo, fmt::join(teachers, " or ")));
   }
   train(teacher, b.teacher_algo, "source", 0, b.teacher_steps, {}, {}, 0);
   // The initial student: the untrained weights every SAC-family student of that seed starts from (Table VI).
   for (const std::uint64_t s : b.main_seeds) {
-    train(fmt::format("student-init_s{}", s), "sac-lag", b.scenario, s, 1, {}, {}, 0);
+    train(fmt::format("student-init_s{}", s), std::string(Info(Method::kSacLag).name), b.scenario, s, 1, {}, {}, 0);
   }
-  auto add_variants = [&](const std::vector<Variant>& variants, const std::vector<std::uint64_t>& seeds) {
+  std::set<std::string> bounded;  // the comparison's runs of the latch method: Theorem 1 is measured on them
+  auto add_variants = [&](const std::vector<Variant>& variants, const std::vector<std::uint64_t>& seeds,
+                          bool comparison) {
     for (const Variant& v : variants) {
       for (const std::uint64_t s : seeds) {
         std::vector<std::string> extra = v.extra;
@@ -152,12 +157,14 @@ std::vector<Job> Plan(const Budget& b) {
           extra.insert(extra.begin(), {"--teacher", "runs/" + teacher});
           deps.push_back("train " + teacher);
         }
-        train(fmt::format("{}_s{}", v.name, s), v.algo, b.scenario, s, b.student_steps, extra, deps, 1);
+        const std::string run = fmt::format("{}_s{}", v.name, s);
+        if (comparison && MethodNamed(v.algo).guidance == Guidance::kLatch) bounded.insert(run);
+        train(run, v.algo, b.scenario, s, b.student_steps, extra, deps, 1);
       }
     }
   };
-  add_variants(MainVariants(b), b.main_seeds);
-  if (b.ablations) add_variants(AblationVariants(), b.ablation_seeds.empty() ? b.main_seeds : b.ablation_seeds);
+  add_variants(MainVariants(b), b.main_seeds, true);
+  if (b.ablations) add_variants(AblationVariants(), b.ablation_seeds.empty() ? b.main_seeds : b.ablation_seeds, false);
   // The scripted drivers on the same evaluation episodes: the task's difficulty card (docs/scenarios.md).
   for (const char* policy : kScriptedPolicies) {
     for (const char* d : kDensities) {
@@ -196,7 +203,7 @@ std::vector<Job> Plan(const Budget& b) {
   // Theorem 1 for every SRATRL run of the comparison.
   for (std::size_t k = 0; k < n_train; ++k) {
     const Job t = jobs[k];
-    if (!t.is_train || RunVariant(t.run) != "sratrl") continue;
+    if (!t.is_train || !bounded.contains(t.run)) continue;
     Job e;
     e.name = fmt::format("bound {}", t.run);
     e.run = t.run;

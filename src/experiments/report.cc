@@ -15,6 +15,7 @@
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/methods.h"
 #include "sratrl/core/json_value.h"
 #include "sratrl/core/stats.h"
 #include "sratrl/env/episode_json.h"
@@ -101,12 +102,8 @@ std::string Format(const Cell& c, int digits = 2) {
 }
 
 std::string Label(const std::string& variant) {
+  if (const MethodInfo* m = FindMethod(variant)) return std::string(m->label);
   static const std::map<std::string, std::string> labels = {
-      {"sratrl", "SRATRL"},
-      {"sac-lag", "SAC-Lag"},
-      {"ppo-lag", "PPO-Lag"},
-      {"egpo", "EGPO-D"},
-      {"ft", "FT"},
       {"sratrl-no-ci", "w/o CI"},
       {"sratrl-no-ci-rs", "w/o CI and RS"},
       {"sratrl-no-ci-rs-cw", "w/o CI, RS and CW"},
@@ -384,6 +381,16 @@ std::vector<std::pair<std::string, std::string>> Present(const std::vector<RunDa
   return rows;
 }
 
+/// Present, with a label of the table's own for some variants ({variant, label}; an empty label: the variant's).
+std::vector<std::pair<std::string, std::string>> Present(
+    const std::vector<RunData>& runs, const std::vector<std::pair<std::string, std::string>>& variants) {
+  std::vector<std::pair<std::string, std::string>> rows;
+  for (const auto& [v, label] : variants) {
+    if (HasVariant(runs, v)) rows.emplace_back(v, label.empty() ? Label(v) : label);
+  }
+  return rows;
+}
+
 constexpr const char* kPaperNumbers = R"(The paper's own numbers (quoted from its Table II, highway-env target task; **the paper's, not
 measured here**), as average reward / average cost / crash ratio at medium density: SRATRL 47.34 / 0.11 / 0.01;
 SAC-Lag 43.57 / 1.69 / 0.08; PPO-Lag 42.54 / 0.68 / 0.05; EGPO 44.55 / 0.60 / 0.03; FT 44.62 / 0.84 / 0.03. Its Table VI
@@ -540,7 +547,9 @@ Cell FinalCell(const std::vector<RunData>& runs, const std::string& variant, con
 std::string DrawSnapshots(const std::string& dir, const std::string& task, const std::vector<RunData>& runs,
                           const std::string& density) {
   std::vector<std::pair<std::string, env::RecordedEpisode>> rows;
-  for (const char* variant : {"scripted-expert", "sratrl", "sac-lag", "ppo-lag", "egpo", "ft"}) {
+  std::vector<std::string> variants = ComparedMethodNames();
+  variants.insert(variants.begin(), "scripted-expert");
+  for (const std::string& variant : variants) {
     std::vector<const RunData*> candidates;  // lowest seed first
     for (const RunData& r : runs) {
       if (r.variant == variant) candidates.push_back(&r);
@@ -556,7 +565,7 @@ std::string DrawSnapshots(const std::string& dir, const std::string& task, const
       if (files.empty()) continue;
       std::sort(files.begin(), files.end());
       try {
-        rows.emplace_back(std::string(variant) == "scripted-expert" ? "expert" : Label(variant),
+        rows.emplace_back(variant == "scripted-expert" ? "expert" : Label(variant),
                           env::ParseEpisodeJson(ReadFile(files.front().string()), files.front().string()));
       } catch (const InputError&) {
         continue;  // a damaged recording leaves its row out, not the report
@@ -576,16 +585,21 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   const std::string task = TargetScenario(dir);
   fs::create_directories(fs::path(dir) / "tables");
   fs::create_directories(fs::path(dir) / "figures");
-  const auto methods =
-      Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft", "scripted-expert", "scripted-expert-cautious",
-                     "scripted-random"});
+  std::vector<std::string> compared = ComparedMethodNames();
+  std::vector<std::string> with_drivers = compared;
+  with_drivers.insert(with_drivers.end(), {"scripted-expert", "scripted-expert-cautious", "scripted-random"});
+  const auto methods = Present(runs, with_drivers);
   const auto card = Present(runs, {"scripted-idle", "scripted-random", "scripted-keep-right", "scripted-expert",
                                    "scripted-expert-cautious"});
   const auto progressive = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-ci-rs", "sratrl-no-ci-rs-cw"});
   const auto components = Present(runs, {"sratrl", "sratrl-no-ci", "sratrl-no-rs", "sratrl-no-cw"});
-  const auto teacher = Present(runs, {"teacher", "student-init", "sratrl"});
-  const auto sensitivity =
-      Present(runs, {"sratrl-rstar-0.3", "sratrl-rstar-0.1", "sratrl", "sratrl-rstar-0.01", "sratrl-rstar-0.001"});
+  using Labelled = std::vector<std::pair<std::string, std::string>>;
+  const auto teacher_rows = Present(runs, Labelled{{"teacher", ""}, {"student-init", ""}, {"sratrl", "Final Student (SRATRL)"}});
+  const auto sensitivity_rows = Present(runs, Labelled{{"sratrl-rstar-0.3", ""},
+                                                       {"sratrl-rstar-0.1", ""},
+                                                       {"sratrl", "r* = 0.05 (default)"},
+                                                       {"sratrl-rstar-0.01", ""},
+                                                       {"sratrl-rstar-0.001", ""}});
   std::vector<std::pair<std::string, Table>> tables;
   tables.emplace_back("comparison", DensityTable(runs, "comparison", methods));
   if (!card.empty()) tables.emplace_back("difficulty", CardTable(runs, card));
@@ -597,25 +611,16 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
     tables.emplace_back("ablation_components",
                         DensityTable(CommonSeedRuns(runs, components), "ablation_components", components));
   }
-  auto teacher_rows = teacher;
-  for (auto& [v, label] : teacher_rows) {
-    if (v == "sratrl") label = "Final Student (SRATRL)";
-  }
   tables.emplace_back("teacher", MetricTable(runs, "teacher", "medium", teacher_rows));
-  auto sensitivity_rows = sensitivity;
-  for (auto& [v, label] : sensitivity_rows) {
-    if (v == "sratrl") label = "r* = 0.05 (default)";
-  }
   if (sensitivity_rows.size() > 1) {
     tables.emplace_back("sensitivity",
                         MetricTable(CommonSeedRuns(runs, sensitivity_rows), "sensitivity", "medium", sensitivity_rows));
   }
-  auto all_students = Present(runs, {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft"});
-  for (const auto& row : progressive) {
-    if (row.first != "sratrl") all_students.push_back(row);
-  }
-  for (const auto& row : components) {
-    if (row.first != "sratrl" && row.first != "sratrl-no-ci") all_students.push_back(row);
+  auto all_students = Present(runs, compared);  // then each ablation once
+  for (const auto& group : {progressive, components}) {
+    for (const auto& row : group) {
+      if (std::find(all_students.begin(), all_students.end(), row) == all_students.end()) all_students.push_back(row);
+    }
   }
   tables.emplace_back("training_safety", SafetyTable(runs, all_students));
   if (std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.ngsim.empty(); })) {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sratrl/core/atomic_file.h"
+#include "sratrl/core/methods.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/episode_json.h"
 #include "sratrl/env/highway_env.h"
@@ -112,7 +113,9 @@ std::unique_ptr<SacLag> LoadLearner(const std::string& run_dir) {
   c.hidden = info.hidden;
   c.critic_layer_norm = info.critic_layer_norm;
   c.episodic_cost = info.episodic_cost;
-  c.use_cost = info.algo != "sac";  // plain SAC trains no cost critic (its weights are the untrained ones)
+  // Plain SAC trains no cost critic (its weights are the untrained ones).
+  const MethodInfo* method = FindMethod(info.algo);
+  c.use_cost = method == nullptr || method->uses_cost;
   auto learner = std::make_unique<SacLag>(c, 0);
   ReadArchive(path, [&](torch::serialize::InputArchive& archive) {
     torch::serialize::InputArchive sub;

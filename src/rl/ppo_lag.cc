@@ -12,13 +12,22 @@
 
 namespace sratrl::rl {
 
+const char* PpoLagrangianName(PpoLagrangian l) { return l == PpoLagrangian::kPid ? "pid" : "naive"; }
+
+PpoLagrangian ParsePpoLagrangian(const std::string& name) {
+  for (const PpoLagrangian l : {PpoLagrangian::kNaive, PpoLagrangian::kPid}) {
+    if (name == PpoLagrangianName(l)) return l;
+  }
+  throw InputError("unknown Lagrangian '" + name + "' (naive or pid)");
+}
+
 LagrangeConfig PpoLagConfig::Multiplier() const {
   LagrangeConfig m;
   m.cadence = LagrangeCadence::kEpoch;
   m.limit = cost_limit;
   m.init = lambda_init;
   m.episode_window = episode_window;
-  if (lagrangian == "pid") {
+  if (lagrangian == PpoLagrangian::kPid) {
     m.rule = LagrangeRule::kPid;
     m.kp = kp;
     m.ki = ki;
@@ -88,7 +97,7 @@ struct PpoTrainer::State {
 
   // train.json: the full training configuration.
   [[nodiscard]] nlohmann::json TrainJson() const {
-    nlohmann::json j = CommonTrainJson("ppo-lag", cfg, ppo.hidden);
+    nlohmann::json j = CommonTrainJson(std::string(Info(Method::kPpoLag).name), cfg, ppo.hidden);
     j.update({{"activation", "tanh"},
               {"lr", ppo.lr},
               {"gamma", ppo.gamma},
@@ -102,7 +111,7 @@ struct PpoTrainer::State {
               {"update_iters", ppo.update_iters},
               {"minibatch", ppo.minibatch},
               {"linear_lr_decay", ppo.linear_lr_decay},
-              {"lagrangian", ppo.lagrangian},
+              {"lagrangian", PpoLagrangianName(ppo.lagrangian)},
               {"cost_limit", ppo.cost_limit},
               {"lambda_init", ppo.lambda_init},
               {"lambda_lr", ppo.lambda_lr},
@@ -177,9 +186,6 @@ struct PpoTrainer::State {
 
 PpoTrainer::PpoTrainer(const env::EnvConfig& env_config, const TrainConfig& train, const PpoLagConfig& ppo,
                        std::string out_dir) {
-  if (ppo.lagrangian != "naive" && ppo.lagrangian != "pid") {
-    throw InputError("unknown Lagrangian '" + ppo.lagrangian + "' (naive or pid)");
-  }
   if (train.epoch_steps <= 0 || train.total_steps <= 0 || ppo.minibatch <= 0 || ppo.update_iters < 0) {
     throw InputError("steps, epoch, minibatch and update passes must be positive");
   }
@@ -190,7 +196,7 @@ PpoTrainer::~PpoTrainer() = default;
 const std::vector<EpochRow>& PpoTrainer::rows() const { return s_->files.epochs; }
 double PpoTrainer::lambda() const { return s_->Multiplier(); }
 
-void PpoTrainer::Run(bool resume, const std::function<void(const EpochRow&, double)>& on_epoch) {
+void PpoTrainer::Run(bool resume, const EpochCallback& on_epoch) {
   State& s = *s_;
   const PpoLagConfig& p = s.ppo;
   torch::set_num_threads(s.cfg.torch_threads);

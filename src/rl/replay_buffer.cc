@@ -14,23 +14,25 @@ ReplayBuffer::ReplayBuffer(std::int64_t capacity, std::int64_t obs_dim) : capaci
   reward_ = torch::zeros({capacity}, f);
   cost_ = torch::zeros({capacity}, f);
   terminal_ = torch::zeros({capacity}, f);
-  extra_ = torch::zeros({capacity}, f);
+  teacher_logp_ = torch::zeros({capacity}, f);
+  proposal_ = torch::zeros({capacity}, torch::TensorOptions().dtype(torch::kInt64));
   flag_ = torch::zeros({capacity}, f);
   time_ = torch::zeros({capacity}, f);
 }
 
-void ReplayBuffer::Add(const float* obs, std::int64_t action, double reward, double cost, const float* next_obs,
-                       bool terminal, double extra, bool flag, double time) {
+void ReplayBuffer::Add(const Transition& t) {
   const std::int64_t i = next_;
-  std::memcpy(obs_.data_ptr<float>() + i * obs_dim_, obs, sizeof(float) * static_cast<std::size_t>(obs_dim_));
-  std::memcpy(next_obs_.data_ptr<float>() + i * obs_dim_, next_obs, sizeof(float) * static_cast<std::size_t>(obs_dim_));
-  action_.data_ptr<std::int64_t>()[i] = action;
-  reward_.data_ptr<float>()[i] = static_cast<float>(reward);
-  cost_.data_ptr<float>()[i] = static_cast<float>(cost);
-  terminal_.data_ptr<float>()[i] = terminal ? 1.0f : 0.0f;
-  extra_.data_ptr<float>()[i] = static_cast<float>(extra);
-  flag_.data_ptr<float>()[i] = flag ? 1.0f : 0.0f;
-  time_.data_ptr<float>()[i] = static_cast<float>(time);
+  std::memcpy(obs_.data_ptr<float>() + i * obs_dim_, t.obs, sizeof(float) * static_cast<std::size_t>(obs_dim_));
+  std::memcpy(next_obs_.data_ptr<float>() + i * obs_dim_, t.next_obs,
+              sizeof(float) * static_cast<std::size_t>(obs_dim_));
+  action_.data_ptr<std::int64_t>()[i] = t.action;
+  reward_.data_ptr<float>()[i] = static_cast<float>(t.reward);
+  cost_.data_ptr<float>()[i] = static_cast<float>(t.cost);
+  terminal_.data_ptr<float>()[i] = t.terminal ? 1.0f : 0.0f;
+  teacher_logp_.data_ptr<float>()[i] = static_cast<float>(t.teacher_logp);
+  proposal_.data_ptr<std::int64_t>()[i] = t.proposal;
+  flag_.data_ptr<float>()[i] = t.by_teacher ? 1.0f : 0.0f;
+  time_.data_ptr<float>()[i] = static_cast<float>(t.time);
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
 }
@@ -51,7 +53,8 @@ Batch ReplayBuffer::Gather(const torch::Tensor& idx) const {
   b.reward = reward_.index_select(0, idx);
   b.cost = cost_.index_select(0, idx);
   b.terminal = terminal_.index_select(0, idx);
-  b.extra = extra_.index_select(0, idx);
+  b.teacher_logp = teacher_logp_.index_select(0, idx);
+  b.proposal = proposal_.index_select(0, idx);
   b.source = flag_.index_select(0, idx);
   b.time = time_.index_select(0, idx);
   return b;
@@ -76,7 +79,8 @@ Batch ReplayBuffer::SampleMixed(const ReplayBuffer& first, const ReplayBuffer& s
   b.reward = torch::cat({a.reward, c.reward});
   b.cost = torch::cat({a.cost, c.cost});
   b.terminal = torch::cat({a.terminal, c.terminal});
-  b.extra = torch::cat({a.extra, c.extra});
+  b.teacher_logp = torch::cat({a.teacher_logp, c.teacher_logp});
+  b.proposal = torch::cat({a.proposal, c.proposal});
   b.source = torch::cat({a.source, c.source});
   b.time = torch::cat({a.time, c.time});
   return b;
@@ -84,23 +88,28 @@ Batch ReplayBuffer::SampleMixed(const ReplayBuffer& first, const ReplayBuffer& s
 
 std::vector<torch::Tensor> ReplayBuffer::State() const {
   std::vector<torch::Tensor> out;
-  for (const torch::Tensor& t : {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_, time_}) {
+  for (const torch::Tensor& t :
+       {obs_, action_, reward_, cost_, next_obs_, terminal_, teacher_logp_, flag_, time_, proposal_}) {
     out.push_back(t.slice(0, 0, size_).clone());  // only the filled rows (a view would save its whole storage)
   }
   return out;
 }
 
 void ReplayBuffer::LoadState(const std::vector<torch::Tensor>& state, std::int64_t size, std::int64_t next) {
-  TORCH_CHECK((state.size() == 8 || state.size() == 9) && size >= 0 && size <= capacity_ && next >= 0 &&
+  TORCH_CHECK(state.size() >= 8 && state.size() <= 10 && size >= 0 && size <= capacity_ && next >= 0 &&
                   next < capacity_,
               "ReplayBuffer: corrupt state");
-  std::vector<torch::Tensor> dst = {obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_, time_};
+  std::vector<torch::Tensor> dst = {obs_,         action_, reward_, cost_,    next_obs_,
+                                    terminal_,    teacher_logp_, flag_, time_, proposal_};
   dst.resize(state.size());
   time_.zero_();
   for (std::size_t k = 0; k < dst.size(); ++k) {
     TORCH_CHECK(state[k].size(0) == size && state[k].dtype() == dst[k].dtype(), "ReplayBuffer: corrupt state");
     dst[k].slice(0, 0, size).copy_(state[k]);
   }
+  // Before the proposal column, column 6 held either method's value: SRATRL's log pi_T or EGPO-D's a_S (each
+  // method reads its own column only).
+  if (state.size() < 10) proposal_.slice(0, 0, size).copy_(state[6].to(torch::kInt64));
   size_ = size;
   next_ = next;
 }

@@ -100,11 +100,27 @@ double SacLagConfig::QBudget() const {
   return episodic_cost ? cost_limit : (cost_limit / static_cast<double>(episode_steps)) / (1 - gamma);
 }
 
+const char* LagrangeModeName(LagrangeMode m) {
+  switch (m) {
+    case LagrangeMode::kQBudget: return "q_budget";
+    case LagrangeMode::kEpisode: return "episode";
+    case LagrangeMode::kExternal: return "external";
+  }
+  return "?";
+}
+
+LagrangeMode ParseLagrangeMode(const std::string& name) {
+  for (const LagrangeMode m : {LagrangeMode::kQBudget, LagrangeMode::kEpisode, LagrangeMode::kExternal}) {
+    if (name == LagrangeModeName(m)) return m;
+  }
+  throw InputError("unknown Lagrange mode '" + name + "' (q_budget, episode or external)");
+}
+
 LagrangeConfig SacLagConfig::Multiplier() const {
-  if (lagrange_mode == "external") return multiplier;
+  if (lagrange_mode == LagrangeMode::kExternal) return multiplier;
   LagrangeConfig m;
   m.adam_eps = adam_eps;
-  if (lagrange_mode == "q_budget") {
+  if (lagrange_mode == LagrangeMode::kQBudget) {
     m.rule = LagrangeRule::kSoftplusAdam;
     m.cadence = LagrangeCadence::kGradientStep;
     m.limit = QBudget();
@@ -113,7 +129,7 @@ LagrangeConfig SacLagConfig::Multiplier() const {
     m.max_step = lr_beta;
     m.adam_eps = dual_adam_eps;
     m.min_value = beta_min;
-  } else if (lagrange_mode == "episode") {
+  } else {
     m.rule = LagrangeRule::kProjectedAdam;
     m.cadence = LagrangeCadence::kUpdatePhase;
     m.limit = cost_limit;
@@ -121,8 +137,6 @@ LagrangeConfig SacLagConfig::Multiplier() const {
     m.lr = lambda_lr;
     m.max_step = lambda_lr;
     m.episode_window = 10;  // OmniSafe's window_lens
-  } else {
-    throw std::invalid_argument("unknown lagrange_mode '" + lagrange_mode + "' (q_budget, episode or external)");
   }
   return m;
 }
@@ -172,7 +186,7 @@ torch::Tensor SacLag::RewardTarget(const Batch& b, const PolicyOutput& next) {
   const torch::Tensor qmin_next = torch::min(q1_target_->forward(b.next_obs), q2_target_->forward(b.next_obs));
   const torch::Tensor v_next = (next.probs * (qmin_next - alpha_ * next.log_probs)).sum(-1);
   torch::Tensor y = b.reward + config_.gamma * (1 - b.terminal) * v_next;
-  if (config_.value_shaping) y = y + beta() * b.extra.clamp_min(config_.logp_floor);
+  if (config_.value_shaping) y = y + beta() * b.teacher_logp.clamp_min(config_.logp_floor);
   if (config_.clip_targets) {
     const double horizon = 1 / (1 - config_.gamma);
     const double shaping_min = config_.value_shaping ? beta() * config_.logp_floor : 0.0;
@@ -219,7 +233,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     torch::NoGradGuard no_grad;
     const PolicyOutput next = EvaluatePolicy(actor_, b.next_obs);
     y = RewardTarget(b, next);
-    if (config_.value_shaping) m.shaping = (beta * b.extra.clamp_min(config_.logp_floor)).mean().item<double>();
+    if (config_.value_shaping) m.shaping = (beta * b.teacher_logp.clamp_min(config_.logp_floor)).mean().item<double>();
     if (config_.use_cost) yc = CostTarget(b, next);
     if (config_.compat_weighting || config_.value_shaping || cql) {
       const double n_teacher = b.source.sum().item<double>();
@@ -227,7 +241,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
       if (config_.compat_weighting && n_teacher > 0) {
         // The current student before this step's actor update (spec §6.7 step 2).
         const torch::Tensor logp_s = PickAction(pi.log_probs.detach(), b.action);
-        rho = CompatibilityWeights(logp_s, b.extra, b.source, config_.rho_min, config_.rho_max);
+        rho = CompatibilityWeights(logp_s, b.teacher_logp, b.source, config_.rho_min, config_.rho_max);
         m.rho_teacher = ((rho * b.source).sum() / n_teacher).item<double>();
       }
     }
@@ -244,7 +258,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     const torch::Tensor q2 = PickAction(q2_all, b.action);
     torch::Tensor loss_q = weighted_mse(q1, y, true) + weighted_mse(q2, y, true);
     if (cql) {
-      const torch::Tensor proposed = b.extra.to(torch::kInt64);
+      const torch::Tensor& proposed = b.proposal;
       const torch::Tensor gap1 = q1 - PickAction(q1_all, proposed), gap2 = q2 - PickAction(q2_all, proposed);
       loss_q = 0.5 * loss_q - config_.alpha_cql * ((b.source * gap1).mean() + (b.source * gap2).mean());
     }
@@ -409,9 +423,9 @@ void SacLag::Load(torch::serialize::InputArchive& archive) {
   torch::Tensor state;
   if (archive.try_read("multiplier", state)) {
     multiplier_->SetState(FiniteDoubles(state, "Lagrange multiplier's state"));
-  } else if (config_.lagrange_mode != "external") {
+  } else if (config_.lagrange_mode != LagrangeMode::kExternal) {
     torch::Tensor legacy;
-    archive.read(config_.lagrange_mode == "q_budget" ? "zeta" : "lambda", legacy);
+    archive.read(config_.lagrange_mode == LagrangeMode::kQBudget ? "zeta" : "lambda", legacy);
     std::vector<double> s = multiplier_->State();
     s[0] = legacy.item<double>();
     multiplier_->SetState(s);

@@ -48,7 +48,7 @@ const std::string& RunDir() {
   static const std::string dir = [] {
     const auto d = TempDir("");
     std::filesystem::remove_all(d);
-    Trainer(TinyEnv(), TinyConfig(), d.string()).Run(false);
+    OffPolicyTrainer(TinyEnv(), TinyConfig(), d.string()).Run(false);
     std::atexit([] {
       std::error_code ec;
       std::filesystem::remove_all(TempDir(""), ec);
@@ -193,7 +193,7 @@ TEST(ArchiveCheckTest, AResumeFromACheckpointWithNanWeightsIsRefusedBeforeTraini
   c.total_steps = 40;
   std::string error = "(resumed)";
   try {
-    Trainer(TinyEnv(), c, copy.string()).Run(true);
+    OffPolicyTrainer(TinyEnv(), c, copy.string()).Run(true);
   } catch (const InputError& e) {
     error = e.what();
   }

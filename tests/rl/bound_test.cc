@@ -25,7 +25,7 @@ std::string TrainTiny(const std::string& name, std::uint64_t seed) {
   const auto dir = std::filesystem::temp_directory_path() / ("sratrl_bound_" + name + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   TrainConfig c;
-  c.algo = "sac-lag";
+  c.method = Method::kSacLag;
   c.total_steps = 200;
   c.epoch_steps = 100;
   c.update_every = 25;
@@ -36,7 +36,7 @@ std::string TrainTiny(const std::string& name, std::uint64_t seed) {
   c.buffer_capacity = 1000;
   c.seed = seed;
   c.sac.hidden = {16, 16};
-  Trainer t(TinyEnv(), c, dir.string());
+  OffPolicyTrainer t(TinyEnv(), c, dir.string());
   t.Run(false);
   return dir.string();
 }

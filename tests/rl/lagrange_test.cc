@@ -30,7 +30,7 @@ TEST(QBudgetTest, BudgetIsTheInfiniteHorizonDiscountedCostOfDOverTPerStep) {
   // The old conversion (d/T)(1 - gamma^T)/(1 - gamma) = 0.2603 d was 3.84 times smaller at T = 30.
   EXPECT_GT(c.QBudget() / ((5.0 / 30) * (1 - std::pow(0.99, 30)) / 0.01), 3.8);
   EXPECT_EQ(c.Multiplier().limit, c.QBudget()) << "mode A compares J_c with b";
-  c.lagrange_mode = "episode";
+  c.lagrange_mode = LagrangeMode::kEpisode;
   EXPECT_EQ(c.Multiplier().limit, 5.0) << "mode B compares episode costs with d";
 }
 
@@ -233,13 +233,13 @@ TEST(MethodMultipliersTest, EachMethodGetsItsRuleAndCadence) {
   EXPECT_EQ(sac.Multiplier().rule, LagrangeRule::kSoftplusAdam);
   EXPECT_EQ(sac.Multiplier().cadence, LagrangeCadence::kGradientStep);
   EXPECT_EQ(sac.Multiplier().max_step, sac.lr_beta) << "one step moves beta by at most lr_beta";
-  sac.lagrange_mode = "episode";
+  sac.lagrange_mode = LagrangeMode::kEpisode;
   EXPECT_EQ(sac.Multiplier().rule, LagrangeRule::kProjectedAdam);
   EXPECT_EQ(sac.Multiplier().cadence, LagrangeCadence::kUpdatePhase);
   PpoLagConfig ppo;
   EXPECT_EQ(ppo.Multiplier().rule, LagrangeRule::kProjectedAdam);
   EXPECT_EQ(ppo.Multiplier().cadence, LagrangeCadence::kEpoch);
-  ppo.lagrangian = "pid";
+  ppo.lagrangian = PpoLagrangian::kPid;
   EXPECT_EQ(ppo.Multiplier().rule, LagrangeRule::kPid);
   EXPECT_EQ(ppo.Multiplier().max_value, ppo.penalty_max);
 }

@@ -38,7 +38,7 @@ env::EnvConfig TinyEnv() {
 
 TrainConfig Tiny(std::int64_t total) {
   TrainConfig t;
-  t.algo = "ppo-lag";
+  t.method = Method::kPpoLag;
   t.total_steps = total;
   t.epoch_steps = 100;
   t.eval_episodes = 1;
@@ -52,7 +52,7 @@ PpoLagConfig TinyPpo(const std::string& lagrangian) {
   p.hidden = {16, 16};
   p.update_iters = 3;
   p.minibatch = 32;
-  p.lagrangian = lagrangian;
+  p.lagrangian = ParsePpoLagrangian(lagrangian);
   p.cost_limit = 0.5;
   return p;
 }

@@ -27,7 +27,7 @@ ReplayBuffer BanditBuffer(double cost_value, bool terminal = true) {
   Pcg64 rng(5);
   for (int k = 0; k < 1000; ++k) {
     const auto a = rng.Integers(5);
-    buffer.Add(obs, a, a == 2 ? 1.0 : 0.0, cost_value, obs, terminal);
+    buffer.Add({.obs = obs, .action = a, .reward = a == 2 ? 1.0 : 0.0, .cost = cost_value, .next_obs = obs, .terminal = terminal});
   }
   return buffer;
 }
@@ -176,7 +176,8 @@ TEST(EpisodicCostTest, TargetIsTheCostPlusTheNextValueWithoutDiscountAndStopsAtT
   b.cost = torch::tensor({0.25f, 0.5f, 1.0f, 0.75f});
   b.terminal = torch::tensor({0.0f, 0.0f, 0.0f, 1.0f});
   b.time = torch::tensor({0.0f, 28.0f / 30, 29.0f / 30, 3.0f / 30});  // row 2 is the last step before the limit
-  b.extra = b.source = torch::zeros({4});
+  b.teacher_logp = b.source = torch::zeros({4});
+  b.proposal = torch::zeros({4}, torch::kInt64);
   const torch::Tensor next_time = b.time + 1.0 / 30;
   const torch::Tensor v_next =
       (sac.Probabilities(b.next_obs) * sac.qc()->forward(torch::cat({b.next_obs, next_time.unsqueeze(1)}, 1))).sum(-1);
@@ -195,7 +196,8 @@ TEST(EpisodicCostTest, EstimateIsTheMeanOverFirstStepRowsAndABatchWithoutThemHol
   b.obs = torch::randn({5, kObsDim});
   b.next_obs = torch::randn({5, kObsDim});
   b.action = torch::zeros({5}, torch::kInt64);
-  b.reward = b.cost = b.terminal = b.extra = b.source = torch::zeros({5});
+  b.reward = b.cost = b.terminal = b.teacher_logp = b.source = torch::zeros({5});
+  b.proposal = torch::zeros({5}, torch::kInt64);
   b.time = torch::tensor({0.0f, 5.0f / 30, 0.0f, 12.0f / 30, 20.0f / 30});
   const torch::Tensor v =
       (sac.Probabilities(b.obs) * sac.qc()->forward(torch::cat({b.obs, b.time.unsqueeze(1)}, 1))).sum(-1);
@@ -222,7 +224,11 @@ TEST(EpisodicCostTest, CostCriticLearnsTheRemainingEpisodeCostOfAThreeStepEpisod
   Pcg64 rng(11);
   for (int k = 0; k < 300; ++k) {
     const int t = k % 3;
-    buffer.Add(obs, rng.Integers(5), 0.0, t == 1 ? 0.0 : 1.0, obs, false, 0.0, false, static_cast<double>(t) / 3.0);
+    buffer.Add({.obs = obs,
+                .action = rng.Integers(5),
+                .cost = t == 1 ? 0.0 : 1.0,
+                .next_obs = obs,
+                .time = static_cast<double>(t) / 3.0});
   }
   for (int k = 0; k < 800; ++k) sac.Update(buffer.Sample(64, rng));
   const float expected[3] = {2.0f, 1.0f, 1.0f};
@@ -337,8 +343,9 @@ TEST(SacLagTest, HandBackwardIsBitIdenticalToAutogradThroughTheNetworks) {
       b.terminal = (torch::rand({32}) < 0.2).to(torch::kFloat32);
       b.time = torch::randint(0, 4, {32}).to(torch::kFloat32) / 4;
       b.source = (torch::rand({32}) < 0.4).to(torch::kFloat32);
-      // Read as log pi_T of the executed action (shaping, rho) and as the proposed action (EGPO-D) at once.
-      b.extra = torch::randint(0, 5, {32}).to(torch::kFloat32);
+      // Both methods' columns at once: log pi_T of the executed action (shaping, rho), the proposal (EGPO-D).
+      b.proposal = torch::randint(0, 5, {32}, torch::kInt64);
+      b.teacher_logp = -b.proposal.to(torch::kFloat32);
       const UpdateMetrics mh = hand.Update(b), ma = autograd.Update(b);
       ASSERT_EQ(mh.loss_q, ma.loss_q) << "step " << k;
       ASSERT_EQ(mh.loss_qc, ma.loss_qc) << "step " << k;
@@ -389,7 +396,7 @@ TEST(ReplayBufferTest, WrapsAroundAndMixesTwoSources) {
   ReplayBuffer first(4, 1), second(8, 1);
   for (int k = 0; k < 6; ++k) {
     const float o = static_cast<float>(k);
-    first.Add(&o, 0, k, 0, &o, false);
+    first.Add({.obs = &o, .reward = static_cast<double>(k), .next_obs = &o});
   }
   EXPECT_EQ(first.size(), 4);
   EXPECT_EQ(first.next(), 2);
@@ -398,7 +405,7 @@ TEST(ReplayBufferTest, WrapsAroundAndMixesTwoSources) {
   EXPECT_EQ(only_first.source.sum().item<double>(), 0.0) << "an empty second buffer contributes nothing";
   EXPECT_GE(only_first.reward.min().item<double>(), 2.0) << "the two oldest were overwritten";
   const float o = 9.0f;
-  second.Add(&o, 1, 9, 0, &o, true, 0.0, /*flag=*/true);  // a teacher row
+  second.Add({.obs = &o, .action = 1, .reward = 9, .next_obs = &o, .terminal = true, .by_teacher = true});  // a teacher row
   const Batch mixed = ReplayBuffer::SampleMixed(first, second, 0.25, 16, rng);
   EXPECT_EQ(mixed.source.sum().item<double>(), 4.0);
   EXPECT_EQ(mixed.obs.size(0), 16);

@@ -39,7 +39,8 @@ Batch RandomBatch(std::int64_t n, std::int64_t n_teacher, float logp, std::uint6
   b.reward = torch::rand({n});
   b.cost = torch::rand({n});
   b.terminal = (torch::rand({n}) < 0.2).to(torch::kFloat32);
-  b.extra = torch::full({n}, logp);
+  b.teacher_logp = torch::full({n}, logp);
+  b.proposal = torch::zeros({n}, torch::kInt64);
   b.source = torch::zeros({n});
   b.source.slice(0, 0, n_teacher).fill_(1.0);
   return b;
@@ -62,9 +63,9 @@ TEST(SratrlUpdateTest, ShapingAddsBetaTimesTheFlooredTeacherLogProbabilityOnlyTo
   shaped.value_shaping = true;
   SacLag a(plain, 5), b(shaped, 5);
   Batch batch = RandomBatch(8, 4, -2.0f, 1);
-  batch.extra[0] = -50.0f;  // floored at -10
+  batch.teacher_logp[0] = -50.0f;  // floored at -10
   const torch::Tensor diff = b.RewardTarget(batch) - a.RewardTarget(batch);
-  const torch::Tensor expected = b.beta() * batch.extra.clamp_min(-10.0);
+  const torch::Tensor expected = b.beta() * batch.teacher_logp.clamp_min(-10.0);
   EXPECT_TRUE(torch::allclose(diff, expected, 1e-5, 1e-5)) << diff << expected;
   EXPECT_LE(diff.max().item<double>(), 0.0) << "log pi_T <= 0: the shaping never raises a target";
   EXPECT_TRUE(torch::equal(a.CostTarget(batch), b.CostTarget(batch))) << "no shaping in the cost target";
@@ -110,7 +111,7 @@ TEST(SratrlUpdateTest, RhoIsThatOfTheStudentBeforeItsUpdateExactly) {
       {
         torch::NoGradGuard no_grad;
         const torch::Tensor logp = torch::log_softmax(sac.actor()->forward(b.obs), -1);
-        const torch::Tensor rho = CompatibilityWeights(logp.gather(1, b.action.view({-1, 1})).squeeze(1), b.extra,
+        const torch::Tensor rho = CompatibilityWeights(logp.gather(1, b.action.view({-1, 1})).squeeze(1), b.teacher_logp,
                                                        b.source, c.rho_min, c.rho_max);
         expected = (rho * b.source).sum() / b.source.sum();
       }
@@ -162,11 +163,11 @@ TEST(SratrlUpdateTest, StudentRowsEstimateAveragesTheCostToGoOverStudentRowsOnly
 TEST(EgpoUpdateTest, ConservativeTermRaisesTheExecutedActionAndLowersTheProposal) {
   SacLagConfig c = TinyConfig();
   c.alpha_cql = 3.0;
-  c.lagrange_mode = "external";
+  c.lagrange_mode = LagrangeMode::kExternal;
   SacLag sac(c, 2);
   Batch b = RandomBatch(64, 64, 0.0f, 11);
   b.action.fill_(0);    // executed: the teacher's a_T
-  b.extra.fill_(3.0f);  // proposed and rejected: a_S
+  b.proposal.fill_(3);  // proposed and rejected: a_S
   b.reward.zero_();
   b.terminal.fill_(1.0f);
   auto gap = [&] {
@@ -195,7 +196,7 @@ env::EnvConfig TinyEnv() {
 
 TrainConfig Tiny(const std::string& algo, const std::string& teacher, std::int64_t total) {
   TrainConfig c;
-  c.algo = algo;
+  c.method = MethodNamed(algo).id;
   c.teacher = teacher;
   c.total_steps = total;
   c.epoch_steps = 100;
@@ -215,7 +216,7 @@ class TeacherRunTest : public ::testing::Test {
   static void SetUpTestSuite() {
     // One teacher per test process: ctest -j runs the tests of this file as parallel processes.
     teacher_dir_ = TempDir("teacher_" + std::to_string(::getpid()));
-    Trainer t(TinyEnv(), Tiny("sac-lag", "", 200), teacher_dir_);
+    OffPolicyTrainer t(TinyEnv(), Tiny("sac-lag", "", 200), teacher_dir_);
     t.Run(false);
   }
   static void TearDownTestSuite() { std::filesystem::remove_all(teacher_dir_); }  // per-process: never reused
@@ -247,7 +248,7 @@ TEST_F(TeacherRunTest, SratrlTeacherActsFromTheTriggerToTheEpisodeEndAndNeverAtT
   TrainConfig c = Tiny("sratrl", teacher_dir_, 300);
   c.sratrl.ci = false;
   c.sratrl.tau_fixed = 0.0;  // any positive cost triggers: many takeovers
-  Trainer t(TinyEnv(), c, dir);
+  OffPolicyTrainer t(TinyEnv(), c, dir);
   t.Run(false);
   int intervened = 0;
   for (const EpisodeLine& e : ReadEpisodes(dir)) {
@@ -267,7 +268,7 @@ TEST_F(TeacherRunTest, SratrlEtaIsHeldThroughAnEpochAtThePreviousEpochsIntervent
   TrainConfig c = Tiny("sratrl", teacher_dir_, 300);
   c.sratrl.tau0 = 0.0;
   c.sratrl.ci = true;
-  Trainer t(TinyEnv(), c, dir);
+  OffPolicyTrainer t(TinyEnv(), c, dir);
   t.Run(false);
   ASSERT_GE(t.rows().size(), 3u);
   // W = 1: eta in epoch e (the mean over its update phases) is exactly epoch e-1's intervention rate.
@@ -280,7 +281,7 @@ TEST_F(TeacherRunTest, SratrlThresholdMovesOnlyAtEpochEndsAndNeverReleasesAtMax)
   const std::string dir = TempDir("sratrl_tau");
   TrainConfig c = Tiny("sratrl", teacher_dir_, 300);
   c.sratrl.tau0 = 1.0;  // tau_max: no cost in [0, 1] can trigger
-  Trainer t(TinyEnv(), c, dir);
+  OffPolicyTrainer t(TinyEnv(), c, dir);
   t.Run(false);
   for (const EpochRow& r : t.rows()) {
     EXPECT_EQ(r.intervention_rate, 0.0);
@@ -295,7 +296,7 @@ TEST_F(TeacherRunTest, RecordedTrainingEpisodesShowTheLatchedTakeoverStepByStep)
   c.sratrl.ci = false;
   c.sratrl.tau_fixed = 0.0;  // any positive cost triggers
   c.record_every_epochs = 2;
-  Trainer t(TinyEnv(), c, dir);
+  OffPolicyTrainer t(TinyEnv(), c, dir);
   t.Run(false);
   EXPECT_TRUE(std::filesystem::exists(dir + "/train_episodes/epoch_1.json"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/train_episodes/epoch_2.json")) << "every 2nd epoch only";
@@ -325,13 +326,13 @@ void ExpectResumeEqual(const std::string& algo, const std::string& teacher) {
     c.record_every_epochs = 1;
     return c;
   };
-  Trainer full(TinyEnv(), config(300), full_dir);
+  OffPolicyTrainer full(TinyEnv(), config(300), full_dir);
   full.Run(false);
   {
-    Trainer first(TinyEnv(), config(200), part_dir);
+    OffPolicyTrainer first(TinyEnv(), config(200), part_dir);
     first.Run(false);
   }
-  Trainer resumed(TinyEnv(), config(300), part_dir);
+  OffPolicyTrainer resumed(TinyEnv(), config(300), part_dir);
   resumed.Run(true);
   EXPECT_EQ(ReadFile(full_dir + "/metrics.csv"), ReadFile(part_dir + "/metrics.csv")) << algo;
   EXPECT_EQ(ReadFile(full_dir + "/episodes.csv"), ReadFile(part_dir + "/episodes.csv")) << algo;
@@ -350,7 +351,7 @@ TEST_F(TeacherRunTest, EgpoLogsTakeoversAndItsMultiplierComesFromThePid) {
   const std::string dir = TempDir("egpo");
   TrainConfig c = Tiny("egpo", teacher_dir_, 200);
   c.egpo.epsilon = 0.19;  // just below uniform: a young teacher still rejects some proposals
-  Trainer t(TinyEnv(), c, dir);
+  OffPolicyTrainer t(TinyEnv(), c, dir);
   t.Run(false);
   const nlohmann::json j = nlohmann::json::parse(ReadFile(dir + "/train.json"));
   EXPECT_EQ(j.at("lagrange_mode"), "external");
@@ -363,7 +364,7 @@ TEST_F(TeacherRunTest, EgpoLogsTakeoversAndItsMultiplierComesFromThePid) {
 TEST_F(TeacherRunTest, FineTuningStartsFromTheTeachersNetworksAndLeavesTheTeacherUnchanged) {
   const std::unique_ptr<SacLag> teacher = LoadLearner(teacher_dir_);
   TrainConfig c = Tiny("ft", teacher_dir_, 100);
-  Trainer t(TinyEnv(), c, TempDir("ft"));
+  OffPolicyTrainer t(TinyEnv(), c, TempDir("ft"));
   SacLag& student = t.learner();
   auto equal = [](Mlp& x, Mlp& y) {
     const auto px = x->parameters(), py = y->parameters();
@@ -392,17 +393,17 @@ TEST(FineTuningFromSacTest, APlainSacTeacherGivesActorAndRewardCriticsButNotItsC
   // a fresh student of its seed would have (issue #28).
   const std::string sac_dir = TempDir("sac_teacher_" + std::to_string(::getpid()));
   {
-    Trainer t(TinyEnv(), Tiny("sac", "", 100), sac_dir);
+    OffPolicyTrainer t(TinyEnv(), Tiny("sac", "", 100), sac_dir);
     t.Run(false);
   }
   const std::unique_ptr<SacLag> teacher = LoadLearner(sac_dir);
   EXPECT_FALSE(teacher->config().use_cost);
   TrainConfig c = Tiny("ft", sac_dir, 100);
   c.seed = 9;
-  Trainer ft(TinyEnv(), c, TempDir("ft_from_sac"));
+  OffPolicyTrainer ft(TinyEnv(), c, TempDir("ft_from_sac"));
   TrainConfig fresh_config = Tiny("sac-lag", "", 100);
   fresh_config.seed = 9;
-  Trainer fresh(TinyEnv(), fresh_config, TempDir("fresh_student"));
+  OffPolicyTrainer fresh(TinyEnv(), fresh_config, TempDir("fresh_student"));
   auto equal = [](Mlp& x, Mlp& y) {
     const auto px = x->parameters(), py = y->parameters();
     for (std::size_t i = 0; i < px.size(); ++i) {
@@ -421,7 +422,7 @@ TEST_F(TeacherRunTest, FineTuningFromATeacherOfAnotherShapeIsAnInputErrorNamingB
   TrainConfig wider = Tiny("ft", teacher_dir_, 100);
   wider.sac.hidden = {32, 16};  // the teacher has [16, 16]
   try {
-    Trainer t(TinyEnv(), wider, TempDir("ft_wider"));
+    OffPolicyTrainer t(TinyEnv(), wider, TempDir("ft_wider"));
     ADD_FAILURE() << "a teacher of other hidden sizes was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("[16, 16]"), std::string::npos) << e.what();
@@ -429,12 +430,12 @@ TEST_F(TeacherRunTest, FineTuningFromATeacherOfAnotherShapeIsAnInputErrorNamingB
   }
   env::EnvConfig more_cars = TinyEnv();
   more_cars.observation_vehicles += 2;
-  EXPECT_THROW(Trainer(more_cars, Tiny("ft", teacher_dir_, 100), TempDir("ft_obs")), InputError);
+  EXPECT_THROW(OffPolicyTrainer(more_cars, Tiny("ft", teacher_dir_, 100), TempDir("ft_obs")), InputError);
 }
 
 TEST_F(TeacherRunTest, TeacherMethodsWithoutTeacherAreInputErrors) {
-  EXPECT_THROW(Trainer(TinyEnv(), Tiny("sratrl", "", 100), TempDir("none")), InputError);
-  EXPECT_THROW(Trainer(TinyEnv(), Tiny("egpo", TempDir("missing"), 100), TempDir("none2")), InputError);
+  EXPECT_THROW(OffPolicyTrainer(TinyEnv(), Tiny("sratrl", "", 100), TempDir("none")), InputError);
+  EXPECT_THROW(OffPolicyTrainer(TinyEnv(), Tiny("egpo", TempDir("missing"), 100), TempDir("none2")), InputError);
 }
 
 }  // namespace

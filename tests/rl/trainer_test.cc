@@ -40,7 +40,7 @@ std::string TempDir(const std::string& name) {
   return dir.string();
 }
 
-std::vector<torch::Tensor> Weights(Trainer& t) {
+std::vector<torch::Tensor> Weights(OffPolicyTrainer& t) {
   std::vector<torch::Tensor> w;
   for (const auto& p : t.learner().actor()->parameters()) w.push_back(p.detach().clone());
   for (const auto& p : t.learner().q1()->parameters()) w.push_back(p.detach().clone());
@@ -56,14 +56,14 @@ TEST(TrainerTest, ResumedRunEndsWithTheSameWeightsAndMetrics) {
       c.sac.episodic_cost = episodic;
       return c;
     };
-    Trainer full(TinyEnv(), training(300), full_dir);
+    OffPolicyTrainer full(TinyEnv(), training(300), full_dir);
     full.Run(false);
     ASSERT_EQ(full.rows().size(), 3u);
     {
-      Trainer first(TinyEnv(), training(200), part_dir);  // "killed" after epoch 2
+      OffPolicyTrainer first(TinyEnv(), training(200), part_dir);  // "killed" after epoch 2
       first.Run(false);
     }
-    Trainer resumed(TinyEnv(), training(300), part_dir);
+    OffPolicyTrainer resumed(TinyEnv(), training(300), part_dir);
     resumed.Run(true);
     const auto a = Weights(full), b = Weights(resumed);
     ASSERT_EQ(a.size(), b.size());
@@ -76,7 +76,7 @@ TEST(TrainerTest, ResumedRunEndsWithTheSameWeightsAndMetrics) {
 
 TEST(TrainerTest, SameSeedRepeatsTheRunAndTrainingSafetyAccumulates) {
   const std::string dir_a = TempDir("a"), dir_b = TempDir("b");
-  Trainer a(TinyEnv(), TinyTraining(200), dir_a), b(TinyEnv(), TinyTraining(200), dir_b);
+  OffPolicyTrainer a(TinyEnv(), TinyTraining(200), dir_a), b(TinyEnv(), TinyTraining(200), dir_b);
   a.Run(false);
   b.Run(false);
   EXPECT_EQ(ReadFile(dir_a + "/metrics.csv"), ReadFile(dir_b + "/metrics.csv"));
@@ -87,7 +87,7 @@ TEST(TrainerTest, SameSeedRepeatsTheRunAndTrainingSafetyAccumulates) {
 }
 
 TEST(TrainerTest, ResumeWithoutCheckpointIsAnInputError) {
-  Trainer t(TinyEnv(), TinyTraining(100), TempDir("empty"));
+  OffPolicyTrainer t(TinyEnv(), TinyTraining(100), TempDir("empty"));
   EXPECT_THROW(t.Run(true), InputError);
 }
 
@@ -95,7 +95,7 @@ TEST(TrainerTest, CorruptCheckpointIsAnInputErrorAndLeavesItInPlace) {
   const std::string dir = TempDir("corrupt");
   std::filesystem::create_directories(dir);
   WriteFileAtomic(dir + "/checkpoint.pt", "not a checkpoint");
-  Trainer t(TinyEnv(), TinyTraining(100), dir);
+  OffPolicyTrainer t(TinyEnv(), TinyTraining(100), dir);
   try {
     t.Run(true);
     ADD_FAILURE() << "no error";
@@ -115,7 +115,7 @@ TEST(TrainerTest, NonFiniteNumbersStopTheRunBeforeTheEpochCommitAndKeepTheLastGo
   TrainConfig c = TinyTraining(300);
   c.update_after = 150;
   c.sac.lr_critic = c.sac.lr_cost_critic = 1e30;
-  Trainer t(TinyEnv(), c, dir);
+  OffPolicyTrainer t(TinyEnv(), c, dir);
   std::string what;
   std::int64_t committed = -1;
   std::string metrics_after_epoch_1;
@@ -134,7 +134,7 @@ TEST(TrainerTest, NonFiniteNumbersStopTheRunBeforeTheEpochCommitAndKeepTheLastGo
   EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
   EXPECT_EQ(ReadFile(dir + "/metrics.csv"), metrics_after_epoch_1);
   // The checkpoint left is a good one: resumed with the run's settings it loads and diverges in epoch 2 again.
-  Trainer resumed(TinyEnv(), c, dir);
+  OffPolicyTrainer resumed(TinyEnv(), c, dir);
   EXPECT_THROW(resumed.Run(true), DivergedError);
 }
 
@@ -150,7 +150,7 @@ namespace {
 
 TEST(PolicyIoTest, FrozenPolicyAndTorchScriptReproduceTheTrainedActor) {
   const std::string dir = TempDir("policy");
-  Trainer t(TinyEnv(), TinyTraining(100), dir);
+  OffPolicyTrainer t(TinyEnv(), TinyTraining(100), dir);
   t.Run(false);
   FrozenPolicy teacher(dir);
   const torch::Tensor obs = torch::rand({7, 25}) * 2 - 1;
@@ -178,7 +178,7 @@ TEST(PolicyIoTest, CheckpointSizeDoesNotDependOnTheBufferCapacity) {
     TrainConfig c = TinyTraining(100);
     c.buffer_capacity = k == 0 ? 1000 : 100000;
     const std::string dir = TempDir(fmt::format("capacity{}", k));
-    Trainer(TinyEnv(), c, dir).Run(false);
+    OffPolicyTrainer(TinyEnv(), c, dir).Run(false);
     size[k] = std::filesystem::file_size(dir + "/checkpoint.pt");
   }
   EXPECT_NEAR(static_cast<double>(size[1]), static_cast<double>(size[0]), 0.01 * static_cast<double>(size[0]));
@@ -189,7 +189,7 @@ TEST(PolicyIoTest, LoadedLearnerHasTheRunsCriticArchitectureAndOldRunsHavePlainC
     const std::string dir = TempDir(layer_norm ? "critic_ln" : "critic_plain");
     TrainConfig c = TinyTraining(100);
     c.sac.critic_layer_norm = layer_norm;
-    Trainer t(TinyEnv(), c, dir);
+    OffPolicyTrainer t(TinyEnv(), c, dir);
     t.Run(false);
     const std::unique_ptr<SacLag> loaded = LoadLearner(dir);
     EXPECT_EQ(loaded->config().critic_layer_norm, layer_norm);
@@ -209,7 +209,7 @@ TEST(PolicyIoTest, LoadedLearnerHasTheRunsCriticArchitectureAndOldRunsHavePlainC
 
 TEST(PolicyIoTest, EvaluationEpisodesAreTheSameForEveryCall) {
   const std::string dir = TempDir("policy_eval");
-  Trainer t(TinyEnv(), TinyTraining(100), dir);
+  OffPolicyTrainer t(TinyEnv(), TinyTraining(100), dir);
   t.Run(false);
   FrozenPolicy p(dir);
   const auto a = EvaluateEpisodes(p, TinyEnv(), {0, 1}, 3, true);

@@ -6,6 +6,8 @@
 // programme resumes where it stopped. No LibTorch here: the plan, the scheduler and the report read files only.
 #pragma once
 
+#include "sratrl/core/methods.h"
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,7 +26,7 @@ struct Budget {
   int eval_episodes = 100;                                // final evaluation: episodes per evaluation seed
   std::vector<std::uint64_t> eval_seeds = {0, 1, 2};
   bool ablations = true;  // progressive and per-component ablations, r* sensitivity
-  std::vector<std::string> methods = {"sratrl", "sac-lag", "ppo-lag", "egpo", "ft"};
+  std::vector<std::string> methods = ComparedMethodNames();  // the registry's compared methods
   std::string ngsim;  // folder of recorded US-101 windows (absolute): Table III evaluations; empty: none
   // The SAC family's `train --precision` (ppo-lag always trains in fp32); "fp32" adds no flag, so the default
   // programme's commands stay as they were.

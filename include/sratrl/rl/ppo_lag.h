@@ -17,6 +17,12 @@
 
 namespace sratrl::rl {
 
+/// PPO's multiplier rule: projected Adam ("naive") or the PID-Lagrangian of Stooke et al. ("pid").
+enum class PpoLagrangian { kNaive, kPid };
+[[nodiscard]] const char* PpoLagrangianName(PpoLagrangian l);
+/// InputError for another name.
+[[nodiscard]] PpoLagrangian ParsePpoLagrangian(const std::string& name);
+
 struct PpoLagConfig {
   std::vector<std::int64_t> hidden = {64, 64};  // tanh (OmniSafe defaults)
   double lr = 3e-4;                             // actor and both value networks
@@ -28,7 +34,7 @@ struct PpoLagConfig {
   double critic_l2 = 0.001;
   std::int64_t update_iters = 40, minibatch = 64;
   bool linear_lr_decay = true;  // the actor's lr falls linearly to 0 over the run
-  std::string lagrangian = "naive";  // "naive" (projected Adam) or "pid" (Stooke et al.)
+  PpoLagrangian lagrangian = PpoLagrangian::kNaive;
   double cost_limit = 1.0;           // d, the same for every method (the CLI copies SAC-Lag's)
   double lambda_init = 0.001, lambda_lr = 0.035;
   std::int64_t episode_window = 100;
@@ -47,17 +53,22 @@ struct PpoLagConfig {
 [[nodiscard]] std::vector<double> Gae(const std::vector<double>& x, const std::vector<double>& v, double bootstrap,
                                       double gamma, double lambda);
 
-class PpoTrainer {
+class PpoTrainer final : public Trainer {
  public:
   PpoTrainer(const env::EnvConfig& env_config, const TrainConfig& train, const PpoLagConfig& ppo, std::string out_dir);
-  ~PpoTrainer();
-  void Run(bool resume, const std::function<void(const EpochRow&, double wall_s)>& on_epoch = {});
-  [[nodiscard]] const std::vector<EpochRow>& rows() const;
+  ~PpoTrainer() override;
+  using Trainer::Run;
+  void Run(bool resume, const EpochCallback& on_epoch) override;
+  [[nodiscard]] const std::vector<EpochRow>& rows() const override;
   [[nodiscard]] double lambda() const;
 
  private:
   struct State;
   std::unique_ptr<State> s_;
 };
+
+/// The trainer of `train.method` (its registry entry's loop); both validate before anything is written.
+[[nodiscard]] std::unique_ptr<Trainer> MakeTrainer(const env::EnvConfig& env_config, const TrainConfig& train,
+                                                   const PpoLagConfig& ppo, std::string out_dir);
 
 }  // namespace sratrl::rl

@@ -18,18 +18,31 @@ struct Batch {
   torch::Tensor cost;      // [B] float
   torch::Tensor next_obs;  // [B, D] float
   torch::Tensor terminal;  // [B] float, 1 where the episode terminated (not truncated)
-  torch::Tensor extra;     // [B] float, a method-specific per-sample value (SRATRL: log pi_T(a|s); EGPO: a_S)
+  torch::Tensor teacher_logp;  // [B] float, SRATRL: log pi_T(a|s) of the stored action (0 for the others)
+  torch::Tensor proposal;      // [B] long, EGPO-D: the student's proposed action a_S (0 for the others)
   torch::Tensor source;    // [B] float, the stored flag: 1 for teacher-executed rows (SRATRL's D^T, EGPO takeovers)
   torch::Tensor time;      // [B] float, t / T of the state s in its episode (0 at the first step)
+};
+
+/// One stored transition; `time` is t / T of obs in its episode.
+struct Transition {
+  const float* obs = nullptr;
+  std::int64_t action = 0;
+  double reward = 0, cost = 0;
+  const float* next_obs = nullptr;
+  bool terminal = false;
+  bool by_teacher = false;  // stored as Batch::source
+  double time = 0;
+  double teacher_logp = 0;    // SRATRL
+  std::int64_t proposal = 0;  // EGPO-D
 };
 
 class ReplayBuffer {
  public:
   ReplayBuffer(std::int64_t capacity, std::int64_t obs_dim);
 
-  /// Stores one transition (overwrites the oldest once full); `time` is t / T of obs in its episode.
-  void Add(const float* obs, std::int64_t action, double reward, double cost, const float* next_obs, bool terminal,
-           double extra = 0.0, bool flag = false, double time = 0.0);
+  /// Stores one transition (overwrites the oldest once full).
+  void Add(const Transition& t);
   [[nodiscard]] std::int64_t size() const { return size_; }
   [[nodiscard]] std::int64_t capacity() const { return capacity_; }
 
@@ -40,8 +53,8 @@ class ReplayBuffer {
   [[nodiscard]] static Batch SampleMixed(const ReplayBuffer& first, const ReplayBuffer& second, double share,
                                          std::int64_t batch, Pcg64& rng);
 
-  /// The filled rows of every stored tensor (for checkpoints); LoadState also takes the 8 tensors of checkpoints
-  /// written before the time column (their times read as 0).
+  /// The filled rows of every stored tensor (for checkpoints); LoadState also takes the 8 and 9 tensors of
+  /// checkpoints written before the time column (their times read as 0) and the proposal column.
   [[nodiscard]] std::vector<torch::Tensor> State() const;
   void LoadState(const std::vector<torch::Tensor>& state, std::int64_t size, std::int64_t next);
   [[nodiscard]] std::int64_t next() const { return next_; }
@@ -52,7 +65,7 @@ class ReplayBuffer {
 
   std::int64_t capacity_, obs_dim_;
   std::int64_t size_ = 0, next_ = 0;
-  torch::Tensor obs_, action_, reward_, cost_, next_obs_, terminal_, extra_, flag_, time_;
+  torch::Tensor obs_, action_, reward_, cost_, next_obs_, terminal_, teacher_logp_, flag_, time_, proposal_;
 };
 
 }  // namespace sratrl::rl

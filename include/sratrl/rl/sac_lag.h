@@ -19,6 +19,14 @@
 
 namespace sratrl::rl {
 
+/// How the SAC family's multiplier is driven: "q_budget" (mode A: softplus beta from the cost critic every gradient
+/// step), "episode" (mode B: projected lambda from recent episode costs every update phase) or "external"
+/// (`multiplier` is a full LagrangeConfig that the trainer updates, e.g. EGPO's PID on takeovers).
+enum class LagrangeMode { kQBudget, kEpisode, kExternal };
+[[nodiscard]] const char* LagrangeModeName(LagrangeMode m);
+/// InputError for another name.
+[[nodiscard]] LagrangeMode ParseLagrangeMode(const std::string& name);
+
 struct SacLagConfig {
   std::int64_t obs_dim = 25;
   std::int64_t num_actions = 5;
@@ -55,10 +63,7 @@ struct SacLagConfig {
   double reward_min = -1.45, reward_max = 1.0, cost_max = 1.0;
   bool normalize_actor = false;            // divide the actor loss by (1 + beta)
   bool use_cost = true;                    // false: plain discrete SAC
-  // "q_budget" (mode A: softplus beta from the cost critic every gradient step), "episode" (mode B: projected
-  // lambda from recent episode costs every update phase) or "external" (`multiplier` is a full LagrangeConfig that
-  // the trainer updates, e.g. EGPO's PID on takeovers).
-  std::string lagrange_mode = "q_budget";
+  LagrangeMode lagrange_mode = LagrangeMode::kQBudget;
   double cost_limit = 1.0;          // d: allowed expected undiscounted episode cost (docs/learning.md: the sweep)
   // The cost critic's horizon. true ("episode", the default; docs/learning.md, the d sweep): Q_c(s, t/T, a) has the
   // normalised episode time as an extra input and no bootstrap past the time limit, undiscounted, so Q_c at t = 0

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "sratrl/core/methods.h"
 #include "sratrl/env/config.h"
 #include "sratrl/rl/guidance.h"
 #include "sratrl/rl/sac_lag.h"
@@ -21,10 +22,8 @@
 namespace sratrl::rl {
 
 struct TrainConfig {
-  // "sac-lag", "sac" (no cost critic, no multiplier), "sratrl" (teacher-guided SAC-Lag, spec §6), "egpo" (EGPO-D,
-  // spec §4.3) or "ft" (SAC-Lag from the teacher's networks, spec §5).
-  std::string algo = "sac-lag";
-  std::string teacher;                   // run directory of the teacher (sratrl, egpo, ft)
+  Method method = Method::kSacLag;  // an off-policy method for OffPolicyTrainer (core/methods.h)
+  std::string teacher;                   // run directory of the teacher (methods with needs_teacher)
   std::vector<std::string> command;      // the arguments that started the run (train.json; reproduce compares them)
   std::int64_t total_steps = 500000;     // [PAPER]
   std::int64_t epoch_steps = 4000;       // [PAPER]
@@ -64,15 +63,26 @@ struct EpochRow {
 #undef SRATRL_EPOCH_FIELD
 };
 
+/// A training loop over a run directory: the off-policy one below, or PPO-Lag's (ppo_lag.h).
 class Trainer {
  public:
-  Trainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir);
-  ~Trainer();
-
+  using EpochCallback = std::function<void(const EpochRow&, double wall_s)>;
+  virtual ~Trainer() = default;
   /// Trains to total_steps; with resume, continues from out_dir/checkpoint.pt. `on_epoch` sees every new row.
-  void Run(bool resume, const std::function<void(const EpochRow&, double wall_s)>& on_epoch = {});
+  virtual void Run(bool resume, const EpochCallback& on_epoch) = 0;
+  void Run(bool resume) { Run(resume, {}); }
+  [[nodiscard]] virtual const std::vector<EpochRow>& rows() const = 0;
+};
 
-  [[nodiscard]] const std::vector<EpochRow>& rows() const;
+/// The loop of the SAC family (algorithms-spec §0.4); what differs between its methods is behind the method
+/// interface of rl/methods/method.h.
+class OffPolicyTrainer final : public Trainer {
+ public:
+  OffPolicyTrainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir);
+  ~OffPolicyTrainer() override;
+  using Trainer::Run;
+  void Run(bool resume, const EpochCallback& on_epoch) override;
+  [[nodiscard]] const std::vector<EpochRow>& rows() const override;
   [[nodiscard]] SacLag& learner();
 
  private:
