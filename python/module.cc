@@ -122,9 +122,13 @@ int ActionOf(const py::handle& a) {
 }
 
 /// Names of the reward terms in StepInfo::term for a reward kind (highway-env's names for highway).
-std::vector<std::string> TermNames(const std::string& reward) {
-  if (reward == "highway") return {"collision_reward", "right_lane_reward", "high_speed_reward", "on_road_reward"};
-  if (reward == "lanechange") return {"safety", "efficiency", "goal"};
+std::vector<std::string> TermNames(sratrl::env::RewardKind reward) {
+  using enum sratrl::env::RewardKind;
+  switch (reward) {
+    case kHighway: return {"collision_reward", "right_lane_reward", "high_speed_reward", "on_road_reward"};
+    case kLaneChange: return {"safety", "efficiency", "goal"};
+    case kIntrinsic: break;
+  }
   return {"displacement"};
 }
 
@@ -154,7 +158,7 @@ class PyEnv {
                           "time", "step"}) {
       keys_.emplace_back(k);
     }
-    for (const auto& t : TermNames(c.reward)) term_keys_.emplace_back(t);
+    for (const auto& t : TermNames(c.reward_kind())) term_keys_.emplace_back(t);
   }
 
   py::tuple Reset(const py::object& seed) {

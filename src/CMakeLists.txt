@@ -49,7 +49,7 @@ target_compile_options(sratrl_experiments PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-
 if(SRATRL_WITH_TORCH)
   add_library(sratrl_rl rl/networks.cc rl/flat_params.cc rl/replay_buffer.cc rl/sac_lag.cc rl/guidance.cc rl/trainer.cc rl/ppo_lag.cc
     rl/policy_io.cc rl/lagrange.cc rl/archive_check.cc rl/bound.cc
-    rl/methods/method.cc rl/methods/registry.cc rl/methods/sac_lag_method.cc rl/methods/sratrl_method.cc
+    rl/checkpoint_io.cc rl/run_files.cc rl/methods/method.cc rl/methods/registry.cc rl/methods/sac_lag_method.cc rl/methods/sratrl_method.cc
     rl/methods/egpo_method.cc rl/methods/ft_method.cc)
   add_library(sratrl::rl ALIAS sratrl_rl)
   target_link_libraries(sratrl_rl PUBLIC sratrl_env torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::MINIZIP ZLIB::ZLIB)

@@ -74,7 +74,7 @@ Measure RunBatched(const env::EnvConfig& c, int envs, int threads, double second
 int Run(const BenchSimOptions& o) {
   env::EnvConfig c = o.env.Resolve();
   if (o.vehicles >= 0) {
-    if (c.traffic != "highway-env") throw InputError("--vehicles applies to highway-env traffic only");
+    if (c.traffic_kind() != env::TrafficKind::kHighwayEnv) throw InputError("--vehicles applies to highway-env traffic only");
     c.vehicles_count = o.vehicles;
   }
   if (o.sim_hz > 0) c.simulation_frequency = o.sim_hz;

@@ -160,7 +160,7 @@ int RunEval(const EvalOptions& o) {
     trained = std::make_unique<rl::FrozenPolicy>(o.run);
     if (o.scenario.empty()) env = trained->info().env;
   }
-  if (!o.density.empty()) env::ApplyOverride(&env, "density=" + o.density);
+  if (!o.density.empty()) env::ApplyDensityPreset(&env, o.density);
   for (const std::string& kv : o.overrides) env::ApplyOverride(&env, kv);
   env::Validate(env);
   if (!o.ngsim.empty()) {

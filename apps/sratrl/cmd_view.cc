@@ -38,7 +38,7 @@ nlohmann::json ViewerEpisode(const env::RecordedEpisode& ep, const std::string& 
   return {{"label", label},
           {"lanes", c.lanes},
           {"lane_width", c.lane_width},
-          {"goal_lane", c.reward == "lanechange" ? c.goal_lane_index() : -1},
+          {"goal_lane", c.has_goal_lane() ? c.goal_lane_index() : -1},
           {"t_safe", c.t_safe},
           {"length", body.length},
           {"width", body.width},

@@ -40,7 +40,7 @@ env::EnvConfig EnvOptions::Resolve() const {
                                    scenario));
     }
   }
-  if (!density.empty()) env::ApplyOverride(&c, "density=" + density);
+  if (!density.empty()) env::ApplyDensityPreset(&c, density);
   for (const auto& kv : overrides) env::ApplyOverride(&c, kv);
   env::Validate(c);
   return c;

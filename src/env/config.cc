@@ -266,7 +266,16 @@ void RelabelDensity(EnvConfig* c) {
 void ApplyDensityPreset(EnvConfig* c, const std::string& name) {
   if (name != "custom") {
     const DensityPreset* p = FindDensityPreset(c->scenario, name);
-    if (p == nullptr) throw InputError("unknown density '" + name + "' (expected low, medium, high or custom)");
+    if (p == nullptr) {
+      std::string names;
+      for (const DensityPreset& d : ScenarioDensityPresets(c->scenario)) names += d.name + ", ";
+      if (names.empty()) {
+        throw InputError(fmt::format("density '{}': scenario '{}' has no density presets (its traffic is '{}'; the "
+                                     "presets set the spacing of density traffic)",
+                                     name, c->scenario, c->traffic));
+      }
+      throw InputError(fmt::format("unknown density '{}' (expected {}or custom)", name, names));
+    }
     c->spacing_ds = p->spacing_ds;
     c->spacing_zeta = p->spacing_zeta;
   }
@@ -374,14 +383,27 @@ void Validate(const EnvConfig& c) {
       throw InputError(fmt::format("target_speeds [{}] must be ascending and evenly spaced", fmt::join(ts, ", ")));
     }
   }
-  if (c.density != "custom" && c.traffic != "density") {
+  if (c.density != "custom" && c.traffic_kind() != TrafficKind::kDensity) {
     throw InputError(fmt::format("density '{}' does nothing here: its presets set the spacing of traffic = \"density\", "
                                  "and this config's traffic is \"{}\"", c.density, c.traffic));
   }
-  if (c.traffic == "density" && c.initial_lane >= 0 && c.reward == "lanechange" &&
+  if (c.traffic_kind() == TrafficKind::kDensity && c.initial_lane >= 0 && c.has_goal_lane() &&
       c.initial_lane == c.goal_lane_index()) {
     throw InputError("initial_lane must differ from the goal lane in the lane-change task");
   }
+}
+
+RewardKind EnvConfig::reward_kind() const {
+  if (reward == "highway") return RewardKind::kHighway;
+  if (reward == "lanechange") return RewardKind::kLaneChange;
+  if (reward == "intrinsic") return RewardKind::kIntrinsic;
+  throw InputError("reward: unknown value '" + reward + "' (highway, lanechange or intrinsic)");
+}
+
+TrafficKind EnvConfig::traffic_kind() const {
+  if (traffic == "highway-env") return TrafficKind::kHighwayEnv;
+  if (traffic == "density") return TrafficKind::kDensity;
+  throw InputError("traffic: unknown value '" + traffic + "' (highway-env or density)");
 }
 
 }  // namespace sratrl::env

@@ -36,6 +36,8 @@ HighwayEnv::HighwayEnv(const EnvConfig& config, std::uint64_t seed)
     : config_(config), params_(MakeSimParams(config)), world_(params_), rng_(seed) {
   Validate(config_);
   cost_rule_ = {config_.cost_neighbours == "front-rear", config_.cost_gap == "centre", config_.cost_combine == "sum"};
+  reward_kind_ = config_.reward_kind();
+  traffic_kind_ = config_.traffic_kind();
   frames_ = config_.frames_per_step();
   // highway-env normalises y by DEFAULT_WIDTH (4 m) * lanes; with other widths we scale by the real width.
   obs_y_range_ = config_.lane_width * config_.lanes;
@@ -59,7 +61,7 @@ StepInfo HighwayEnv::Reset(std::optional<std::uint64_t> seed, float* obs) {
     vehicles = ReplayStart();
     mode_.assign(vehicles.size(), 0);
     replay_stats_ = {};
-  } else if (config_.traffic == "highway-env") {
+  } else if (traffic_kind_ == TrafficKind::kHighwayEnv) {
     sim::HighwayEnvSpawn s;
     s.vehicles_count = config_.vehicles_count;
     s.vehicles_density = config_.vehicles_density;
@@ -76,7 +78,7 @@ StepInfo HighwayEnv::Reset(std::optional<std::uint64_t> seed, float* obs) {
     s.speed_min = config_.traffic_speed_min;
     s.speed_max = config_.traffic_speed_max;
     s.ego_lane = config_.initial_lane;
-    s.avoid_lane = config_.reward == "lanechange" ? config_.goal_lane_index() : -1;
+    s.avoid_lane = reward_kind_ == RewardKind::kLaneChange ? config_.goal_lane_index() : -1;
     vehicles = sim::SpawnDensity(params_, s, rng_);
     for (auto& v : vehicles) v.check_collisions = config_.other_collisions || &v == &vehicles.front();
   }
@@ -168,7 +170,7 @@ StepInfo HighwayEnv::MakeInfo(double* reward) const {
   info.target_lane = t.target_lane[0];
   info.on_goal_lane = t.lane[0] == config_.goal_lane_index();
   info.cost = CurrentCost();
-  if (config_.reward == "highway") {
+  if (reward_kind_ == RewardKind::kHighway) {
     const HighwayRewardWeights w{config_.collision_reward, config_.right_lane_reward, config_.high_speed_reward,
                                  config_.reward_speed_min, config_.reward_speed_max,  config_.normalize_reward};
     const HighwayRewardTerms terms = HighwayTerms(w, info.crashed, t.target_lane[0], config_.lanes,
@@ -178,7 +180,7 @@ StepInfo HighwayEnv::MakeInfo(double* reward) const {
     info.term[2] = terms.high_speed;
     info.term[3] = terms.on_road;
     *reward = HighwayReward(w, terms);
-  } else if (config_.reward == "lanechange") {
+  } else if (reward_kind_ == RewardKind::kLaneChange) {
     const LaneChangeTerms terms = LaneChangeRewardTerms(info.crashed, t.speed[0], config_.v_min, config_.v_max,
                                                         t.lane[0], config_.goal_lane_index(), config_.lanes);
     info.term[0] = terms.safety;
@@ -196,7 +198,7 @@ StepInfo HighwayEnv::MakeInfo(double* reward) const {
 }
 
 std::pair<double, double> HighwayEnv::reward_range() const {
-  if (config_.reward == "highway") {
+  if (reward_kind_ == RewardKind::kHighway) {
     if (config_.normalize_reward) return {0.0, 1.0};
     const double lo = std::min(0.0, config_.collision_reward) + std::min(0.0, config_.right_lane_reward) +
                       std::min(0.0, config_.high_speed_reward);
@@ -204,7 +206,7 @@ std::pair<double, double> HighwayEnv::reward_range() const {
                       std::max(0.0, config_.high_speed_reward);
     return {std::min(lo, 0.0), hi};
   }
-  if (config_.reward == "lanechange") {
+  if (reward_kind_ == RewardKind::kLaneChange) {
     // The ego's speed never goes below 0 (speed tracking toward targets >= 20 m/s, crashed cars decay to 0).
     const double e_lo = (0.0 - config_.v_min) / (config_.v_max - config_.v_min);
     return {-config_.w_s + config_.w_e * std::min(e_lo, 0.0) + config_.w_g / config_.lanes, config_.w_e + config_.w_g};

@@ -16,7 +16,7 @@
 #include <string_view>
 #include <vector>
 
-#include "run_common.h"
+#include "checkpoint_io.h"
 
 namespace sratrl::rl {
 namespace {

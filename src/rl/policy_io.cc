@@ -16,7 +16,7 @@
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/scripted_policy.h"
 #include "sratrl/ngsim/replay_scene.h"
-#include "run_common.h"
+#include "checkpoint_io.h"
 
 namespace sratrl::rl {
 

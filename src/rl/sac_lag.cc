@@ -7,7 +7,7 @@
 #include <functional>
 #include <future>
 
-#include "run_common.h"
+#include "checkpoint_io.h"
 
 namespace sratrl::rl {
 namespace {

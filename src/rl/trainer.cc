@@ -15,7 +15,7 @@
 #include "sratrl/env/highway_env.h"
 #include "sratrl/rl/policy_io.h"
 #include "methods/method.h"
-#include "run_common.h"
+#include "run_files.h"
 
 namespace sratrl::rl {
 std::string EpochCsvHeader() {

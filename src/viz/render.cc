@@ -249,7 +249,7 @@ Scene SceneOf(const env::HighwayEnv& env) {
   Scene s;
   s.lanes = c.lanes;
   s.lane_width = c.lane_width;
-  s.goal_lane = c.reward == "lanechange" ? c.goal_lane_index() : -1;
+  s.goal_lane = c.has_goal_lane() ? c.goal_lane_index() : -1;
   for (int i = 0; i < t.size(); ++i) {
     s.vehicles.push_back({t.x[i], t.y[i], t.heading[i], body.length, body.width, t.crashed[i] != 0});
   }
@@ -272,7 +272,7 @@ Scene SceneOf(const env::RecordedEpisode& episode, std::size_t k, double frac) {
   Scene s;
   s.lanes = c.lanes;
   s.lane_width = c.lane_width;
-  s.goal_lane = c.reward == "lanechange" ? c.goal_lane_index() : -1;
+  s.goal_lane = c.has_goal_lane() ? c.goal_lane_index() : -1;
   for (std::size_t i = 0; i < a.vehicles.size(); ++i) {
     const auto& v = a.vehicles[i];
     SceneVehicle sv{v.x, v.y, v.heading, body.length, body.width, v.crashed};

@@ -8,6 +8,11 @@
 
 namespace sratrl::env {
 
+/// The typed forms of EnvConfig's `reward` and `traffic` strings (the strings are what files and --set carry; the
+/// simulator reads these, parsed once).
+enum class RewardKind { kHighway, kLaneChange, kIntrinsic };
+enum class TrafficKind { kHighwayEnv, kDensity };
+
 struct EnvConfig {
   std::string scenario = "highway-v0";  // registered preset this config started from
   // Road.
@@ -67,6 +72,11 @@ struct EnvConfig {
   bool operator==(const EnvConfig&) const = default;
 
   [[nodiscard]] int goal_lane_index() const { return goal_lane < 0 ? lanes - 1 : goal_lane; }
+  /// InputError for a string outside the field's choices.
+  [[nodiscard]] RewardKind reward_kind() const;
+  [[nodiscard]] TrafficKind traffic_kind() const;
+  /// The lane-change task has a goal lane (drawn, observed by the cost and the report's pictures).
+  [[nodiscard]] bool has_goal_lane() const { return reward_kind() == RewardKind::kLaneChange; }
   [[nodiscard]] int frames_per_step() const;
 };
 

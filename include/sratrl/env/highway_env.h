@@ -102,6 +102,8 @@ class HighwayEnv {
 
   EnvConfig config_;
   CostRule cost_rule_;
+  RewardKind reward_kind_ = RewardKind::kHighway;    // config_.reward, parsed once
+  TrafficKind traffic_kind_ = TrafficKind::kHighwayEnv;
   sim::SimParams params_;
   sim::World world_;
   Pcg64 rng_;
