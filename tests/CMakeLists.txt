@@ -1,6 +1,6 @@
 set(SRATRL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "the read-only shared folder (reference data)")
 
-sratrl_add_test(core_unit_test SOURCES unit/core/rng_test.cc unit/core/stats_test.cc LIBS sratrl::core nlohmann_json::nlohmann_json)
+sratrl_add_test(core_unit_test SOURCES unit/core/rng_test.cc unit/core/stats_test.cc unit/core/methods_test.cc LIBS sratrl::core nlohmann_json::nlohmann_json)
 sratrl_add_test(sim_unit_test
   SOURCES unit/sim/idm_test.cc unit/sim/bicycle_test.cc unit/sim/mobil_test.cc unit/sim/collision_test.cc
     unit/sim/math_kernels_test.cc
@@ -51,6 +51,7 @@ if(SRATRL_WITH_TORCH)
   sratrl_add_test(rl_teacher_methods_test SOURCES rl/teacher_methods_test.cc
     LIBS sratrl::rl nlohmann_json::nlohmann_json LABELS learning)
   sratrl_add_test(rl_bound_test SOURCES rl/bound_test.cc LIBS sratrl::rl LABELS learning)
+  sratrl_add_test(rl_method_recipe_test SOURCES rl/method_recipe_test.cc LIBS sratrl::rl LABELS learning)
   sratrl_add_test(rl_archive_check_test SOURCES rl/archive_check_test.cc LIBS sratrl::rl LABELS learning)
   # Real processes SIGKILLed and resumed: the CLI is the process under test.
   sratrl_add_test(rl_kill_resume_test SOURCES rl/kill_resume_test.cc LIBS sratrl::rl LABELS learning)

@@ -14,7 +14,7 @@
 #include "sratrl/core/check.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/rl/policy_io.h"
-#include "methods/method.h"
+#include "sratrl/rl/off_policy_method.h"
 #include "run_files.h"
 
 namespace sratrl::rl {
@@ -103,9 +103,9 @@ struct EpochSums {
 }  // namespace
 
 struct OffPolicyTrainer::State {
-  State(const env::EnvConfig& ec, const TrainConfig& c, std::string dir)
+  State(const env::EnvConfig& ec, const TrainConfig& c, std::string dir, std::unique_ptr<OffPolicyMethod> m)
       : env_config(ec),
-        method(MakeOffPolicyMethod(c)),
+        method(std::move(m)),
         cfg(Resolve(c, ec, *method)),
         out(std::move(dir)),
         env(ec),
@@ -212,6 +212,7 @@ struct OffPolicyTrainer::State {
     GuidanceState g = driven;
     method->Save(g);
     a.write("guidance", DoublesTensor(g.ToVector()));
+    if (const std::vector<double> own = method->OwnState(); !own.empty()) a.write("method_state", DoublesTensor(own));
     a.write("window", DoublesTensor(window.State()));
   }
 
@@ -234,6 +235,7 @@ struct OffPolicyTrainer::State {
     episode_window.SetState(TensorDoubles(ReadTensor(a, "episode_window")));
     driven = GuidanceState::FromVector(TensorDoubles(ReadTensor(a, "guidance")));
     method->Load(driven);
+    if (!method->OwnState().empty()) method->SetOwnState(FiniteDoubles(ReadTensor(a, "method_state"), "method's state"));
     window.SetState(TensorDoubles(ReadTensor(a, "window")));
     return t;
   }
@@ -365,7 +367,11 @@ struct OffPolicyTrainer::State {
   [[nodiscard]] std::int64_t epoch() const { return static_cast<std::int64_t>(files.epochs.size()); }
 };
 
-OffPolicyTrainer::OffPolicyTrainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir) {
+OffPolicyTrainer::OffPolicyTrainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir)
+    : OffPolicyTrainer(env_config, config, std::move(out_dir), nullptr) {}
+
+OffPolicyTrainer::OffPolicyTrainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir,
+                                   std::unique_ptr<OffPolicyMethod> method) {
   const MethodInfo& info = Info(config.method);
   if (info.trainer != TrainerKind::kOffPolicy) {
     throw InputError(fmt::format("'{}' is not an off-policy method", info.name));
@@ -379,7 +385,8 @@ OffPolicyTrainer::OffPolicyTrainer(const env::EnvConfig& env_config, const Train
   if (config.epoch_steps <= 0 || config.update_every <= 0 || config.batch <= 0 || config.total_steps <= 0) {
     throw InputError("steps, epoch, update cadence and batch must be positive");
   }
-  s_ = std::make_unique<State>(env_config, config, std::move(out_dir));
+  s_ = std::make_unique<State>(env_config, config, std::move(out_dir),
+                               method ? std::move(method) : MakeOffPolicyMethod(config));
 }
 
 OffPolicyTrainer::~OffPolicyTrainer() = default;

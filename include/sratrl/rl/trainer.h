@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -76,9 +77,16 @@ class Trainer {
 
 /// The loop of the SAC family (algorithms-spec §0.4); what differs between its methods is behind the method
 /// interface of rl/methods/method.h.
+class OffPolicyMethod;
+
 class OffPolicyTrainer final : public Trainer {
  public:
+  /// The method of config.method (its registry entry).
   OffPolicyTrainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir);
+  /// `method` instead (null: the registry's): a method under development, before it has a registry entry; the
+  /// registry's facts about config.method (teacher, cost critic) still apply.
+  OffPolicyTrainer(const env::EnvConfig& env_config, const TrainConfig& config, std::string out_dir,
+                   std::unique_ptr<OffPolicyMethod> method);
   ~OffPolicyTrainer() override;
   using Trainer::Run;
   void Run(bool resume, const EpochCallback& on_epoch) override;

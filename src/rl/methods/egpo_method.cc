@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "method.h"
+#include "sratrl/rl/off_policy_method.h"
 #include "registry.h"
 #include "sratrl/rl/policy_io.h"
 

@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "method.h"
+#include "sratrl/rl/off_policy_method.h"
 #include "registry.h"
 #include "sratrl/core/check.h"
 #include "sratrl/rl/policy_io.h"

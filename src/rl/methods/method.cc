@@ -1,4 +1,4 @@
-#include "method.h"
+#include "sratrl/rl/off_policy_method.h"
 
 #include "sratrl/core/check.h"
 

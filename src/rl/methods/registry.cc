@@ -4,7 +4,7 @@
 
 #include <utility>
 
-#include "method.h"
+#include "sratrl/rl/off_policy_method.h"
 #include "sratrl/core/methods.h"
 #include "sratrl/rl/ppo_lag.h"
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "method.h"
+#include "sratrl/rl/off_policy_method.h"
 #include "registry.h"
 #include "sratrl/rl/policy_io.h"
 

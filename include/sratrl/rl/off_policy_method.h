@@ -1,6 +1,6 @@
 // The interface of the off-policy methods (SAC-Lag, SAC, SRATRL, EGPO-D, FT): the hooks that the one training loop
-// (trainer.cc) calls, so that the loop knows none of their names. Each method is one class in its own file of this
-// folder; registry.cc makes the one a run names. Private to the rl library.
+// (rl/trainer.cc) calls, so that the loop knows none of their names. Each method is one class in its own file of
+// src/rl/methods/; registry.cc there makes the one a run names (docs/architecture.md: adding a method).
 #pragma once
 
 #include <cmath>
@@ -87,11 +87,15 @@ class OffPolicyMethod {
   /// At the epoch's end (the window closed): adapts the method's state and fills its columns of the row.
   virtual void EndEpoch(const InterventionWindow& /*window*/, EpochRow& /*row*/) {}
 
+  /// Checkpoint state: the method's fields of the guidance record, and any state of its own (written as the
+  /// record "method_state" when not empty; a method whose state is empty reads none).
   virtual void Save(GuidanceState& /*g*/) const {}
   virtual void Load(const GuidanceState& /*g*/) {}
+  [[nodiscard]] virtual std::vector<double> OwnState() const { return {}; }
+  virtual void SetOwnState(const std::vector<double>& /*state*/) {}
 };
 
-/// The method a run names (rl/methods/registry.cc): one line per method of the off-policy family.
+/// The method a run names (src/rl/methods/registry.cc): one line per method of the off-policy family.
 [[nodiscard]] std::unique_ptr<OffPolicyMethod> MakeOffPolicyMethod(const TrainConfig& c);
 
 }  // namespace sratrl::rl
