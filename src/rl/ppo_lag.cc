@@ -72,6 +72,38 @@ torch::Tensor L2(Mlp& m) {
   return s;
 }
 
+/// One epoch's on-policy data, with GAE per finished path (spec §3.3).
+struct Rollout {
+  std::vector<float> obs;
+  std::vector<std::int64_t> actions;
+  std::vector<double> logp_old, rewards, costs, values_r, values_c, adv_r, adv_c, ret_r, ret_c;
+  std::size_t path_start = 0;
+  double env_s = 0;
+
+  /// Closes the path since the last one with bootstrap values for reward and cost.
+  void FinishPath(double boot_r, double boot_c, const PpoLagConfig& p) {
+    auto slice = [&](const std::vector<double>& v) {
+      return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(path_start), v.end());
+    };
+    const std::vector<double> vr = slice(values_r), vc = slice(values_c);
+    const std::vector<double> ar = Gae(slice(rewards), vr, boot_r, p.gamma, p.lambda_gae_reward);
+    const std::vector<double> ac = Gae(slice(costs), vc, boot_c, p.gamma, p.lambda_gae_cost);
+    for (std::size_t k = 0; k < ar.size(); ++k) {
+      adv_r.push_back(ar[k]);
+      adv_c.push_back(ac[k]);
+      ret_r.push_back(ar[k] + vr[k]);
+      ret_c.push_back(ac[k] + vc[k]);
+    }
+    path_start = rewards.size();
+  }
+};
+
+/// Sums over an epoch's minibatch steps.
+struct PassSums {
+  double loss_v = 0, loss_vc = 0, loss_pi = 0, entropy = 0;
+  std::int64_t steps = 0;
+};
+
 }  // namespace
 
 struct PpoTrainer::State {
@@ -169,6 +201,164 @@ struct PpoTrainer::State {
     return t;
   }
 
+  /// One epoch's rollout of n steps; the env is reset at every epoch start (OmniSafe), from a seed of its own so
+  /// that no env state needs to be checkpointed. Episodes never cross PPO's epochs.
+  Rollout Collect(std::int64_t epoch, std::int64_t n) {
+    const auto d = static_cast<std::size_t>(env.obs_size());
+    Rollout data;
+    std::vector<float> obs(d), next_obs(d);
+    data.obs.reserve(static_cast<std::size_t>(n) * d);
+    env.Reset(DeriveSeed(cfg.seed, 0xe90c0000ULL + static_cast<std::uint64_t>(epoch)), obs.data());
+    TrainingRecorder recorder(out, cfg.record_every_epochs);
+    recorder.EpisodeStart(env, epoch);
+    tally.StartEpoch();
+    tally.current = {};  // the episode cut at the last epoch's end is dropped with the env reset
+    const auto t0 = std::chrono::steady_clock::now();
+    torch::NoGradGuard no_grad;
+    for (std::int64_t k = 0; k < n; ++k) {
+      const torch::Tensor x = torch::from_blob(obs.data(), {1, static_cast<std::int64_t>(d)});
+      const torch::Tensor log_probs = torch::log_softmax(actor->forward(x), -1);
+      const std::int64_t a = torch::multinomial(log_probs.exp(), 1, false, generator).item<std::int64_t>();
+      const auto [v_r, v_c] = Values(obs);
+      const env::StepResult r = env.Step(static_cast<int>(a), next_obs.data());
+      recorder.Step(env, static_cast<int>(a), r, false);
+      data.obs.insert(data.obs.end(), obs.begin(), obs.end());
+      data.actions.push_back(a);
+      data.logp_old.push_back(log_probs[0][a].item<double>());
+      data.rewards.push_back(r.reward);
+      data.costs.push_back(r.cost);
+      data.values_r.push_back(v_r);
+      data.values_c.push_back(v_c);
+      ++t;
+      tally.Step(r);
+      const bool done = r.terminated || r.truncated;
+      if (done) episode_window.Push(tally.EpisodeEnd(r.info.crashed, t, {}, files.episodes_csv).cost);
+      // Bootstrap: 0 after a terminal step, V(final obs) after a truncation or at the epoch cut (spec §3.3).
+      if (r.terminated) {
+        data.FinishPath(0.0, 0.0, ppo);
+      } else if (r.truncated || k + 1 == n) {
+        const auto [b_r, b_c] = Values(next_obs);
+        data.FinishPath(b_r, b_c, ppo);
+      }
+      if (done) {
+        recorder.EpisodeEnd(epoch);
+        env.Reset(std::nullopt, obs.data());
+        recorder.EpisodeStart(env, epoch);
+      } else {
+        obs.swap(next_obs);
+      }
+    }
+    data.env_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return data;
+  }
+
+  [[nodiscard]] std::pair<double, double> Values(const std::vector<float>& o) {
+    const torch::Tensor x = torch::from_blob(const_cast<float*>(o.data()), {1, static_cast<std::int64_t>(o.size())});
+    return std::pair{vr->forward(x).item<double>(), vc->forward(x).item<double>()};
+  }
+
+  /// Passes of minibatch steps (V_r, V_c, actor) over the rollout, stopped early once KL(old || new) > target_kl;
+  /// advantages: the reward's standardised, the cost's centred only, combined with the multiplier `lam`.
+  PassSums Update(const Rollout& data, std::int64_t epoch, double lam) {
+    const PpoLagConfig& p = ppo;
+    const auto n = static_cast<std::int64_t>(data.actions.size());
+    const auto d = static_cast<std::int64_t>(env.obs_size());
+    const torch::Tensor o = torch::from_blob(const_cast<float*>(data.obs.data()), {n, d}).clone();
+    const torch::Tensor act = torch::tensor(data.actions, torch::kInt64);
+    const torch::Tensor lp_old = Column(data.logp_old);
+    torch::Tensor ar = Column(data.adv_r), ac = Column(data.adv_c);
+    ar = (ar - ar.mean()) / (ar.std(false) + 1e-8);
+    ac = ac - ac.mean();
+    const torch::Tensor adv = (ar - lam * ac) / (1 + lam);
+    const torch::Tensor rr = Column(data.ret_r), rc = Column(data.ret_c);
+    torch::Tensor old_log_probs;
+    {
+      torch::NoGradGuard no_grad;
+      old_log_probs = torch::log_softmax(actor->forward(o), -1);
+    }
+    // The actor's learning rate falls linearly over the epochs (set from the epoch, so a resumed run agrees).
+    if (p.linear_lr_decay) {
+      const std::int64_t total_epochs = (cfg.total_steps + cfg.epoch_steps - 1) / cfg.epoch_steps;
+      const double frac = 1.0 - static_cast<double>(epoch) / static_cast<double>(total_epochs);
+      for (auto& group : opt_actor->param_groups()) {
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(p.lr * frac);
+      }
+    }
+    PassSums sums;
+    for (std::int64_t pass = 0; pass < p.update_iters; ++pass) {
+      const torch::Tensor perm = torch::randperm(n, generator, torch::TensorOptions().dtype(torch::kInt64));
+      for (std::int64_t start = 0; start < n; start += p.minibatch) {
+        const torch::Tensor idx = perm.slice(0, start, std::min(start + p.minibatch, n));
+        MinibatchStep(o.index_select(0, idx), rr.index_select(0, idx), rc.index_select(0, idx),
+                      act.index_select(0, idx), lp_old.index_select(0, idx), adv.index_select(0, idx), sums);
+      }
+      torch::NoGradGuard no_grad;
+      const torch::Tensor new_log_probs = torch::log_softmax(actor->forward(o), -1);
+      // Mean over the batch (the categorical port of OmniSafe's sum(-1), spec §3.9).
+      const double kl = (old_log_probs.exp() * (old_log_probs - new_log_probs)).sum(-1).mean().item<double>();
+      if (kl > p.target_kl) break;
+    }
+    return sums;
+  }
+
+  void MinibatchStep(const torch::Tensor& ob, const torch::Tensor& ret_r, const torch::Tensor& ret_c,
+                     const torch::Tensor& act, const torch::Tensor& lp_old, const torch::Tensor& a_mb, PassSums& sums) {
+    const PpoLagConfig& p = ppo;
+    const torch::Tensor loss_vr = (vr->forward(ob).squeeze(1) - ret_r).square().mean() + p.critic_l2 * L2(vr);
+    opt_vr->zero_grad();
+    loss_vr.backward();
+    Clip(vr, p.grad_clip);
+    opt_vr->step();
+    const torch::Tensor loss_vc = (vc->forward(ob).squeeze(1) - ret_c).square().mean() + p.critic_l2 * L2(vc);
+    opt_vc->zero_grad();
+    loss_vc.backward();
+    Clip(vc, p.grad_clip);
+    opt_vc->step();
+    const torch::Tensor log_probs = torch::log_softmax(actor->forward(ob), -1);
+    const torch::Tensor logp = log_probs.gather(1, act.view({-1, 1})).squeeze(1);
+    const torch::Tensor ratio = (logp - lp_old).exp();
+    const torch::Tensor surrogate = torch::min(ratio * a_mb, ratio.clamp(1 - p.clip_ratio, 1 + p.clip_ratio) * a_mb);
+    const torch::Tensor entropy = -(log_probs.exp() * log_probs).sum(-1).mean();
+    const torch::Tensor loss_pi = -surrogate.mean() - p.entropy_coef * entropy;
+    opt_actor->zero_grad();
+    loss_pi.backward();
+    Clip(actor, p.grad_clip);
+    opt_actor->step();
+    sums.loss_v += loss_vr.item<double>();
+    sums.loss_vc += loss_vc.item<double>();
+    sums.loss_pi += loss_pi.item<double>();
+    sums.entropy += entropy.item<double>();
+    ++sums.steps;
+  }
+
+  /// The epoch's row after its greedy evaluation; the update is the epoch's last step, so it is checked here,
+  /// before its commit and the next epoch's rollout.
+  EpochRow Row(std::int64_t epoch, double lam, const PassSums& sums) {
+    const auto d = env.obs_size();
+    const Evaluation ev = Evaluate(
+        eval_env,
+        [&](const float* x) {
+          torch::NoGradGuard no_grad;
+          const torch::Tensor in = torch::from_blob(const_cast<float*>(x), {1, d});
+          return static_cast<int>(actor->forward(in).argmax(-1).item<std::int64_t>());
+        },
+        cfg.eval_episodes);
+    EpochRow row;
+    tally.FillRow(row, static_cast<std::size_t>(epoch + 1), t, ev);
+    row.multiplier = lam;
+    const auto ns = static_cast<double>(std::max<std::int64_t>(sums.steps, 1));
+    row.entropy = sums.entropy / ns;
+    row.loss_q = sums.loss_v / ns;
+    row.loss_qc = sums.loss_vc / ns;
+    row.loss_pi = sums.loss_pi / ns;
+    row.train_crashes_student = row.train_crashes_total;
+    row.train_cost_student = row.train_cost_total;
+    RequireFinite(epoch + 1,
+                  {{"loss_v", row.loss_q}, {"loss_vc", row.loss_qc}, {"loss_pi", row.loss_pi},
+                   {"multiplier", row.multiplier}},
+                  {{"actor", actor.ptr().get()}, {"vr", vr.ptr().get()}, {"vc", vc.ptr().get()}}, out);
+    return row;
+  }
   env::EnvConfig env_config;
   TrainConfig cfg;
   PpoLagConfig ppo;
@@ -198,183 +388,28 @@ double PpoTrainer::lambda() const { return s_->Multiplier(); }
 
 void PpoTrainer::Run(bool resume, const EpochCallback& on_epoch) {
   State& s = *s_;
-  const PpoLagConfig& p = s.ppo;
   torch::set_num_threads(s.cfg.torch_threads);
   const RunStart run_start = WriteOrCheckRunFiles(s.out, s.env_config, s.TrainJson(), resume);
-  resume = run_start.resume;
-  if (resume) s.files.Resume(s.out, [&](torch::serialize::InputArchive& a) { return s.Load(a); }, *s.actor, s.cfg.total_steps);
-  const auto d = static_cast<std::size_t>(s.env.obs_size());
-  const std::int64_t total_epochs = (s.cfg.total_steps + s.cfg.epoch_steps - 1) / s.cfg.epoch_steps;
+  if (run_start.resume) {
+    s.files.Resume(s.out, [&](torch::serialize::InputArchive& a) { return s.Load(a); }, *s.actor, s.cfg.total_steps);
+  }
   using Clock = std::chrono::steady_clock;
   while (s.t < s.cfg.total_steps) {
     const auto epoch_start = Clock::now();
-    const std::int64_t epoch = static_cast<std::int64_t>(s.files.epochs.size());
-    const std::int64_t n = std::min(s.cfg.epoch_steps, s.cfg.total_steps - s.t);
-    // 1. Rollout; the env is reset at every epoch start (OmniSafe), from a seed of its own so that no env state
-    //    needs to be checkpointed.
-    std::vector<float> obs(d), next_obs(d), all_obs;
-    all_obs.reserve(static_cast<std::size_t>(n) * d);
-    std::vector<std::int64_t> actions;
-    std::vector<double> logp_old, rewards, costs, values_r, values_c, adv_r, adv_c, ret_r, ret_c;
-    s.env.Reset(DeriveSeed(s.cfg.seed, 0xe90c0000ULL + static_cast<std::uint64_t>(epoch)), obs.data());
-    TrainingRecorder recorder(s.out, s.cfg.record_every_epochs);  // episodes never cross PPO's epochs
-    recorder.EpisodeStart(s.env, epoch);
-    std::size_t path_start = 0;
-    s.tally.StartEpoch();
-    s.tally.current = {};  // the episode cut at the last epoch's end is dropped with the env reset
-    const auto env_t0 = Clock::now();
-    auto values = [&](const std::vector<float>& o) {
-      const torch::Tensor x = torch::from_blob(const_cast<float*>(o.data()), {1, static_cast<std::int64_t>(d)});
-      return std::pair{s.vr->forward(x).item<double>(), s.vc->forward(x).item<double>()};
-    };
-    auto finish_path = [&](double boot_r, double boot_c) {
-      auto slice = [&](const std::vector<double>& v) {
-        return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(path_start), v.end());
-      };
-      const std::vector<double> vr = slice(values_r), vc = slice(values_c);
-      const std::vector<double> ar = Gae(slice(rewards), vr, boot_r, p.gamma, p.lambda_gae_reward);
-      const std::vector<double> ac = Gae(slice(costs), vc, boot_c, p.gamma, p.lambda_gae_cost);
-      for (std::size_t k = 0; k < ar.size(); ++k) {
-        adv_r.push_back(ar[k]);
-        adv_c.push_back(ac[k]);
-        ret_r.push_back(ar[k] + vr[k]);
-        ret_c.push_back(ac[k] + vc[k]);
-      }
-      path_start = rewards.size();
-    };
-    {
-      torch::NoGradGuard no_grad;
-      for (std::int64_t k = 0; k < n; ++k) {
-        const torch::Tensor x = torch::from_blob(obs.data(), {1, static_cast<std::int64_t>(d)});
-        const torch::Tensor log_probs = torch::log_softmax(s.actor->forward(x), -1);
-        const std::int64_t a = torch::multinomial(log_probs.exp(), 1, false, s.generator).item<std::int64_t>();
-        const auto [v_r, v_c] = values(obs);
-        const env::StepResult r = s.env.Step(static_cast<int>(a), next_obs.data());
-        recorder.Step(s.env, static_cast<int>(a), r, false);
-        all_obs.insert(all_obs.end(), obs.begin(), obs.end());
-        actions.push_back(a);
-        logp_old.push_back(log_probs[0][a].item<double>());
-        rewards.push_back(r.reward);
-        costs.push_back(r.cost);
-        values_r.push_back(v_r);
-        values_c.push_back(v_c);
-        ++s.t;
-        s.tally.Step(r);
-        const bool done = r.terminated || r.truncated;
-        if (done) s.episode_window.Push(s.tally.EpisodeEnd(r.info.crashed, s.t, {}, s.files.episodes_csv).cost);
-        // Bootstrap: 0 after a terminal step, V(final obs) after a truncation or at the epoch cut (spec §3.3).
-        if (r.terminated) {
-          finish_path(0.0, 0.0);
-        } else if (r.truncated || k + 1 == n) {
-          const auto [b_r, b_c] = values(next_obs);
-          finish_path(b_r, b_c);
-        }
-        if (done) {
-          recorder.EpisodeEnd(epoch);
-          s.env.Reset(std::nullopt, obs.data());
-          recorder.EpisodeStart(s.env, epoch);
-        } else {
-          obs.swap(next_obs);
-        }
-      }
-    }
-    const double env_time = std::chrono::duration<double>(Clock::now() - env_t0).count();
-    // 2. The multiplier first, from the episodes that have just finished (skipped while none has).
+    const auto epoch = static_cast<std::int64_t>(s.files.epochs.size());
+    const Rollout data = s.Collect(epoch, std::min(s.cfg.epoch_steps, s.cfg.total_steps - s.t));
+    // The multiplier first, from the episodes that have just finished (skipped while none has).
     s.multiplier->Update(s.episode_window.Mean());
     const double lam = s.Multiplier();
-    // 3. Advantages: reward standardised, cost centred only.
-    const torch::Tensor o = torch::from_blob(all_obs.data(), {n, static_cast<std::int64_t>(d)}).clone();
-    const torch::Tensor act = torch::tensor(actions, torch::kInt64);
-    const torch::Tensor lp_old = Column(logp_old);
-    torch::Tensor ar = Column(adv_r), ac = Column(adv_c);
-    ar = (ar - ar.mean()) / (ar.std(false) + 1e-8);
-    ac = ac - ac.mean();
-    const torch::Tensor adv = (ar - lam * ac) / (1 + lam);
-    const torch::Tensor rr = Column(ret_r), rc = Column(ret_c);
-    torch::Tensor old_log_probs;
-    {
-      torch::NoGradGuard no_grad;
-      old_log_probs = torch::log_softmax(s.actor->forward(o), -1);
-    }
-    // The actor's learning rate falls linearly over the epochs (set from the epoch, so a resumed run agrees).
-    if (p.linear_lr_decay) {
-      const double frac = 1.0 - static_cast<double>(epoch) / static_cast<double>(total_epochs);
-      for (auto& group : s.opt_actor->param_groups()) {
-        static_cast<torch::optim::AdamOptions&>(group.options()).lr(p.lr * frac);
-      }
-    }
-    // 4. Passes of minibatch steps (V_r, V_c, actor), stopped early once KL(old || new) > target_kl.
     const auto g0 = Clock::now();
-    double sum_lv = 0, sum_lc = 0, sum_lpi = 0, sum_ent = 0;
-    std::int64_t steps = 0;
-    for (std::int64_t pass = 0; pass < p.update_iters; ++pass) {
-      const torch::Tensor perm = torch::randperm(n, s.generator, torch::TensorOptions().dtype(torch::kInt64));
-      for (std::int64_t start = 0; start < n; start += p.minibatch) {
-        const torch::Tensor idx = perm.slice(0, start, std::min(start + p.minibatch, n));
-        const torch::Tensor ob = o.index_select(0, idx);
-        const torch::Tensor loss_vr =
-            (s.vr->forward(ob).squeeze(1) - rr.index_select(0, idx)).square().mean() + p.critic_l2 * L2(s.vr);
-        s.opt_vr->zero_grad();
-        loss_vr.backward();
-        Clip(s.vr, p.grad_clip);
-        s.opt_vr->step();
-        const torch::Tensor loss_vc =
-            (s.vc->forward(ob).squeeze(1) - rc.index_select(0, idx)).square().mean() + p.critic_l2 * L2(s.vc);
-        s.opt_vc->zero_grad();
-        loss_vc.backward();
-        Clip(s.vc, p.grad_clip);
-        s.opt_vc->step();
-        const torch::Tensor log_probs = torch::log_softmax(s.actor->forward(ob), -1);
-        const torch::Tensor logp = log_probs.gather(1, act.index_select(0, idx).view({-1, 1})).squeeze(1);
-        const torch::Tensor ratio = (logp - lp_old.index_select(0, idx)).exp();
-        const torch::Tensor a_mb = adv.index_select(0, idx);
-        const torch::Tensor surrogate =
-            torch::min(ratio * a_mb, ratio.clamp(1 - p.clip_ratio, 1 + p.clip_ratio) * a_mb);
-        const torch::Tensor entropy = -(log_probs.exp() * log_probs).sum(-1).mean();
-        const torch::Tensor loss_pi = -surrogate.mean() - p.entropy_coef * entropy;
-        s.opt_actor->zero_grad();
-        loss_pi.backward();
-        Clip(s.actor, p.grad_clip);
-        s.opt_actor->step();
-        sum_lv += loss_vr.item<double>();
-        sum_lc += loss_vc.item<double>();
-        sum_lpi += loss_pi.item<double>();
-        sum_ent += entropy.item<double>();
-        ++steps;
-      }
-      torch::NoGradGuard no_grad;
-      const torch::Tensor new_log_probs = torch::log_softmax(s.actor->forward(o), -1);
-      // Mean over the batch (the categorical port of OmniSafe's sum(-1), spec §3.9).
-      const double kl = (old_log_probs.exp() * (old_log_probs - new_log_probs)).sum(-1).mean().item<double>();
-      if (kl > p.target_kl) break;
-    }
+    const PassSums sums = s.Update(data, epoch, lam);
     const double grad_time = std::chrono::duration<double>(Clock::now() - g0).count();
-    const Evaluation ev = Evaluate(
-        s.eval_env,
-        [&](const float* x) {
-          torch::NoGradGuard no_grad;
-          const torch::Tensor t = torch::from_blob(const_cast<float*>(x), {1, static_cast<std::int64_t>(d)});
-          return static_cast<int>(s.actor->forward(t).argmax(-1).item<std::int64_t>());
-        },
-        s.cfg.eval_episodes);
-    EpochRow row;
-    s.tally.FillRow(row, static_cast<std::size_t>(epoch + 1), s.t, ev);
-    row.multiplier = lam;
-    const auto ns = static_cast<double>(std::max<std::int64_t>(steps, 1));
-    row.entropy = sum_ent / ns;
-    row.loss_q = sum_lv / ns;
-    row.loss_qc = sum_lc / ns;
-    row.loss_pi = sum_lpi / ns;
-    row.train_crashes_student = row.train_crashes_total;
-    row.train_cost_student = row.train_cost_total;
-    // The update is the epoch's last step: checked before its commit and the next epoch's rollout.
-    RequireFinite(epoch + 1,
-                  {{"loss_v", row.loss_q}, {"loss_vc", row.loss_qc}, {"loss_pi", row.loss_pi},
-                   {"multiplier", row.multiplier}},
-                  {{"actor", s.actor.ptr().get()}, {"vr", s.vr.ptr().get()}, {"vc", s.vc.ptr().get()}}, s.out);
+    const EpochRow row = s.Row(epoch, lam, sums);
     const double wall = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-    s.files.CommitEpoch(row, {wall, static_cast<double>(n), env_time, static_cast<double>(steps), grad_time}, s.out,
-                        [&](torch::serialize::OutputArchive& a) { s.Save(a); }, *s.actor);
+    s.files.CommitEpoch(row,
+                        {wall, static_cast<double>(data.actions.size()), data.env_s, static_cast<double>(sums.steps),
+                         grad_time},
+                        s.out, [&](torch::serialize::OutputArchive& a) { s.Save(a); }, *s.actor);
     if (on_epoch) on_epoch(row, wall);
   }
 }
