@@ -2,7 +2,7 @@
 //
 //   s [B, D] -> Linear(D, h1) [-> LayerNorm(h1)] -> ReLU -> ... -> Linear(h_k, 5) -> [B, 5]
 //
-// The optional LayerNorm after each hidden Linear (the critics' default, docs/learning.md "divergence") bounds the
+// The optional LayerNorm after each hidden Linear (the critics' default, docs/results/HISTORY.md "Divergence") bounds the
 // features the output layer sees, which keeps the bootstrapped critics from running away (Ball et al. 2023).
 // The actor's outputs are logits (log_softmax gives log pi); each critic outputs Q(s, a) for all 5 actions.
 // Only rl/ and the training apps include this header (it pulls in LibTorch).

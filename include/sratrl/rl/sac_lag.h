@@ -58,7 +58,7 @@ struct SacLagConfig {
   // Option (off by default): clip the critics' targets to the range the true values can take, given the per-step
   // reward range [reward_min, reward_max] and cost range [0, cost_max]: soft Q in [r_min + shaping_min,
   // r_max + alpha ln|A|] / (1 - gamma), Q_c in [0, c_max / (1 - gamma)]. Cuts the feedback loop of a diverging
-  // bootstrap (docs/learning.md, "divergence").
+  // bootstrap (docs/results/HISTORY.md, "Divergence").
   bool clip_targets = false;
   double reward_min = -1.45, reward_max = 1.0, cost_max = 1.0;
   bool normalize_actor = false;            // divide the actor loss by (1 + beta)
