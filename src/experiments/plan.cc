@@ -105,47 +105,55 @@ Budget BudgetByName(const std::string& name) {
   return b;
 }
 
-std::vector<Job> Plan(const Budget& b) {
-  if (b.main_seeds.empty()) throw InputError("the programme needs at least one training seed");
-  std::vector<Job> jobs;
-  auto train = [&](const std::string& run, const std::string& algo, const std::string& scenario, std::uint64_t seed,
-                   std::int64_t steps, std::vector<std::string> extra, std::vector<std::string> deps, int stage) {
-    Job j;
-    j.name = "train " + run;
-    j.run = run;
-    j.args = {"train",          "--algo",        algo,
-              "--scenario",     scenario,        "--density",
-              scenario == "source" ? "low" : "medium",
-              "--seed",         std::to_string(seed),
-              "--steps",        std::to_string(steps),
-              "--epoch-steps",  std::to_string(b.epoch_steps),
-              "--update-after", std::to_string(b.update_after),
-              "--eval-episodes", std::to_string(steps <= 1 ? 0 : b.epoch_eval_episodes),
-              "--out",          "runs/" + run};
-    j.args.insert(j.args.end(), extra.begin(), extra.end());
-    const bool off_policy = MethodNamed(algo).trainer == TrainerKind::kOffPolicy;
-    if (b.precision != "fp32" && off_policy) j.args.insert(j.args.end(), {"--precision", b.precision});
-    if (b.updates_per_phase > 0 && off_policy && steps > 1) {
-      j.args.insert(j.args.end(), {"--updates-per-phase", std::to_string(b.updates_per_phase)});
-    }
-    j.deps = std::move(deps);
-    j.stage = stage;
-    j.weight = static_cast<double>(std::max<std::int64_t>(steps, 100));
-    j.is_train = true;
-    j.steps = steps;
-    jobs.push_back(std::move(j));
-  };
-  const std::string teacher = "teacher_s0";
+namespace {
+
+/// A train job: `sratrl train` of one run (the source task's teacher at low density, the rest at medium).
+Job TrainJob(const Budget& b, const std::string& run, const std::string& algo, const std::string& scenario,
+             std::uint64_t seed, std::int64_t steps, const std::vector<std::string>& extra,
+             std::vector<std::string> deps, int stage) {
+  Job j;
+  j.name = "train " + run;
+  j.run = run;
+  j.args = {"train",          "--algo",        algo,
+            "--scenario",     scenario,        "--density",
+            scenario == "source" ? "low" : "medium",
+            "--seed",         std::to_string(seed),
+            "--steps",        std::to_string(steps),
+            "--epoch-steps",  std::to_string(b.epoch_steps),
+            "--update-after", std::to_string(b.update_after),
+            "--eval-episodes", std::to_string(steps <= 1 ? 0 : b.epoch_eval_episodes),
+            "--out",          "runs/" + run};
+  j.args.insert(j.args.end(), extra.begin(), extra.end());
+  const bool off_policy = MethodNamed(algo).trainer == TrainerKind::kOffPolicy;
+  if (b.precision != "fp32" && off_policy) j.args.insert(j.args.end(), {"--precision", b.precision});
+  if (b.updates_per_phase > 0 && off_policy && steps > 1) {
+    j.args.insert(j.args.end(), {"--updates-per-phase", std::to_string(b.updates_per_phase)});
+  }
+  j.deps = std::move(deps);
+  j.stage = stage;
+  j.weight = static_cast<double>(std::max<std::int64_t>(steps, 100));
+  j.is_train = true;
+  j.steps = steps;
+  return j;
+}
+
+constexpr const char* kTeacherRun = "teacher_s0";
+
+/// The teacher, the initial students and every variant's seeds; returns the comparison's runs of the latch method
+/// (Theorem 1 is measured on them).
+std::set<std::string> AddTrainJobs(const Budget& b, std::vector<Job>& jobs) {
   const std::vector<std::string> teachers = TeacherMethodNames();
   if (std::find(teachers.begin(), teachers.end(), b.teacher_algo) == teachers.end()) {
     throw InputError(fmt::format("unknown teacher algorithm '{}' ({})", b.teacher_algo, fmt::join(teachers, " or ")));
   }
-  train(teacher, b.teacher_algo, "source", 0, b.teacher_steps, {}, {}, 0);
+  const std::string teacher = kTeacherRun;
+  jobs.push_back(TrainJob(b, teacher, b.teacher_algo, "source", 0, b.teacher_steps, {}, {}, 0));
   // The initial student: the untrained weights every SAC-family student of that seed starts from (Table VI).
   for (const std::uint64_t s : b.main_seeds) {
-    train(fmt::format("student-init_s{}", s), std::string(Info(Method::kSacLag).name), b.scenario, s, 1, {}, {}, 0);
+    jobs.push_back(TrainJob(b, fmt::format("student-init_s{}", s), std::string(Info(Method::kSacLag).name),
+                            b.scenario, s, 1, {}, {}, 0));
   }
-  std::set<std::string> bounded;  // the comparison's runs of the latch method: Theorem 1 is measured on them
+  std::set<std::string> bounded;
   auto add_variants = [&](const std::vector<Variant>& variants, const std::vector<std::uint64_t>& seeds,
                           bool comparison) {
     for (const Variant& v : variants) {
@@ -159,13 +167,17 @@ std::vector<Job> Plan(const Budget& b) {
         }
         const std::string run = fmt::format("{}_s{}", v.name, s);
         if (comparison && MethodNamed(v.algo).guidance == Guidance::kLatch) bounded.insert(run);
-        train(run, v.algo, b.scenario, s, b.student_steps, extra, deps, 1);
+        jobs.push_back(TrainJob(b, run, v.algo, b.scenario, s, b.student_steps, extra, deps, 1));
       }
     }
   };
   add_variants(MainVariants(b), b.main_seeds, true);
   if (b.ablations) add_variants(AblationVariants(), b.ablation_seeds.empty() ? b.main_seeds : b.ablation_seeds, false);
-  // The scripted drivers on the same evaluation episodes: the task's difficulty card (docs/scenarios.md).
+  return bounded;
+}
+
+/// The scripted drivers on the same evaluation episodes: the task's difficulty card (docs/scenarios.md).
+void AddScriptedJobs(const Budget& b, std::vector<Job>& jobs) {
   for (const char* policy : kScriptedPolicies) {
     for (const char* d : kDensities) {
       Job e;
@@ -181,10 +193,11 @@ std::vector<Job> Plan(const Budget& b) {
       jobs.push_back(std::move(e));
     }
   }
-  // Every final policy on every density, with the same evaluation episodes for all of them.
-  const std::size_t n_train = jobs.size();
-  for (std::size_t k = 0; k < n_train; ++k) {
-    const Job t = jobs[k];  // a copy: the push_backs below reallocate
+}
+
+/// Every final policy (the train jobs among `trains`) on every density, with the same evaluation episodes for all.
+void AddEvalJobs(const Budget& b, const std::vector<Job>& trains, std::vector<Job>& jobs) {
+  for (const Job& t : trains) {
     if (!t.is_train) continue;
     for (const char* d : kDensities) {
       Job e;
@@ -200,48 +213,64 @@ std::vector<Job> Plan(const Budget& b) {
       jobs.push_back(std::move(e));
     }
   }
-  // Theorem 1 for every SRATRL run of the comparison.
-  for (std::size_t k = 0; k < n_train; ++k) {
-    const Job t = jobs[k];
+}
+
+/// Theorem 1 for every run in `bounded`.
+void AddBoundJobs(const Budget& b, const std::vector<Job>& trains, const std::set<std::string>& bounded,
+                  std::vector<Job>& jobs) {
+  for (const Job& t : trains) {
     if (!t.is_train || !bounded.contains(t.run)) continue;
     Job e;
     e.name = fmt::format("bound {}", t.run);
     e.run = t.run;
     e.args = {"bound", "--run", "runs/" + t.run, "--episodes", std::to_string(b.eval_episodes)};
-    e.deps = {t.name, "train " + teacher};
+    e.deps = {t.name, std::string("train ") + kTeacherRun};
     e.stage = 2;
     e.weight = static_cast<double>(b.eval_episodes) * 1.5;
     e.output = fmt::format("runs/{}/bound.json", t.run);
     jobs.push_back(std::move(e));
   }
-  // Table III: the methods' final policies (greedy: one pass over the windows), the expert and random on the
-  // recorded windows.
-  if (!b.ngsim.empty()) {
-    for (const char* policy : {"expert", "random"}) {
-      Job e;
-      e.run = fmt::format("scripted-{}", policy);
-      e.name = fmt::format("eval {} ngsim", e.run);
-      const std::string base = fmt::format("runs/{}/eval_ngsim", e.run);
-      const std::string seeds = std::string(policy) == "random" ? SeedList(b.eval_seeds) : "0";
-      e.args = {"eval", "--policy", policy, "--ngsim", b.ngsim, "--seeds", seeds, "--out", base};
-      e.weight = std::string(policy) == "expert" ? 50 : 5;
-      e.output = base + ".json";
-      jobs.push_back(std::move(e));
-    }
-    for (std::size_t k = 0; k < n_train; ++k) {
-      const Job t = jobs[k];
-      if (!t.is_train || std::find(b.methods.begin(), b.methods.end(), RunVariant(t.run)) == b.methods.end()) continue;
-      Job e;
-      e.name = fmt::format("eval {} ngsim", t.run);
-      e.run = t.run;
-      e.args = {"eval", "--run", "runs/" + t.run, "--ngsim", b.ngsim, "--seeds", "0"};
-      e.deps = {t.name};
-      e.stage = 2;
-      e.weight = 5;
-      e.output = fmt::format("runs/{}/eval_ngsim.json", t.run);
-      jobs.push_back(std::move(e));
-    }
+}
+
+/// Table III: the compared methods' final policies (greedy: one pass over the windows), the expert and random on
+/// the recorded windows.
+void AddNgsimJobs(const Budget& b, const std::vector<Job>& trains, std::vector<Job>& jobs) {
+  for (const char* policy : {"expert", "random"}) {
+    Job e;
+    e.run = fmt::format("scripted-{}", policy);
+    e.name = fmt::format("eval {} ngsim", e.run);
+    const std::string base = fmt::format("runs/{}/eval_ngsim", e.run);
+    const std::string seeds = std::string(policy) == "random" ? SeedList(b.eval_seeds) : "0";
+    e.args = {"eval", "--policy", policy, "--ngsim", b.ngsim, "--seeds", seeds, "--out", base};
+    e.weight = std::string(policy) == "expert" ? 50 : 5;
+    e.output = base + ".json";
+    jobs.push_back(std::move(e));
   }
+  for (const Job& t : trains) {
+    if (!t.is_train || std::find(b.methods.begin(), b.methods.end(), RunVariant(t.run)) == b.methods.end()) continue;
+    Job e;
+    e.name = fmt::format("eval {} ngsim", t.run);
+    e.run = t.run;
+    e.args = {"eval", "--run", "runs/" + t.run, "--ngsim", b.ngsim, "--seeds", "0"};
+    e.deps = {t.name};
+    e.stage = 2;
+    e.weight = 5;
+    e.output = fmt::format("runs/{}/eval_ngsim.json", t.run);
+    jobs.push_back(std::move(e));
+  }
+}
+
+}  // namespace
+
+std::vector<Job> Plan(const Budget& b) {
+  if (b.main_seeds.empty()) throw InputError("the programme needs at least one training seed");
+  std::vector<Job> jobs;
+  const std::set<std::string> bounded = AddTrainJobs(b, jobs);
+  AddScriptedJobs(b, jobs);
+  const std::vector<Job> trains = jobs;  // a copy: the jobs below are appended to `jobs`
+  AddEvalJobs(b, trains, jobs);
+  AddBoundJobs(b, trains, bounded, jobs);
+  if (!b.ngsim.empty()) AddNgsimJobs(b, trains, jobs);
   return jobs;
 }
 

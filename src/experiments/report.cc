@@ -579,12 +579,13 @@ std::string DrawSnapshots(const std::string& dir, const std::string& task, const
   return name;
 }
 
-std::string WriteReport(const std::string& dir, const ReportOptions& o) {
-  const std::vector<RunData> runs = ReadRuns(dir);
-  if (runs.empty()) throw InputError("no run directories under '" + dir + "/runs'");
-  const std::string task = TargetScenario(dir);
-  fs::create_directories(fs::path(dir) / "tables");
-  fs::create_directories(fs::path(dir) / "figures");
+namespace {
+
+using Tables = std::vector<std::pair<std::string, Table>>;
+
+/// Every table the runs allow, by name (comparison, difficulty, ablations, teacher, sensitivity, training safety,
+/// NGSIM, bound).
+Tables BuildTables(const std::vector<RunData>& runs) {
   std::vector<std::string> compared = ComparedMethodNames();
   std::vector<std::string> with_drivers = compared;
   with_drivers.insert(with_drivers.end(), {"scripted-expert", "scripted-expert-cautious", "scripted-random"});
@@ -600,7 +601,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
                                                        {"sratrl", "r* = 0.05 (default)"},
                                                        {"sratrl-rstar-0.01", ""},
                                                        {"sratrl-rstar-0.001", ""}});
-  std::vector<std::pair<std::string, Table>> tables;
+  Tables tables;
   tables.emplace_back("comparison", DensityTable(runs, "comparison", methods));
   if (!card.empty()) tables.emplace_back("difficulty", CardTable(runs, card));
   if (progressive.size() > 1) {
@@ -629,12 +630,12 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   if (std::any_of(runs.begin(), runs.end(), [](const RunData& r) { return !r.bound_json.empty(); })) {
     tables.emplace_back("bound", BoundTable(runs));
   }
-  for (const auto& [name, t] : tables) {
-    WriteFileAtomic(fmt::format("{}/tables/{}.md", dir, name), t.md);
-    WriteFileAtomic(fmt::format("{}/tables/{}.csv", dir, name), t.csv);
-  }
-  WriteFileAtomic(dir + "/figures/curves.csv", CurvesCsv(runs));
-  // Figures: matplotlib through the script shipped in scripts/ (the C++ side has written all the data).
+  return tables;
+}
+
+/// Figures: matplotlib through the script shipped in scripts/ (the C++ side has written all the data); returns the
+/// report's note when they were not drawn.
+std::string DrawFigures(const std::string& dir, const ReportOptions& o) {
   std::string figures_note;
   if (!o.figures_script.empty() && fs::exists(o.figures_script)) {
     const std::string cmd = fmt::format("'{}' '{}' '{}/figures' > '{}/figures/figures.log' 2>&1", o.python,
@@ -644,7 +645,12 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   } else {
     figures_note = "Figures were not drawn: scripts/figures.py was not found.\n";
   }
-  // report.md
+  return figures_note;
+}
+
+/// report.md's opening: runs, wall time, command, version, protocol.
+std::string ReportHeader(const std::string& dir, const std::string& task, const std::vector<RunData>& runs,
+                         const ReportOptions& o) {
   double wall = 0;
   for (const RunData& r : runs) wall += r.wall_s;
   std::string md = "# SRATRL reproduction report\n\n";
@@ -658,6 +664,11 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
         "policy is evaluated greedily on low, medium and high density with the same evaluation episodes "
         "(env seed s·10⁶ + k). Cells are mean ± std over training seeds of each seed's evaluation mean.\n\n",
                     task);
+  return md;
+}
+
+/// The tables' sections of report.md, in the paper's order, each with its figure when drawn.
+void AppendTableSections(std::string& md, const std::string& dir, const Tables& tables) {
   auto section = [&](const std::string& title, const std::string& name, const std::string& figure) {
     const auto it = std::find_if(tables.begin(), tables.end(), [&](const auto& t) { return t.first == name; });
     if (it == tables.end()) return;
@@ -695,6 +706,11 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   if (fs::exists(dir + "/figures/intervention.png")) {
     md += "## Intervention rate during training, SRATRL vs EGPO-D (Fig. 8)\n\n![intervention](figures/intervention.png)\n\n";
   }
+}
+
+/// The lane-change snapshots at each density (drawn here from the recorded evaluation episodes).
+void AppendSnapshots(std::string& md, const std::string& dir, const std::string& task,
+                     const std::vector<RunData>& runs) {
   bool snapshots_header = false;
   for (const char* d : {"low", "medium", "high"}) {
     const std::string name = DrawSnapshots(dir, task, runs, d);
@@ -708,6 +724,26 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
     }
     md += fmt::format("**{} density**\n\n![snapshots {}](figures/{}.png)\n\n", d, d, name);
   }
+}
+
+}  // namespace
+
+std::string WriteReport(const std::string& dir, const ReportOptions& o) {
+  const std::vector<RunData> runs = ReadRuns(dir);
+  if (runs.empty()) throw InputError("no run directories under '" + dir + "/runs'");
+  const std::string task = TargetScenario(dir);
+  fs::create_directories(fs::path(dir) / "tables");
+  fs::create_directories(fs::path(dir) / "figures");
+  const Tables tables = BuildTables(runs);
+  for (const auto& [name, t] : tables) {
+    WriteFileAtomic(fmt::format("{}/tables/{}.md", dir, name), t.md);
+    WriteFileAtomic(fmt::format("{}/tables/{}.csv", dir, name), t.csv);
+  }
+  WriteFileAtomic(dir + "/figures/curves.csv", CurvesCsv(runs));
+  const std::string figures_note = DrawFigures(dir, o);
+  std::string md = ReportHeader(dir, task, runs, o);
+  AppendTableSections(md, dir, tables);
+  AppendSnapshots(md, dir, task, runs);
   md += figures_note;
   md += "\n## The paper's numbers\n\n" + std::string(kPaperNumbers) + "\n";
   const std::string path = dir + "/report.md";
