@@ -17,7 +17,8 @@ common=(--density medium --seed 3 --steps 3000 --epoch-steps 1000 --update-after
 "$old" train --algo sac --scenario source "${common[@]}" --out "$work/teacher" > /dev/null
 status=0
 for spec in "sac-lag" "sac" "sratrl" "sratrl --no-ci --no-rs" "egpo" "ft" "ppo-lag" "ppo-lag --lagrangian pid" \
-            "sac-lag --lagrange episode"; do
+            "sac-lag --lagrange episode" "sac-lag --cost-horizon bootstrap --cost-estimate student" \
+            "sratrl --parallel-critics --clip-targets --no-rho-cost"; do
   read -r -a args <<< "$spec"
   name=$(echo "$spec" | tr -c 'a-z0-9\n' '_')
   teacher=()

@@ -219,33 +219,73 @@ torch::Tensor SacLag::CostTarget(const Batch& b, const PolicyOutput& next) {
 torch::Tensor SacLag::RewardTarget(const Batch& b) { return RewardTarget(b, EvaluatePolicy(actor_, b.next_obs)); }
 torch::Tensor SacLag::CostTarget(const Batch& b) { return CostTarget(b, EvaluatePolicy(actor_, b.next_obs)); }
 
+UpdateTargets SacLag::Targets(const Batch& b, const PolicyOutput& pi, double beta, UpdateMetrics& m) {
+  UpdateTargets t;
+  torch::NoGradGuard no_grad;
+  const PolicyOutput next = EvaluatePolicy(actor_, b.next_obs);
+  t.y = RewardTarget(b, next);
+  if (config_.value_shaping) m.shaping = (beta * b.teacher_logp.clamp_min(config_.logp_floor)).mean().item<double>();
+  if (config_.use_cost) t.yc = CostTarget(b, next);
+  if (config_.compat_weighting || config_.value_shaping || config_.alpha_cql > 0) {
+    const double n_teacher = b.source.sum().item<double>();
+    m.teacher_share = n_teacher / static_cast<double>(b.source.size(0));
+    if (config_.compat_weighting && n_teacher > 0) {
+      // The current student before this step's actor update (spec §6.7 step 2).
+      const torch::Tensor logp_s = PickAction(pi.log_probs.detach(), b.action);
+      t.rho = CompatibilityWeights(logp_s, b.teacher_logp, b.source, config_.rho_min, config_.rho_max);
+      m.rho_teacher = ((t.rho * b.source).sum() / n_teacher).item<double>();
+    }
+  }
+  return t;
+}
+
+torch::Tensor SacLag::ActorLoss(const PolicyOutput& pi, const torch::Tensor& qmin, const torch::Tensor& qcs,
+                                const torch::Tensor& rho, double alpha, double beta) const {
+  torch::Tensor per_action = alpha * pi.log_probs - qmin;
+  if (config_.use_cost) per_action = per_action + beta * qcs;
+  torch::Tensor per_state = (pi.probs * per_action).sum(-1);
+  if (rho.defined()) per_state = rho * per_state;
+  torch::Tensor loss_pi = per_state.mean();
+  if (config_.normalize_actor) loss_pi = loss_pi / (1 + beta);
+  return loss_pi;
+}
+
+void SacLag::MultiplierStep(const Batch& b, const PolicyOutput& pi, const torch::Tensor& qcs, double beta,
+                            UpdateMetrics& m) {
+  const torch::Tensor per_row = (pi.probs.detach() * qcs).sum(-1);
+  m.cost_estimate = per_row.mean().item<double>();
+  bool estimated = true;
+  if (config_.episodic_cost) {
+    // The expected episode cost: Q_c at the episodes' first states (teacher rows never have t = 0). A batch
+    // without such rows holds the multiplier and reports the last estimate.
+    const torch::Tensor first = (b.time < 0.5 / static_cast<double>(config_.episode_steps)).to(torch::kFloat32);
+    const double n_first = first.sum().item<double>();
+    estimated = n_first > 0;
+    if (estimated) last_cost_estimate_ = ((per_row * first).sum() / n_first).item<double>();
+    m.cost_estimate = last_cost_estimate_;
+  } else if (config_.student_rows_estimate) {
+    // Over D^S rows only (a batch of teacher rows only keeps the all-rows mean).
+    const torch::Tensor student = 1 - b.source;
+    const double n_student = student.sum().item<double>();
+    if (n_student > 0) m.cost_estimate = ((per_row * student).sum() / n_student).item<double>();
+  }
+  if (estimated && multiplier_->config().cadence == LagrangeCadence::kGradientStep) {
+    m.loss_zeta = beta * (multiplier_->config().limit - m.cost_estimate);
+    multiplier_->Update(m.cost_estimate);
+  }
+}
+
 UpdateMetrics SacLag::Update(const Batch& b) {
   UpdateMetrics m;
   const double alpha = alpha_, beta = this->beta();  // the values before this step's updates (spec §1.5, §6.6)
   const bool cql = config_.alpha_cql > 0;
-  torch::Tensor y, yc, rho;  // rho: per-row weights of CW (undefined = all 1)
   // The actor's training pass (used in step 3) runs first: the actor does not change before then, so its output
   // on s also gives the current student's log pi for rho (spec §6.7 step 2) without another forward.
   const bool by_hand = config_.hand_backward;
   TrainPass actor_pass(actor_, tape_actor_, b.obs, by_hand);
   const PolicyOutput pi = PolicyFromLogits(actor_pass.out);
-  {
-    torch::NoGradGuard no_grad;
-    const PolicyOutput next = EvaluatePolicy(actor_, b.next_obs);
-    y = RewardTarget(b, next);
-    if (config_.value_shaping) m.shaping = (beta * b.teacher_logp.clamp_min(config_.logp_floor)).mean().item<double>();
-    if (config_.use_cost) yc = CostTarget(b, next);
-    if (config_.compat_weighting || config_.value_shaping || cql) {
-      const double n_teacher = b.source.sum().item<double>();
-      m.teacher_share = n_teacher / static_cast<double>(b.source.size(0));
-      if (config_.compat_weighting && n_teacher > 0) {
-        // The current student before this step's actor update (spec §6.7 step 2).
-        const torch::Tensor logp_s = PickAction(pi.log_probs.detach(), b.action);
-        rho = CompatibilityWeights(logp_s, b.teacher_logp, b.source, config_.rho_min, config_.rho_max);
-        m.rho_teacher = ((rho * b.source).sum() / n_teacher).item<double>();
-      }
-    }
-  }
+  const UpdateTargets targets = Targets(b, pi, beta, m);
+  const torch::Tensor &y = targets.y, &yc = targets.yc, &rho = targets.rho;  // rho undefined: all 1
   // Plain mean over the rows of the (rho-)weighted squared errors (spec §6.10 #3).
   auto weighted_mse = [&](const torch::Tensor& q, const torch::Tensor& target, bool weighted) {
     return weighted && rho.defined() ? (rho * (q - target).square()).mean() : torch::mse_loss(q, target);
@@ -288,12 +328,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
     qmin = torch::min(q1_->forward(b.obs), q2_->forward(b.obs));
     if (config_.use_cost) qcs = qc_->forward(CostInput(b.obs, b.time));
   }
-  torch::Tensor per_action = alpha * pi.log_probs - qmin;
-  if (config_.use_cost) per_action = per_action + beta * qcs;
-  torch::Tensor per_state = (pi.probs * per_action).sum(-1);
-  if (rho.defined()) per_state = rho * per_state;
-  torch::Tensor loss_pi = per_state.mean();
-  if (config_.normalize_actor) loss_pi = loss_pi / (1 + beta);
+  const torch::Tensor loss_pi = ActorLoss(pi, qmin, qcs, rho, alpha, beta);
   Step(flat_actor_, opt_actor_, loss_pi, {&actor_pass}, config_.grad_clip);
   m.loss_pi = loss_pi.item<double>();
   // 4. Temperature: log alpha falls when the entropy is above the target.
@@ -304,29 +339,7 @@ UpdateMetrics SacLag::Update(const Batch& b) {
   m.loss_alpha = loss_alpha.item<double>();
   m.entropy = entropy.mean().item<double>();
   // 5. Multiplier (mode A): beta rises when the policy's cost-to-go estimate exceeds the budget.
-  if (config_.use_cost) {
-    const torch::Tensor per_row = (pi.probs.detach() * qcs).sum(-1);
-    m.cost_estimate = per_row.mean().item<double>();
-    bool estimated = true;
-    if (config_.episodic_cost) {
-      // The expected episode cost: Q_c at the episodes' first states (teacher rows never have t = 0). A batch
-      // without such rows holds the multiplier and reports the last estimate.
-      const torch::Tensor first = (b.time < 0.5 / static_cast<double>(config_.episode_steps)).to(torch::kFloat32);
-      const double n_first = first.sum().item<double>();
-      estimated = n_first > 0;
-      if (estimated) last_cost_estimate_ = ((per_row * first).sum() / n_first).item<double>();
-      m.cost_estimate = last_cost_estimate_;
-    } else if (config_.student_rows_estimate) {
-      // Over D^S rows only (a batch of teacher rows only keeps the all-rows mean).
-      const torch::Tensor student = 1 - b.source;
-      const double n_student = student.sum().item<double>();
-      if (n_student > 0) m.cost_estimate = ((per_row * student).sum() / n_student).item<double>();
-    }
-    if (estimated && multiplier_->config().cadence == LagrangeCadence::kGradientStep) {
-      m.loss_zeta = beta * (multiplier_->config().limit - m.cost_estimate);
-      multiplier_->Update(m.cost_estimate);
-    }
-  }
+  if (config_.use_cost) MultiplierStep(b, pi, qcs, beta, m);
   // 6. Targets.
   PolyakUpdate(flat_q_target_, flat_q_, config_.polyak);
   if (config_.use_cost) PolyakUpdate(flat_qc_target_, flat_qc_, config_.polyak);

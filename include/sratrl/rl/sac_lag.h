@@ -107,6 +107,12 @@ struct UpdateMetrics {
 [[nodiscard]] torch::Tensor CompatibilityWeights(const torch::Tensor& logp_student, const torch::Tensor& logp_teacher,
                                                  const torch::Tensor& from_teacher, double rho_min, double rho_max);
 
+/// The targets of one gradient step, with the current networks: the reward critics' y, the cost critic's yc
+/// (undefined without cost) and SRATRL's rho (undefined: all 1).
+struct UpdateTargets {
+  torch::Tensor y, yc, rho;
+};
+
 class SacLag {
  public:
   explicit SacLag(const SacLagConfig& config, std::uint64_t seed);
@@ -145,6 +151,13 @@ class SacLag {
   void Load(torch::serialize::InputArchive& archive);
 
  private:
+  /// Step 0 of Update: the targets and rho (no gradient); fills the step's shaping and teacher metrics.
+  UpdateTargets Targets(const Batch& b, const PolicyOutput& pi, double beta, UpdateMetrics& m);
+  /// Step 3's loss: E_pi[alpha log pi - min Q (+ beta Q_c)], rho-weighted per state, / (1 + beta) if normalised.
+  [[nodiscard]] torch::Tensor ActorLoss(const PolicyOutput& pi, const torch::Tensor& qmin, const torch::Tensor& qcs,
+                                        const torch::Tensor& rho, double alpha, double beta) const;
+  /// Step 5 (mode A): the cost estimate J_c of the batch, and the multiplier's update on it.
+  void MultiplierStep(const Batch& b, const PolicyOutput& pi, const torch::Tensor& qcs, double beta, UpdateMetrics& m);
   torch::Tensor RewardTarget(const Batch& batch, const PolicyOutput& next);
   torch::Tensor CostTarget(const Batch& batch, const PolicyOutput& next);
   /// The cost critics' input: obs, with episodic_cost [obs, time].
