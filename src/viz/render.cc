@@ -90,45 +90,45 @@ Image ColourKey(int width) {
 
 }  // namespace
 
-Image Render(const Scene& s, const RenderOptions& o) {
-  if (o.width < 16 || o.width > 8192 || o.height < 16 || o.height > 8192) {
-    throw InputError(fmt::format("render size {}x{} outside 16..8192 pixels", o.width, o.height));
-  }
-  if (!(o.scale > 0 && o.scale <= 100)) throw InputError(fmt::format("render scale {} outside (0, 100]", o.scale));
-  SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, o.width, o.height), cairo_surface_destroy);
-  ContextPtr ctx(cairo_create(surface.get()), cairo_destroy);
-  cairo_t* cr = ctx.get();
-  SetColour(cr, kGrass);
-  cairo_paint(cr);
+namespace {
 
-  // World -> screen: the ego at (ego_at * width, road centre); y grows downward on screen as in highway-env.
-  const double hud = o.hud ? kHudHeight : 0;
-  const double ex = s.vehicles.empty() ? 0 : s.vehicles[0].x;
-  const double road_mid = (s.lanes - 1) * s.lane_width / 2;
-  const double cx = o.ego_at * o.width, cy = hud + (o.height - hud) / 2;
-  auto sx = [&](double x) { return cx + (x - ex) * o.scale; };
-  auto sy = [&](double y) { return cy + (y - road_mid) * o.scale; };
-  const double top = sy(-s.lane_width / 2), bottom = sy((s.lanes - 0.5) * s.lane_width);
+/// World -> screen: the ego at (ego_at * width, road centre); y grows downward on screen as in highway-env.
+struct View {
+  double cx, cy, ex, road_mid, scale, top, bottom;
+  View(const Scene& s, const RenderOptions& o)
+      : cx(o.ego_at * o.width),
+        cy(Hud(o) + (o.height - Hud(o)) / 2),
+        ex(s.vehicles.empty() ? 0 : s.vehicles[0].x),
+        road_mid((s.lanes - 1) * s.lane_width / 2),
+        scale(o.scale),
+        top(sy(-s.lane_width / 2)),
+        bottom(sy((s.lanes - 0.5) * s.lane_width)) {}
+  static double Hud(const RenderOptions& o) { return o.hud ? kHudHeight : 0; }
+  [[nodiscard]] double sx(double x) const { return cx + (x - ex) * scale; }
+  [[nodiscard]] double sy(double y) const { return cy + (y - road_mid) * scale; }
+};
 
+/// The road, the goal lane and the lane lines: solid edges, dashed (3 m stripes every 9 m, highway-env's) between
+/// lanes, anchored to the road; the reference line when in view.
+void DrawRoad(cairo_t* cr, const Scene& s, const RenderOptions& o, const View& v) {
   SetColour(cr, kRoad);
-  cairo_rectangle(cr, 0, top, o.width, bottom - top);
+  cairo_rectangle(cr, 0, v.top, o.width, v.bottom - v.top);
   cairo_fill(cr);
   if (s.goal_lane >= 0 && s.goal_lane < s.lanes) {
     SetColour(cr, kGoal);
-    const double y0 = sy((s.goal_lane - 0.5) * s.lane_width);
-    cairo_rectangle(cr, 0, y0, o.width, s.lane_width * o.scale);
+    const double y0 = v.sy((s.goal_lane - 0.5) * s.lane_width);
+    cairo_rectangle(cr, 0, y0, o.width, s.lane_width * v.scale);
     cairo_fill(cr);
   }
-  // Lane lines: solid edges, dashed (3 m stripes every 9 m, highway-env's) between lanes, anchored to the road.
   SetColour(cr, kLine);
-  cairo_set_line_width(cr, std::max(1.0, 0.15 * o.scale));
+  cairo_set_line_width(cr, std::max(1.0, 0.15 * v.scale));
   for (int k = 0; k <= s.lanes; ++k) {
-    const double y = sy((k - 0.5) * s.lane_width);
+    const double y = v.sy((k - 0.5) * s.lane_width);
     if (k == 0 || k == s.lanes) {
       cairo_set_dash(cr, nullptr, 0, 0);
     } else {
-      const double dash[] = {3 * o.scale, 6 * o.scale};
-      cairo_set_dash(cr, dash, 2, std::fmod(ex * o.scale - cx, 9 * o.scale));
+      const double dash[] = {3 * v.scale, 6 * v.scale};
+      cairo_set_dash(cr, dash, 2, std::fmod(v.ex * v.scale - v.cx, 9 * v.scale));
     }
     cairo_move_to(cr, 0, y);
     cairo_line_to(cr, o.width, y);
@@ -137,63 +137,71 @@ Image Render(const Scene& s, const RenderOptions& o) {
   cairo_set_dash(cr, nullptr, 0, 0);
   if (std::isfinite(s.reference_x)) {
     SetColour(cr, kReference);
-    const double rx = sx(s.reference_x);
+    const double rx = v.sx(s.reference_x);
     if (rx >= 0 && rx <= o.width) {
       cairo_set_line_width(cr, 2);
-      cairo_move_to(cr, rx, top);
-      cairo_line_to(cr, rx, bottom);
+      cairo_move_to(cr, rx, v.top);
+      cairo_line_to(cr, rx, v.bottom);
       cairo_stroke(cr);
     }
   }
+}
 
-  // THW zone: the gap the ego must keep, T_safe * v from its front bumper, in its lane and target lane.
+
+/// The THW zone: the gap the ego must keep, T_safe * v from its front bumper, in its lane and target lane.
+void DrawThwZone(cairo_t* cr, const Scene& s, const View& v) {
   if (s.t_safe > 0 && !s.vehicles.empty()) {
     const SceneVehicle& e = s.vehicles[0];
     const double len = s.t_safe * std::max(s.ego_speed, 0.0);
     SetColour(cr, kZone, 0.35);
     const int zone_lanes[] = {s.ego_lane, s.ego_target_lane};
     for (int k = 0; k < (s.ego_target_lane == s.ego_lane ? 1 : 2); ++k) {
-      cairo_rectangle(cr, sx(e.x + e.length / 2),
-                      sy((zone_lanes[k] - 0.5) * s.lane_width) + 0.15 * s.lane_width * o.scale, len * o.scale,
-                      0.7 * s.lane_width * o.scale);
+      cairo_rectangle(cr, v.sx(e.x + e.length / 2),
+                      v.sy((zone_lanes[k] - 0.5) * s.lane_width) + 0.15 * s.lane_width * v.scale, len * v.scale,
+                      0.7 * s.lane_width * v.scale);
       cairo_fill(cr);
     }
   }
+}
 
-  // Cars, the ego last so that it is on top.
+
+/// The cars, the ego last so that it is on top; a cross over a crashed one.
+void DrawCars(cairo_t* cr, const Scene& s, const RenderOptions& o, const View& v) {
   for (std::size_t j = 1; j <= s.vehicles.size(); ++j) {
     const std::size_t i = j % s.vehicles.size();  // 1, 2, ..., n-1, then 0
-    const SceneVehicle& v = s.vehicles[i];
-    if (sx(v.x) < -5 * v.length * o.scale || sx(v.x) > o.width + 5 * v.length * o.scale) continue;
+    const SceneVehicle& car = s.vehicles[i];
+    if (v.sx(car.x) < -5 * car.length * v.scale || v.sx(car.x) > o.width + 5 * car.length * v.scale) continue;
     cairo_save(cr);
-    cairo_translate(cr, sx(v.x), sy(v.y));
-    cairo_rotate(cr, v.heading);
-    cairo_rectangle(cr, -v.length / 2 * o.scale, -v.width / 2 * o.scale, v.length * o.scale, v.width * o.scale);
+    cairo_translate(cr, v.sx(car.x), v.sy(car.y));
+    cairo_rotate(cr, car.heading);
+    cairo_rectangle(cr, -car.length / 2 * v.scale, -car.width / 2 * v.scale, car.length * v.scale, car.width * v.scale);
     // The ego keeps its colour when it crashes (the cross below marks the crash), so a still tells which car it is.
-    SetColour(cr, i == 0 ? kEgo : (v.crashed ? kCrashed : kOther));
+    SetColour(cr, i == 0 ? kEgo : (car.crashed ? kCrashed : kOther));
     cairo_fill_preserve(cr);
     SetColour(cr, {0, 0, 0});
     cairo_set_line_width(cr, 1);
     cairo_stroke(cr);
     cairo_restore(cr);
-    if (v.crashed) {  // a cross over the car
+    if (car.crashed) {  // a cross over the car
       SetColour(cr, {0.8, 0, 0});
       cairo_set_line_width(cr, 2);
-      const double r = v.width * o.scale;
-      cairo_move_to(cr, sx(v.x) - r, sy(v.y) - r);
-      cairo_line_to(cr, sx(v.x) + r, sy(v.y) + r);
-      cairo_move_to(cr, sx(v.x) - r, sy(v.y) + r);
-      cairo_line_to(cr, sx(v.x) + r, sy(v.y) - r);
+      const double r = car.width * v.scale;
+      cairo_move_to(cr, v.sx(car.x) - r, v.sy(car.y) - r);
+      cairo_line_to(cr, v.sx(car.x) + r, v.sy(car.y) + r);
+      cairo_move_to(cr, v.sx(car.x) - r, v.sy(car.y) + r);
+      cairo_line_to(cr, v.sx(car.x) + r, v.sy(car.y) - r);
       cairo_stroke(cr);
     }
   }
+}
 
-  // A reference out of view: an arrow at the edge with its distance (over the cars, so it stays readable).
-  if (std::isfinite(s.reference_x) && (sx(s.reference_x) < 0 || sx(s.reference_x) > o.width)) {
+/// A reference out of view: an arrow at the edge with its distance (over the cars, so it stays readable).
+void DrawReferenceArrow(cairo_t* cr, const Scene& s, const RenderOptions& o, const View& v) {
+  if (std::isfinite(s.reference_x) && (v.sx(s.reference_x) < 0 || v.sx(s.reference_x) > o.width)) {
     SetColour(cr, kReference);
-    const double rx = sx(s.reference_x);
+    const double rx = v.sx(s.reference_x);
     const bool ahead = rx > o.width;
-    const double edge = ahead ? o.width - 2 : 2, dir = ahead ? -1 : 1, ay = top + 7;  // inside the first lane
+    const double edge = ahead ? o.width - 2 : 2, dir = ahead ? -1 : 1, ay = v.top + 7;  // inside the first lane
     cairo_move_to(cr, edge, ay);
     cairo_line_to(cr, edge + dir * 10, ay - 5);
     cairo_line_to(cr, edge + dir * 10, ay + 5);
@@ -201,35 +209,37 @@ Image Render(const Scene& s, const RenderOptions& o) {
     cairo_fill(cr);
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
     cairo_set_font_size(cr, 10);
-    const std::string label = fmt::format("reference {:+.0f} m", s.reference_x - ex);
+    const std::string label = fmt::format("reference {:+.0f} m", s.reference_x - v.ex);
     cairo_text_extents_t te;
     cairo_text_extents(cr, label.c_str(), &te);
     cairo_move_to(cr, ahead ? edge - 14 - te.width : edge + 14, ay + 4);
     cairo_show_text(cr, label.c_str());
   }
+}
 
-  if (o.hud) {
-    SetColour(cr, {0.1, 0.1, 0.1});
-    cairo_rectangle(cr, 0, 0, o.width, kHudHeight);
-    cairo_fill(cr);
-    std::string text = fmt::format("step {}  t {:.1f} s  v {:.1f} m/s  {}  cost {:.2f}  reward {:.2f}", s.step,
-                                   s.time, s.ego_speed, s.action >= 0 && s.action < 5 ? kActionNames[s.action] : "-",
-                                   s.cost, s.reward);
-    if (!s.driver.empty()) text += "  " + s.driver;
-    if (!s.caption.empty()) {  // snapshots: the caption and what matters in a still
-      text = fmt::format("{}  (step {}, {:.1f} m/s)", s.caption, s.step, s.ego_speed);
-    }
-    SetColour(cr, s.driver == "teacher" ? Rgb{1, 0.7, 0.3} : Rgb{0.95, 0.95, 0.95});
-    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-    cairo_set_font_size(cr, 12);
-    cairo_move_to(cr, 4, 13);
-    cairo_show_text(cr, text.c_str());
+void DrawHud(cairo_t* cr, const Scene& s, const RenderOptions& o) {
+  SetColour(cr, {0.1, 0.1, 0.1});
+  cairo_rectangle(cr, 0, 0, o.width, kHudHeight);
+  cairo_fill(cr);
+  std::string text = fmt::format("step {}  t {:.1f} s  v {:.1f} m/s  {}  cost {:.2f}  reward {:.2f}", s.step,
+                                 s.time, s.ego_speed, s.action >= 0 && s.action < 5 ? kActionNames[s.action] : "-",
+                                 s.cost, s.reward);
+  if (!s.driver.empty()) text += "  " + s.driver;
+  if (!s.caption.empty()) {  // snapshots: the caption and what matters in a still
+    text = fmt::format("{}  (step {}, {:.1f} m/s)", s.caption, s.step, s.ego_speed);
   }
+  SetColour(cr, s.driver == "teacher" ? Rgb{1, 0.7, 0.3} : Rgb{0.95, 0.95, 0.95});
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 12);
+  cairo_move_to(cr, 4, 13);
+  cairo_show_text(cr, text.c_str());
+}
 
-  cairo_surface_flush(surface.get());
+Image SurfacePixels(cairo_surface_t* surface, const RenderOptions& o) {
+  cairo_surface_flush(surface);
   Image img{o.width, o.height, std::vector<std::uint8_t>(static_cast<std::size_t>(o.width) * o.height * 3)};
-  const unsigned char* data = cairo_image_surface_get_data(surface.get());
-  const int stride = cairo_image_surface_get_stride(surface.get());
+  const unsigned char* data = cairo_image_surface_get_data(surface);
+  const int stride = cairo_image_surface_get_stride(surface);
   for (int y = 0; y < o.height; ++y) {
     const auto* row = reinterpret_cast<const std::uint32_t*>(data + static_cast<std::ptrdiff_t>(y) * stride);
     std::uint8_t* out = img.rgb.data() + static_cast<std::size_t>(y) * o.width * 3;
@@ -240,6 +250,27 @@ Image Render(const Scene& s, const RenderOptions& o) {
     }
   }
   return img;
+}
+
+}  // namespace
+
+Image Render(const Scene& s, const RenderOptions& o) {
+  if (o.width < 16 || o.width > 8192 || o.height < 16 || o.height > 8192) {
+    throw InputError(fmt::format("render size {}x{} outside 16..8192 pixels", o.width, o.height));
+  }
+  if (!(o.scale > 0 && o.scale <= 100)) throw InputError(fmt::format("render scale {} outside (0, 100]", o.scale));
+  SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, o.width, o.height), cairo_surface_destroy);
+  ContextPtr ctx(cairo_create(surface.get()), cairo_destroy);
+  cairo_t* cr = ctx.get();
+  SetColour(cr, kGrass);
+  cairo_paint(cr);
+  const View v(s, o);
+  DrawRoad(cr, s, o, v);
+  DrawThwZone(cr, s, v);
+  DrawCars(cr, s, o, v);
+  DrawReferenceArrow(cr, s, o, v);
+  if (o.hud) DrawHud(cr, s, o);
+  return SurfacePixels(surface.get(), o);
 }
 
 Scene SceneOf(const env::HighwayEnv& env) {
