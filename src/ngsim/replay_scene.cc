@@ -67,10 +67,20 @@ Polyline MakePolyline(std::vector<Point> pts) {
 
 }  // namespace
 
-ReplayScene BuildReplayScene(const Recording& rec, const ReplaySceneOptions& options) {
-  const std::string& file = rec.path.empty() ? rec.benchmark_id : rec.path;
-  auto fail = [&](const std::string& problem) { throw InputError(fmt::format("{}: {}", file, problem)); };
-  if (rec.lanelets.empty()) fail("no lanelets: the road cannot be built");
+namespace {
+
+/// The problems of one recording, as one-line InputErrors naming its file.
+struct SceneError {
+  std::string file;
+  [[noreturn]] void operator()(const std::string& problem) const {
+    throw InputError(fmt::format("{}: {}", file, problem));
+  }
+};
+
+using Chains = std::vector<std::vector<const Lanelet*>>;
+
+/// Lane chains: from each start lanelet (no predecessor) along the successors.
+Chains LaneChains(const Recording& rec, const SceneError& fail) {
   std::map<int, const Lanelet*> by_id;
   for (const Lanelet& l : rec.lanelets) {
     if (l.left.size() != l.right.size()) {
@@ -94,6 +104,12 @@ ReplayScene BuildReplayScene(const Recording& rec, const ReplaySceneOptions& opt
     }
     chains.push_back(std::move(chain));
   }
+  return chains;
+}
+
+/// The road: the longest walk to the right from a chain with no left neighbour (indices into `chains`, left to
+/// right).
+std::vector<std::size_t> RoadGroup(const Chains& chains, const SceneError& fail) {
   auto chain_of = [&](int lanelet) {
     for (std::size_t k = 0; k < chains.size(); ++k) {
       for (const Lanelet* l : chains[k]) {
@@ -131,12 +147,13 @@ ReplayScene BuildReplayScene(const Recording& rec, const ReplaySceneOptions& opt
     if (g.size() > group.size()) group = g;
   }
   if (group.empty()) fail("no left-most lane (every lane chain has a left neighbour)");
-  // Each lane's centreline and mean bound-to-bound width.
-  ReplayScene sc;
-  sc.name = rec.benchmark_id;
-  sc.path = rec.path;
-  sc.tags = rec.tags;
-  sc.lanes = static_cast<int>(group.size());
+  return group;
+}
+
+/// Each lane's centreline and mean bound-to-bound width, the straight road's lane width and each centre's largest
+/// error against it; returns the centrelines (the left-most is the road frame's reference).
+std::vector<Polyline> LaneGeometry(const Chains& chains, const std::vector<std::size_t>& group, ReplayScene& sc,
+                                   const SceneError& fail) {
   std::vector<Polyline> centre;
   for (const std::size_t c : group) {
     std::vector<Point> pts;
@@ -181,7 +198,11 @@ ReplayScene BuildReplayScene(const Recording& rec, const ReplaySceneOptions& opt
     for (const Point& q : centre[k].p) e = std::max(e, std::abs(Project(ref, q).r - sc.lane_width * static_cast<double>(k)));
     sc.centre_errors.push_back(e);
   }
-  // The ego, then every track, in the road frame.
+  return centre;
+}
+
+/// The ego, then every track, in the road frame of `ref` (states off the road or before the ego starts dropped).
+void PlaceTracks(const Recording& rec, const Polyline& ref, const ReplaySceneOptions& options, ReplayScene& sc) {
   const Projection pe = Project(ref, {rec.ego.x, rec.ego.y});
   const double shift = options.ego_x - pe.s;
   sc.ego_x = options.ego_x;
@@ -213,6 +234,22 @@ ReplayScene BuildReplayScene(const Recording& rec, const ReplaySceneOptions& opt
     }
     sc.tracks.push_back(std::move(out));
   }
+}
+
+}  // namespace
+
+ReplayScene BuildReplayScene(const Recording& rec, const ReplaySceneOptions& options) {
+  const SceneError fail{rec.path.empty() ? rec.benchmark_id : rec.path};
+  if (rec.lanelets.empty()) fail("no lanelets: the road cannot be built");
+  const Chains chains = LaneChains(rec, fail);
+  const std::vector<std::size_t> group = RoadGroup(chains, fail);
+  ReplayScene sc;
+  sc.name = rec.benchmark_id;
+  sc.path = rec.path;
+  sc.tags = rec.tags;
+  sc.lanes = static_cast<int>(group.size());
+  const std::vector<Polyline> centre = LaneGeometry(chains, group, sc, fail);
+  PlaceTracks(rec, centre.front(), options, sc);
   return sc;
 }
 
