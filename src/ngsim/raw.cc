@@ -183,117 +183,118 @@ std::vector<double> SavitzkyGolay(const std::vector<double>& v, int window, int 
   return out;
 }
 
-RawData ParseNgsimRaw(const std::string& text, const std::string& name, const RawOptions& o) {
-  if (o.window < 1 || o.order < 0 || o.order >= o.window) {
-    throw InputError(fmt::format("{}: smoothing window {} and order {} (need order < window)", name, o.window, o.order));
-  }
-  std::istringstream in(text);
-  std::string line;
-  std::int64_t line_no = 0;
+namespace {
+
+/// The file's layout, read from its first non-blank line: the separator, the field count and each known column's
+/// index (-1: absent).
+struct Layout {
   std::array<int, kNumCols> index{};
-  index.fill(-1);
-  bool comma = false, have_layout = false;
+  bool comma = false;
   std::size_t fields = 0;
-  std::vector<Row> rows;
-  RawData data;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    // Blank by isspace's measure (a lone form feed splits into no cells).
-    if (line.find_first_not_of(" \t\f\v\r") == std::string::npos) continue;
-    if (!have_layout) {
-      comma = line.find(',') != std::string::npos;
-      const std::vector<std::string> first = Split(line, comma);
-      if (first.empty()) throw InputError(fmt::format("{}: line {}: no fields", name, line_no));
-      have_layout = true;
-      fields = first.size();
-      if (ParseNumber(first[0])) {  // no header: the original .txt
-        if (fields != kTxtColumns) {
-          throw InputError(fmt::format("{}: line {}: no header and {} fields (the original .txt has {})", name, line_no,
-                                       fields, kTxtColumns));
-        }
-        for (int c = 0; c < kTxtColumns; ++c) index[static_cast<std::size_t>(c)] = c;
-      } else {
-        for (std::size_t k = 0; k < first.size(); ++k) {
-          if (const auto c = ColumnOf(first[k])) {
-            if (index[*c] >= 0) throw InputError(fmt::format("{}: line {}: column '{}' twice", name, line_no, first[k]));
-            index[*c] = static_cast<int>(k);
-          }
-        }
-        for (const Col need : {kVehicle, kTime, kLocalX, kLocalY}) {
-          if (index[need] < 0) {
-            throw InputError(fmt::format("{}: line {}: no '{}' column (names are matched case-insensitively)", name,
-                                         line_no, kNames[need]));
-          }
-        }
-        continue;
-      }
+  bool header = false;  // the first line names the columns (else it is the original .txt's first data row)
+};
+
+Layout ReadLayout(const std::string& line, std::int64_t line_no, const std::string& name) {
+  Layout l;
+  l.index.fill(-1);
+  l.comma = line.find(',') != std::string::npos;
+  const std::vector<std::string> first = Split(line, l.comma);
+  if (first.empty()) throw InputError(fmt::format("{}: line {}: no fields", name, line_no));
+  l.fields = first.size();
+  if (ParseNumber(first[0])) {  // no header: the original .txt
+    if (l.fields != kTxtColumns) {
+      throw InputError(fmt::format("{}: line {}: no header and {} fields (the original .txt has {})", name, line_no,
+                                   l.fields, kTxtColumns));
     }
-    const std::vector<std::string> cells = Split(line, comma);
-    if (cells.size() != fields) {
-      throw InputError(fmt::format("{}: line {}: {} fields, expected {}", name, line_no, cells.size(), fields));
-    }
-    auto number = [&](Col c) -> std::optional<double> {
-      if (index[c] < 0) return std::nullopt;
-      const std::string& s = cells[static_cast<std::size_t>(index[c])];
-      if (s.empty() || Lower(s) == "nan" || Lower(s) == "null") return std::nullopt;
-      const auto v = ParseNumber(s);
-      if (!v) throw InputError(fmt::format("{}: line {}: column '{}': '{}' is not a number", name, line_no, kNames[c], s));
-      return v;
-    };
-    auto integer = [&](Col c, bool required) -> std::int64_t {
-      const auto v = number(c);
-      if (!v) {
-        if (required) throw InputError(fmt::format("{}: line {}: column '{}' is empty", name, line_no, kNames[c]));
-        return 0;
-      }
-      if (*v != std::floor(*v) || std::abs(*v) > 9e15) {
-        throw InputError(fmt::format("{}: line {}: column '{}': {} is not an integer", name, line_no, kNames[c], *v));
-      }
-      return static_cast<std::int64_t>(*v);
-    };
-    ++data.rows;
-    if (index[kLocation] >= 0) {
-      const std::string loc = Lower(cells[static_cast<std::size_t>(index[kLocation])]);
-      if (!loc.empty() && loc != "us-101" && loc != "us101") {
-        ++data.other_locations;
-        continue;
-      }
-    }
-    Row r;
-    r.line = line_no;
-    r.vehicle = static_cast<int>(integer(kVehicle, true));
-    r.time = integer(kTime, true);
-    if (r.time % 100 != 0) {
-      throw InputError(fmt::format("{}: line {}: Global_Time {} is not on NGSIM's 100 ms grid", name, line_no, r.time));
-    }
-    if (index[kFrame] >= 0) r.t0 = r.time - 100 * integer(kFrame, true);
-    // The position has no default: an empty or NaN cell was read through an empty optional (issue #31).
-    auto required = [&](Col c) {
-      const auto v = number(c);
-      if (!v) throw InputError(fmt::format("{}: line {}: column '{}' is empty or NaN", name, line_no, kNames[c]));
-      return *v;
-    };
-    r.local_x = required(kLocalX);
-    r.local_y = required(kLocalY);
-    r.length = number(kLength).value_or(NAN) * kFeet;
-    r.width = number(kWidth).value_or(NAN) * kFeet;
-    r.v_class = static_cast<int>(integer(kClass, false));
-    r.vel = number(kVel).value_or(NAN);
-    r.acc = number(kAcc).value_or(NAN);
-    r.lane = static_cast<int>(integer(kLane, false));
-    r.preceding = static_cast<int>(integer(kPreceding, false));
-    r.following = static_cast<int>(integer(kFollowing, false));
-    if (!(r.length > 0) && index[kLength] >= 0) {
-      throw InputError(fmt::format("{}: line {}: v_Length must be positive", name, line_no));
-    }
-    rows.push_back(r);
+    for (int c = 0; c < kTxtColumns; ++c) l.index[static_cast<std::size_t>(c)] = c;
+    return l;
   }
-  if (rows.empty()) throw InputError(fmt::format("{}: no data rows", name));
-  // Keyed by (period, vehicle); rows sorted by time, exact-time duplicates dropped (the Socrata export repeats rows).
+  l.header = true;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    if (const auto c = ColumnOf(first[k])) {
+      if (l.index[*c] >= 0) throw InputError(fmt::format("{}: line {}: column '{}' twice", name, line_no, first[k]));
+      l.index[*c] = static_cast<int>(k);
+    }
+  }
+  for (const Col need : {kVehicle, kTime, kLocalX, kLocalY}) {
+    if (l.index[need] < 0) {
+      throw InputError(fmt::format("{}: line {}: no '{}' column (names are matched case-insensitively)", name,
+                                   line_no, kNames[need]));
+    }
+  }
+  return l;
+}
+
+/// One data line as a Row; nullopt for a row of another location than US-101 (counted in `data`).
+std::optional<Row> ReadRow(const std::string& line, const Layout& layout, std::int64_t line_no,
+                           const std::string& name, RawData& data) {
+  const std::vector<std::string> cells = Split(line, layout.comma);
+  if (cells.size() != layout.fields) {
+    throw InputError(fmt::format("{}: line {}: {} fields, expected {}", name, line_no, cells.size(), layout.fields));
+  }
+  const auto& index = layout.index;
+  auto number = [&](Col c) -> std::optional<double> {
+    if (index[c] < 0) return std::nullopt;
+    const std::string& s = cells[static_cast<std::size_t>(index[c])];
+    if (s.empty() || Lower(s) == "nan" || Lower(s) == "null") return std::nullopt;
+    const auto v = ParseNumber(s);
+    if (!v) throw InputError(fmt::format("{}: line {}: column '{}': '{}' is not a number", name, line_no, kNames[c], s));
+    return v;
+  };
+  auto integer = [&](Col c, bool required) -> std::int64_t {
+    const auto v = number(c);
+    if (!v) {
+      if (required) throw InputError(fmt::format("{}: line {}: column '{}' is empty", name, line_no, kNames[c]));
+      return 0;
+    }
+    if (*v != std::floor(*v) || std::abs(*v) > 9e15) {
+      throw InputError(fmt::format("{}: line {}: column '{}': {} is not an integer", name, line_no, kNames[c], *v));
+    }
+    return static_cast<std::int64_t>(*v);
+  };
+  ++data.rows;
+  if (index[kLocation] >= 0) {
+    const std::string loc = Lower(cells[static_cast<std::size_t>(index[kLocation])]);
+    if (!loc.empty() && loc != "us-101" && loc != "us101") {
+      ++data.other_locations;
+      return std::nullopt;
+    }
+  }
+  Row r;
+  r.line = line_no;
+  r.vehicle = static_cast<int>(integer(kVehicle, true));
+  r.time = integer(kTime, true);
+  if (r.time % 100 != 0) {
+    throw InputError(fmt::format("{}: line {}: Global_Time {} is not on NGSIM's 100 ms grid", name, line_no, r.time));
+  }
+  if (index[kFrame] >= 0) r.t0 = r.time - 100 * integer(kFrame, true);
+  // The position has no default: an empty or NaN cell was read through an empty optional (issue #31).
+  auto required = [&](Col c) {
+    const auto v = number(c);
+    if (!v) throw InputError(fmt::format("{}: line {}: column '{}' is empty or NaN", name, line_no, kNames[c]));
+    return *v;
+  };
+  r.local_x = required(kLocalX);
+  r.local_y = required(kLocalY);
+  r.length = number(kLength).value_or(NAN) * kFeet;
+  r.width = number(kWidth).value_or(NAN) * kFeet;
+  r.v_class = static_cast<int>(integer(kClass, false));
+  r.vel = number(kVel).value_or(NAN);
+  r.acc = number(kAcc).value_or(NAN);
+  r.lane = static_cast<int>(integer(kLane, false));
+  r.preceding = static_cast<int>(integer(kPreceding, false));
+  r.following = static_cast<int>(integer(kFollowing, false));
+  if (!(r.length > 0) && index[kLength] >= 0) {
+    throw InputError(fmt::format("{}: line {}: v_Length must be positive", name, line_no));
+  }
+  return r;
+}
+
+/// The rows as tracks keyed by (period, vehicle), sorted by time, exact-time duplicates dropped (the Socrata export
+/// repeats rows), each smoothed (BuildTrack); tracks ordered by period, start time and vehicle.
+void GroupTracks(const std::vector<Row>& rows, const std::string& name, const RawOptions& o, RawData& data) {
   std::map<std::pair<std::int64_t, int>, std::vector<Row>> by_vehicle;
   for (const Row& r : rows) by_vehicle[{r.t0, r.vehicle}].push_back(r);
-  data.centre_shifted = index[kLength] >= 0;
   for (auto& [key, vr] : by_vehicle) {
     std::stable_sort(vr.begin(), vr.end(), [](const Row& a, const Row& b) { return a.time < b.time; });
     const auto before = vr.size();
@@ -317,6 +318,34 @@ RawData ParseNgsimRaw(const std::string& text, const std::string& name, const Ra
     return std::tuple(a.period_t0_ms, a.states.front().time_ms, a.vehicle_id) <
            std::tuple(b.period_t0_ms, b.states.front().time_ms, b.vehicle_id);
   });
+}
+
+}  // namespace
+
+RawData ParseNgsimRaw(const std::string& text, const std::string& name, const RawOptions& o) {
+  if (o.window < 1 || o.order < 0 || o.order >= o.window) {
+    throw InputError(fmt::format("{}: smoothing window {} and order {} (need order < window)", name, o.window, o.order));
+  }
+  std::istringstream in(text);
+  std::string line;
+  std::int64_t line_no = 0;
+  std::optional<Layout> layout;
+  std::vector<Row> rows;
+  RawData data;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    // Blank by isspace's measure (a lone form feed splits into no cells).
+    if (line.find_first_not_of(" \t\f\v\r") == std::string::npos) continue;
+    if (!layout) {
+      layout = ReadLayout(line, line_no, name);
+      if (layout->header) continue;
+    }
+    if (std::optional<Row> r = ReadRow(line, *layout, line_no, name, data)) rows.push_back(*r);
+  }
+  if (rows.empty()) throw InputError(fmt::format("{}: no data rows", name));
+  data.centre_shifted = layout->index[kLength] >= 0;
+  GroupTracks(rows, name, o, data);
   return data;
 }
 
