@@ -15,6 +15,7 @@
 #include "sratrl/rl/off_policy_method.h"
 #include "sratrl/rl/policy_io.h"
 #include "sratrl/rl/trainer.h"
+#include "../support/tiny_training.h"
 
 namespace sratrl::rl {
 namespace {
@@ -52,21 +53,8 @@ env::EnvConfig TinyEnv() {
   return e;
 }
 
-TrainConfig Tiny(std::int64_t total) {
-  TrainConfig c;
-  c.method = Method::kSacLag;  // the registry's facts: no teacher check, a cost critic
-  c.total_steps = total;
-  c.epoch_steps = 100;
-  c.update_every = 25;
-  c.updates_per_phase = 5;
-  c.update_after = 50;
-  c.batch = 16;
-  c.eval_episodes = 1;
-  c.buffer_capacity = 1000;
-  c.seed = 5;
-  c.sac.hidden = {16, 16};
-  return c;
-}
+// The registry's facts of SAC-Lag apply (no teacher check, a cost critic); the method is the test's own.
+TrainConfig Tiny(std::int64_t total) { return testing::TinyTraining(total, 5); }
 
 std::string TempDir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() /

@@ -14,6 +14,7 @@
 #include "sratrl/env/registry.h"
 #include "sratrl/rl/policy_io.h"
 #include "sratrl/rl/trainer.h"
+#include "../support/tiny_training.h"
 
 namespace sratrl::rl {
 namespace {
@@ -195,20 +196,7 @@ env::EnvConfig TinyEnv() {
 }
 
 TrainConfig Tiny(const std::string& algo, const std::string& teacher, std::int64_t total) {
-  TrainConfig c;
-  c.method = MethodNamed(algo).id;
-  c.teacher = teacher;
-  c.total_steps = total;
-  c.epoch_steps = 100;
-  c.update_every = 25;
-  c.updates_per_phase = 5;
-  c.update_after = 50;
-  c.batch = 16;
-  c.eval_episodes = 1;
-  c.buffer_capacity = 1000;
-  c.seed = 4;
-  c.sac.hidden = {16, 16};
-  return c;
+  return testing::TinyTraining(total, 4, MethodNamed(algo).id, teacher);
 }
 
 class TeacherRunTest : public ::testing::Test {

@@ -9,24 +9,12 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/registry.h"
+#include "../support/tiny_training.h"
 
 namespace sratrl::rl {
 namespace {
 
-TrainConfig TinyTraining(std::int64_t total) {
-  TrainConfig c;
-  c.total_steps = total;
-  c.epoch_steps = 100;
-  c.update_every = 25;
-  c.updates_per_phase = 5;
-  c.update_after = 50;
-  c.batch = 16;
-  c.eval_episodes = 1;
-  c.buffer_capacity = 1000;
-  c.seed = 3;
-  c.sac.hidden = {16, 16};
-  return c;
-}
+TrainConfig TinyTraining(std::int64_t total) { return testing::TinyTraining(total, 3); }
 
 env::EnvConfig TinyEnv() {
   env::EnvConfig e = env::ScenarioDefaults("lanechange");
