@@ -11,6 +11,7 @@
 
 #include "sratrl/env/registry.h"
 #include "sratrl/rl/trainer.h"
+#include "../support/tiny_training.h"
 
 namespace sratrl::rl {
 namespace {
@@ -24,18 +25,8 @@ env::EnvConfig TinyEnv() {
 std::string TrainTiny(const std::string& name, std::uint64_t seed) {
   const auto dir = std::filesystem::temp_directory_path() / ("sratrl_bound_" + name + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
-  TrainConfig c;
-  c.method = Method::kSacLag;
-  c.total_steps = 200;
-  c.epoch_steps = 100;
-  c.update_every = 25;
-  c.updates_per_phase = 5;
-  c.update_after = 50;
-  c.batch = 16;
+  TrainConfig c = testing::TinyTraining(200, seed);
   c.eval_episodes = 0;
-  c.buffer_capacity = 1000;
-  c.seed = seed;
-  c.sac.hidden = {16, 16};
   OffPolicyTrainer t(TinyEnv(), c, dir.string());
   t.Run(false);
   return dir.string();
