@@ -1,9 +1,9 @@
 #include "sratrl/rl/trainer.h"
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
-#include <bit>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -13,8 +13,8 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/highway_env.h"
-#include "sratrl/rl/policy_io.h"
 #include "sratrl/rl/off_policy_method.h"
+#include "sratrl/rl/policy_io.h"
 #include "run_files.h"
 
 namespace sratrl::rl {
