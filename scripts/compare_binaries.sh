@@ -4,8 +4,8 @@
 #   scripts/compare_binaries.sh OLD_BINARY NEW_BINARY [WORK_DIR]
 # Every run: lanechange-cal, medium density, seed 3, 3 epochs of 1000 steps, hidden 64, updates from step 500
 # (20 gradient steps per 100 env steps), 2 evaluation episodes per epoch; SRATRL, EGPO-D and FT learn from a
-# SAC teacher trained on `source` by OLD_BINARY. Compared: metrics.csv, episodes.csv, actor.pt and a recorded
-# training episode. Not compared: train.json (version, command), timing.csv (wall times) and checkpoint.pt (LibTorch
+# SAC teacher trained on `source` by OLD_BINARY. Compared: metrics.csv (the columns both have), episodes.csv,
+# actor.pt and a recorded training episode. Not compared: train.json (version, command), timing.csv (wall times) and checkpoint.pt (LibTorch
 # names its nested archives by memory address, so two runs of one binary differ there). Exit 1 on any difference.
 set -euo pipefail
 old=$(realpath "$1")
@@ -15,6 +15,19 @@ mkdir -p "$work"
 common=(--density medium --seed 3 --steps 3000 --epoch-steps 1000 --update-after 500 --update-every 100
         --updates-per-phase 20 --eval-episodes 2 --hidden 64 --record-every 1)
 "$old" train --algo sac --scenario source "${common[@]}" --out "$work/teacher" > /dev/null
+# metrics.csv: every column both files have, cell for cell as text (a column one binary adds is not a difference;
+# it is listed once).
+same_columns() {
+  python3 - "$1" "$2" <<'PY'
+import csv, sys
+a, b = (list(csv.DictReader(open(f))) for f in sys.argv[1:3])
+common = [k for k in (a[0] if a else {}) if k in (b[0] if b else {})]
+extra = sorted(set(b[0] if b else {}) ^ set(a[0] if a else {}))
+if extra:
+    print("  (columns in one file only: " + ", ".join(extra) + ")", file=sys.stderr)
+sys.exit(0 if len(a) == len(b) and all(x[k] == y[k] for x, y in zip(a, b) for k in common) else 1)
+PY
+}
 status=0
 for spec in "sac-lag" "sac" "sratrl" "sratrl --no-ci --no-rs" "egpo" "ft" "ppo-lag" "ppo-lag --lagrangian pid" \
             "sac-lag --lagrange episode" "sac-lag --cost-horizon bootstrap --cost-estimate student" \
@@ -30,7 +43,12 @@ for spec in "sac-lag" "sac" "sratrl" "sratrl --no-ci --no-rs" "egpo" "ft" "ppo-l
     "$bin" train --algo "${args[@]}" --scenario lanechange-cal "${common[@]}" "${teacher[@]}" --out "$work/$name.$side" > /dev/null
   done
   same=1
-  for f in metrics.csv episodes.csv actor.pt train_episodes/epoch_1.json; do
+  if ! same_columns "$work/$name.old/metrics.csv" "$work/$name.new/metrics.csv"; then
+    echo "DIFFERENT: $spec: metrics.csv"
+    status=1
+    same=0
+  fi
+  for f in episodes.csv actor.pt train_episodes/epoch_1.json; do
     if [[ -e "$work/$name.old/$f" || -e "$work/$name.new/$f" ]] && ! cmp -s "$work/$name.old/$f" "$work/$name.new/$f"; then
       echo "DIFFERENT: $spec: $f"
       status=1

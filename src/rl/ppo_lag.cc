@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -353,6 +354,7 @@ struct PpoTrainer::State {
     row.loss_pi = sums.loss_pi / ns;
     row.train_crashes_student = row.train_crashes_total;
     row.train_cost_student = row.train_cost_total;
+    row.q_mean = std::nan("");  // no Q critic
     RequireFinite(epoch + 1,
                   {{"loss_v", row.loss_q}, {"loss_vc", row.loss_qc}, {"loss_pi", row.loss_pi},
                    {"multiplier", row.multiplier}},

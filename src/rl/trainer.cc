@@ -43,19 +43,26 @@ std::vector<EpochRow> ParseEpochCsv(const std::string& csv) {
     std::istringstream cells(line);
     std::string cell;
     EpochRow r;
-    bool ok = true;
+    bool ok = true, ended = false;
+    int parsed = 0;
+    // Columns are only ever appended: a row of an earlier version ends early, and its later columns read as NaN
+    // (not measured then).
     auto next = [&](double& field) {
-      if (!ok || !std::getline(cells, cell, ',')) {
-        ok = false;
+      if (!ok) return;
+      if (ended || !std::getline(cells, cell, ',')) {
+        ended = true;
+        field = std::nan("");
         return;
       }
       char* end = nullptr;
       field = std::strtod(cell.c_str(), &end);
       ok = end != cell.c_str() && *end == '\0';
+      parsed += ok ? 1 : 0;
     };
 #define SRATRL_EPOCH_PARSE(name) next(r.name);
     SRATRL_EPOCH_COLUMNS(SRATRL_EPOCH_PARSE)
 #undef SRATRL_EPOCH_PARSE
+    if (parsed < kEpochColumnsMin) ok = false;
     if (!ok || std::getline(cells, cell, ',')) throw InputError("malformed metrics row '" + line + "'");
     out.push_back(r);
   }
@@ -82,6 +89,7 @@ struct EpochSums {
     m.teacher_share += u.teacher_share;
     m.rho_teacher += u.rho_teacher;
     m.shaping += u.shaping;
+    m.q_mean += u.q_mean;
     ++updates;
   }
   /// The row's means over this epoch's gradient steps and its steps.
@@ -96,6 +104,7 @@ struct EpochSums {
     row.rho_teacher = m.rho_teacher / n;
     row.teacher_share = m.teacher_share / n;
     row.shaping = m.shaping / n;
+    row.q_mean = updates > 0 ? m.q_mean / n : std::nan("");
     row.intervention_rate = teacher_steps / static_cast<double>(std::max<std::int64_t>(steps, 1));
   }
 };

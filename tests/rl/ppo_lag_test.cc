@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <filesystem>
 
 #include "sratrl/core/atomic_file.h"
@@ -102,6 +104,7 @@ TEST(PpoTrainerTest, RunDirectoryLoadsAsAFrozenPolicy) {
   const torch::Tensor p = policy.Probabilities(torch::zeros({2, env::HighwayEnv(TinyEnv()).obs_size()}));
   EXPECT_NEAR(p.sum(-1)[0].item<double>(), 1.0, 1e-5);
   EXPECT_THROW((void)LoadLearner(dir), InputError) << "Fine-tuning needs a SAC-family teacher";
+  EXPECT_TRUE(std::isnan(t.rows().back().q_mean)) << "PPO has no Q critic";
 }
 
 TEST(PpoTrainerTest, NonFiniteNumbersStopTheRunBeforeItsFirstCommit) {

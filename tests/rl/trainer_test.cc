@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "sratrl/core/atomic_file.h"
@@ -72,6 +73,41 @@ TEST(TrainerTest, SameSeedRepeatsTheRunAndTrainingSafetyAccumulates) {
   EXPECT_GE(a.rows()[1].train_crashes_total, a.rows()[0].train_crashes_total);
   EXPECT_GE(a.rows()[1].train_cost_total, a.rows()[0].train_cost_total);
   EXPECT_GT(a.rows()[1].episodes, a.rows()[0].episodes);
+}
+
+// The logged-metric recipe of docs/architecture.md, done once: q_mean appended to the columns, filled from the
+// learner's per-step metrics, and the rows of checkpoints written before it still read (as not measured).
+TEST(TrainerTest, QMeanIsTheCriticsMeanOverTheEpochsGradientSteps) {
+  const std::string dir = TempDir("q_mean");
+  OffPolicyTrainer t(TinyEnv(), TinyTraining(200), dir);
+  t.Run(false);
+  for (const EpochRow& r : t.rows()) {
+    EXPECT_TRUE(std::isfinite(r.q_mean)) << "epoch " << r.epoch;
+    EXPECT_NE(r.q_mean, 0.0) << "epoch " << r.epoch;
+  }
+  EXPECT_NE(t.rows()[0].q_mean, t.rows()[1].q_mean);
+}
+
+TEST(TrainerTest, ARowWrittenBeforeTheQMeanColumnReadsItAsNotMeasured) {
+  EpochRow row;
+  row.epoch = 3;
+  row.env_steps = 300;
+  row.train_cost_teacher = 0.25;
+  row.q_mean = 1.5;
+  const std::string line = EpochCsvLine(row);
+  const std::vector<EpochRow> now = ParseEpochCsv(line);
+  ASSERT_EQ(now.size(), 1u);
+  EXPECT_EQ(now[0].q_mean, 1.5);
+  const std::string before = line.substr(0, line.rfind(',')) + "\n";  // the 32 columns of earlier versions
+  const std::vector<EpochRow> old = ParseEpochCsv(before);
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_TRUE(std::isnan(old[0].q_mean));
+  EXPECT_EQ(old[0].train_cost_teacher, 0.25);
+  EXPECT_EQ(old[0].env_steps, 300);
+  const std::string shorter = before.substr(0, before.rfind(',')) + "\n";
+  EXPECT_THROW((void)ParseEpochCsv(shorter), InputError) << "no checkpoint ever had fewer columns";
+  EXPECT_THROW((void)ParseEpochCsv(line.substr(0, line.size() - 1) + ",7\n"), InputError) << "a cell too many";
+  EXPECT_THROW((void)ParseEpochCsv("1,x" + line.substr(line.find(',', 2))), InputError) << "a cell that is no number";
 }
 
 TEST(TrainerTest, ResumeWithoutCheckpointIsAnInputError) {

@@ -51,13 +51,18 @@ struct TrainConfig {
   X(eval_cost) X(eval_crash_ratio) X(eval_velocity) X(multiplier) X(temperature) X(entropy) X(cost_estimate)       \
   X(loss_q) X(loss_qc) X(loss_pi) X(loss_alpha) X(train_crashes_total) X(train_cost_total) X(intervention_rate)    \
   X(threshold) X(eta) X(rho_teacher) X(teacher_share) X(shaping) X(takeovers_per_episode) X(train_crashes_student) \
-  X(train_crashes_teacher) X(train_cost_student) X(train_cost_teacher)
+  X(train_crashes_teacher) X(train_cost_student) X(train_cost_teacher) X(q_mean)
+
+/// Columns are only appended (at the end of the list above): the rows of checkpoints written by earlier versions
+/// have at least this many (those before q_mean, issue #30), and read the later columns as NaN.
+inline constexpr int kEpochColumnsMin = 32;
 
 /// One row of metrics.csv. Training-episode averages are over the episodes that ended in this epoch; train_* are
 /// totals over all training episodes so far (training-time safety), split by who executed the step (a crash counts
 /// for whoever executed the crashing step). intervention_rate is the fraction of this epoch's steps executed by the
-/// teacher; threshold is SRATRL's tau after this epoch's update; eta, rho_teacher, teacher_share and shaping are
-/// means over this epoch's gradient steps.
+/// teacher; threshold is SRATRL's tau after this epoch's update; eta, rho_teacher, teacher_share, shaping and q_mean
+/// (the first reward critic's mean Q(s, a) on the minibatch: a diverging critic shows there first) are means over
+/// this epoch's gradient steps; q_mean is NaN where there is none (PPO-Lag, rows written before the column).
 struct EpochRow {
 #define SRATRL_EPOCH_FIELD(name) double name = 0;
   SRATRL_EPOCH_COLUMNS(SRATRL_EPOCH_FIELD)
