@@ -13,6 +13,13 @@ if(SRATRL_WITH_TORCH)
   find_package(Torch REQUIRED)  # Debian's libtorch-dev (with libopenblas0-openmp, see scripts/install-deps.sh)
   pkg_check_modules(MINIZIP REQUIRED IMPORTED_TARGET minizip)  # rl: the CRC-32 checks LibTorch's zip reader skips
   find_package(ZLIB REQUIRED)  # rl: crc32 of a teacher's files (zlib1g-dev, minizip's own dependency)
+  # rl's native engine: oneDNN (libdnnl-dev, the 2.6 LibTorch links). Its CMake package also demands OpenCL
+  # headers for the GPU runtime, which the CPU engine never uses: the library and header are found directly.
+  find_library(DNNL_LIBRARY NAMES dnnl REQUIRED)
+  find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
+  add_library(DNNL::dnnl UNKNOWN IMPORTED)
+  set_target_properties(DNNL::dnnl PROPERTIES IMPORTED_LOCATION "${DNNL_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${DNNL_INCLUDE_DIR}")
 endif()
 if(SRATRL_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -7,6 +7,8 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libfmt-dev libtbb-dev libsleef-dev
   # LibTorch for the learning layer; OpenBLAS (OpenMP build) so it does not fall back to the reference BLAS.
   libtorch-dev libopenblas0-openmp
+  # oneDNN (the version LibTorch links) for the native engine's primitives.
+  libdnnl-dev
   # minizip checks the CRC-32 of each record of a checkpoint (LibTorch's zip reader does not).
   libminizip-dev zlib1g-dev
   # Figures of `sratrl report`.

@@ -52,7 +52,13 @@ if(SRATRL_WITH_TORCH)
     rl/checkpoint_io.cc rl/run_files.cc rl/methods/method.cc rl/methods/registry.cc rl/methods/sac_lag_method.cc rl/methods/sratrl_method.cc
     rl/methods/egpo_method.cc rl/methods/ft_method.cc)
   add_library(sratrl::rl ALIAS sratrl_rl)
-  target_link_libraries(sratrl_rl PUBLIC sratrl_env torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::MINIZIP ZLIB::ZLIB)
+  # The native engine's networks on oneDNN primitives: torch-free, so none of its TUs pays LibTorch's headers.
+  add_library(sratrl_native rl/native/native_mlp.cc)
+  add_library(sratrl::native ALIAS sratrl_native)
+  target_include_directories(sratrl_native PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(sratrl_native PRIVATE DNNL::dnnl)
+  sratrl_target_options(sratrl_native)
+  target_link_libraries(sratrl_rl PUBLIC sratrl_env sratrl_native torch PRIVATE fmt::fmt nlohmann_json::nlohmann_json PkgConfig::MINIZIP ZLIB::ZLIB)
   sratrl_target_options(sratrl_rl)
   # Each LibTorch translation unit costs ~18 s and 1.1 GB to compile; a precompiled header halves that.
   target_precompile_headers(sratrl_rl PRIVATE <torch/torch.h>)
