@@ -47,7 +47,7 @@ target_compile_options(sratrl_experiments PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-
 
 # rl: the only layer that links LibTorch.
 if(SRATRL_WITH_TORCH)
-  add_library(sratrl_rl rl/networks.cc rl/flat_params.cc rl/replay_buffer.cc rl/sac_lag.cc rl/guidance.cc rl/trainer.cc rl/ppo_lag.cc
+  add_library(sratrl_rl rl/networks.cc rl/flat_params.cc rl/replay_buffer.cc rl/sac_lag.cc rl/sac_lag_native.cc rl/guidance.cc rl/trainer.cc rl/ppo_lag.cc
     rl/policy_io.cc rl/lagrange.cc rl/archive_check.cc rl/bound.cc
     rl/checkpoint_io.cc rl/run_files.cc rl/methods/method.cc rl/methods/registry.cc rl/methods/sac_lag_method.cc rl/methods/sratrl_method.cc
     rl/methods/egpo_method.cc rl/methods/ft_method.cc)

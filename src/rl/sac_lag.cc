@@ -116,6 +116,14 @@ LagrangeMode ParseLagrangeMode(const std::string& name) {
   throw InputError("unknown Lagrange mode '" + name + "' (q_budget, episode or external)");
 }
 
+const char* EngineName(Engine e) { return e == Engine::kNative ? "native" : "torch"; }
+
+Engine ParseEngine(const std::string& name) {
+  if (name == "torch") return Engine::kTorch;
+  if (name == "native") return Engine::kNative;
+  throw InputError("unknown engine '" + name + "' (torch or native)");
+}
+
 LagrangeConfig SacLagConfig::Multiplier() const {
   if (lagrange_mode == LagrangeMode::kExternal) return multiplier;
   LagrangeConfig m;
@@ -276,6 +284,7 @@ void SacLag::MultiplierStep(const Batch& b, const PolicyOutput& pi, const torch:
 }
 
 UpdateMetrics SacLag::Update(const Batch& b) {
+  if (config_.engine == Engine::kNative) return UpdateNative(b);
   UpdateMetrics m;
   const double alpha = alpha_, beta = this->beta();  // the values before this step's updates (spec §1.5, §6.6)
   const bool cql = config_.alpha_cql > 0;

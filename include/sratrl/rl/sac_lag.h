@@ -9,6 +9,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,14 @@ enum class LagrangeMode { kQBudget, kEpisode, kExternal };
 [[nodiscard]] const char* LagrangeModeName(LagrangeMode m);
 /// InputError for another name.
 [[nodiscard]] LagrangeMode ParseLagrangeMode(const std::string& name);
+
+/// Which code computes a gradient step: kTorch, LibTorch's operators (the reference); kNative, oneDNN primitives
+/// for the networks and fused loops for the losses (native_mlp.h, sac_lag_native.cc) on the same parameter,
+/// gradient and optimiser buffers, so checkpoints, Adam, clipping, Polyak and the multiplier are shared.
+enum class Engine { kTorch, kNative };
+[[nodiscard]] const char* EngineName(Engine e);
+/// InputError for another name.
+[[nodiscard]] Engine ParseEngine(const std::string& name);
 
 struct SacLagConfig {
   std::int64_t obs_dim = 25;
@@ -54,6 +63,7 @@ struct SacLagConfig {
   // The training passes' backward by hand (MlpImpl::ForwardTape / Backward; autograd only from the loss to the
   // networks' outputs); bit-identical to autograd through the whole networks (false, the reference; tested).
   bool hand_backward = true;
+  Engine engine = Engine::kTorch;  // kNative runs the critics serially (parallel_critics is the torch path's)
   bool critic_layer_norm = true;  // LayerNorm after each hidden layer of the critics (networks.h; docs/learning.md)
   // Option (off by default): clip the critics' targets to the range the true values can take, given the per-step
   // reward range [reward_min, reward_max] and cost range [0, cost_max]: soft Q in [r_min + shaping_min,
@@ -150,7 +160,14 @@ class SacLag {
   void Save(torch::serialize::OutputArchive& archive) const;
   void Load(torch::serialize::InputArchive& archive);
 
+  /// The gradient buffers of the actor, the twin reward critics and the cost critic: after Update, the clipped
+  /// gradients of its last step (for the engines' equivalence tests).
+  [[nodiscard]] std::vector<torch::Tensor> Gradients() const;
+
  private:
+  struct Native;  // the native engine's plans and buffers (sac_lag_native.cc)
+  UpdateMetrics UpdateNative(const Batch& b);
+
   /// Step 0 of Update: the targets and rho (no gradient); fills the step's shaping and teacher metrics.
   UpdateTargets Targets(const Batch& b, const PolicyOutput& pi, double beta, UpdateMetrics& m);
   /// Step 3's loss: E_pi[alpha log pi - min Q (+ beta Q_c)], rho-weighted per state, / (1 + beta) if normalised.
@@ -175,6 +192,7 @@ class SacLag {
   double alpha_ = 1.0, target_entropy_ = 0.0;
   double last_cost_estimate_ = 0.0;  // episodic_cost: J_c of the last batch that had rows with t = 0
   torch::Generator generator_;
+  std::shared_ptr<Native> native_;  // with Engine::kNative, made at its first step (its type is the native TU's)
 };
 
 }  // namespace sratrl::rl

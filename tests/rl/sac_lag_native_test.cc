@@ -1,0 +1,146 @@
+// The native engine's gradient step (sac_lag_native.cc) against the LibTorch reference (SacLag::Update) from the
+// same weights on the same batches: every loss and metric of the step and the clipped gradient of every network
+// (actor, both reward critics, cost critic), step after step, for each configuration that switches a term on, so
+// that a term the native step dropped or mis-signed fails its configuration.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sratrl/core/check.h"
+#include "sratrl/rl/sac_lag.h"
+
+namespace sratrl::rl {
+namespace {
+
+constexpr std::int64_t kObs = 12, kActions = 5, kRows = 64;
+
+// A batch in which every column matters: teacher rows (source) with their log pi_T, first-step rows (time 0),
+// the last step before the time limit, terminals, costs, the student's proposals.
+Batch RandomBatch(std::uint64_t seed) {
+  torch::manual_seed(seed);
+  Batch b;
+  b.obs = torch::randn({kRows, kObs});
+  b.next_obs = torch::randn({kRows, kObs});
+  b.action = torch::randint(kActions, {kRows}, torch::kInt64);
+  b.proposal = torch::randint(kActions, {kRows}, torch::kInt64);
+  b.reward = torch::rand({kRows}) * 1.4 - 0.4;
+  b.cost = (torch::rand({kRows}) < 0.3).to(torch::kFloat32) * torch::rand({kRows});
+  b.terminal = (torch::rand({kRows}) < 0.1).to(torch::kFloat32);
+  b.time = torch::randint(30, {kRows}).to(torch::kFloat32) / 30;
+  b.source = (torch::rand({kRows}) < 0.4).to(torch::kFloat32);
+  b.teacher_logp = -3 * torch::rand({kRows}) - (torch::rand({kRows}) < 0.05).to(torch::kFloat32) * 20;
+  b.time.masked_fill_(b.source > 0.5, 0.3f);  // teacher rows never start an episode
+  return b;
+}
+
+SacLagConfig BaseConfig() {
+  SacLagConfig c;
+  c.obs_dim = kObs;
+  c.num_actions = kActions;
+  c.hidden = {48, 40};
+  c.lr_actor = c.lr_critic = c.lr_cost_critic = 1e-3;
+  c.lr_alpha = 1e-2;
+  c.cost_limit = 0.5;
+  return c;
+}
+
+struct Variant {
+  std::string name;
+  std::function<void(SacLagConfig&)> set;
+};
+
+double RelativeError(const torch::Tensor& a, const torch::Tensor& reference) {
+  const double scale = reference.abs().max().item<double>();
+  return (a - reference).abs().max().item<double>() / std::max(scale, 1e-30);
+}
+
+void ExpectNear(double native, double reference, double tolerance, const char* what) {
+  EXPECT_NEAR(native, reference, tolerance * std::max(1.0, std::abs(reference))) << what;
+}
+
+class NativeStepTest : public ::testing::TestWithParam<Variant> {};
+
+// fp32: the two engines add the same terms in another order (oneDNN's products, loops over the batch against
+// LibTorch's vectorised reductions): about 1e-7 per value. The bound, 1e-4 of a gradient buffer's scale and of a
+// metric, leaves room for that through three steps of Adam and the critics' updates between.
+TEST_P(NativeStepTest, LossesMetricsAndGradientsMatchTheReferenceStepAfterStep) {
+  SacLagConfig c = BaseConfig();
+  GetParam().set(c);
+  SacLag reference(c, 5);
+  c.engine = Engine::kNative;
+  SacLag native(c, 5);
+  const double tolerance = c.precision == Precision::kBf16 ? 3e-2 : 1e-4;
+  for (int step = 0; step < 3; ++step) {
+    SCOPED_TRACE("step " + std::to_string(step));
+    const Batch b = RandomBatch(100 + static_cast<std::uint64_t>(step));
+    const UpdateMetrics r = reference.Update(b), n = native.Update(b);
+    ExpectNear(n.loss_q, r.loss_q, tolerance, "loss_q");
+    ExpectNear(n.loss_qc, r.loss_qc, tolerance, "loss_qc");
+    ExpectNear(n.loss_pi, r.loss_pi, tolerance, "loss_pi");
+    ExpectNear(n.loss_alpha, r.loss_alpha, tolerance, "loss_alpha");
+    ExpectNear(n.loss_zeta, r.loss_zeta, tolerance, "loss_zeta");
+    ExpectNear(n.entropy, r.entropy, tolerance, "entropy");
+    ExpectNear(n.cost_estimate, r.cost_estimate, tolerance, "cost_estimate");
+    ExpectNear(n.q_mean, r.q_mean, tolerance, "q_mean");
+    ExpectNear(n.alpha, r.alpha, tolerance, "alpha");
+    ExpectNear(n.beta, r.beta, tolerance, "beta");
+    ExpectNear(n.shaping, r.shaping, tolerance, "shaping");
+    ExpectNear(n.rho_teacher, r.rho_teacher, tolerance, "rho_teacher");
+    ExpectNear(n.teacher_share, r.teacher_share, tolerance, "teacher_share");
+    const std::vector<torch::Tensor> gr = reference.Gradients(), gn = native.Gradients();
+    const char* names[] = {"actor", "q1", "q2", "qc"};
+    for (std::size_t k = 0; k < gr.size(); ++k) {
+      if (k == 3 && !c.use_cost) continue;
+      EXPECT_GT(gr[k].abs().max().item<double>(), 0.0) << names[k] << ": no gradient to compare";
+      EXPECT_LT(RelativeError(gn[k], gr[k]), tolerance) << names[k] << " gradient";
+    }
+  }
+  EXPECT_LT(RelativeError(native.actor()->parameters()[0], reference.actor()->parameters()[0]), tolerance);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Terms, NativeStepTest,
+    ::testing::Values(
+        Variant{"SacLagEpisodicCost", [](SacLagConfig&) {}},
+        Variant{"PlainSac", [](SacLagConfig& c) { c.use_cost = false; }},
+        Variant{"BootstrappedCostOnStudentRows",
+                [](SacLagConfig& c) {
+                  c.episodic_cost = false;
+                  c.student_rows_estimate = true;
+                }},
+        Variant{"SratrlShapingAndRho",
+                [](SacLagConfig& c) {
+                  c.value_shaping = c.compat_weighting = true;
+                  c.rho_min = 0.05;
+                }},
+        Variant{"SratrlRhoOnRewardCriticsOnly",
+                [](SacLagConfig& c) {
+                  c.compat_weighting = true;
+                  c.rho_on_cost_critic = false;
+                }},
+        Variant{"EgpoConservativeTerm", [](SacLagConfig& c) { c.alpha_cql = 0.5; }},
+        Variant{"ClippedTargetsNormalisedActor",
+                [](SacLagConfig& c) {
+                  c.clip_targets = true;
+                  c.reward_max = 0.2;  // the batch's rewards reach 1: some targets are clipped
+                  c.cost_max = 0.1;
+                  c.normalize_actor = true;
+                  c.init_zeta = 1.0;
+                }},
+        Variant{"NoLayerNormThreeLayers",
+                [](SacLagConfig& c) {
+                  c.critic_layer_norm = false;
+                  c.hidden = {32, 24, 16};
+                }},
+        Variant{"Bf16HiddenProducts", [](SacLagConfig& c) { c.precision = Precision::kBf16; }}),
+    [](const auto& p) { return p.param.name; });
+
+TEST(EngineNameTest, NamesRoundTripAndAnUnknownOneIsAnInputError) {
+  for (const Engine e : {Engine::kTorch, Engine::kNative}) EXPECT_EQ(ParseEngine(EngineName(e)), e);
+  EXPECT_THROW((void)ParseEngine("eager"), InputError);
+}
+
+}  // namespace
+}  // namespace sratrl::rl
