@@ -26,6 +26,7 @@ struct BenchSacOptions {
   std::string trace;
   bool parallel_critics = false;
   bool autograd = false;
+  std::string engine = "torch";
 };
 
 using Clock = std::chrono::steady_clock;
@@ -97,6 +98,7 @@ int Run(const BenchSacOptions& o) {
   c.precision = rl::ParsePrecision(o.precision);
   c.parallel_critics = o.parallel_critics;
   c.hand_backward = !o.autograd;
+  c.engine = rl::ParseEngine(o.engine);
   rl::SacLag sac(c, 0);
   rl::ReplayBuffer buffer(4096, c.obs_dim);
   Pcg64 rng(1);
@@ -157,7 +159,7 @@ int Run(const BenchSacOptions& o) {
       {"precision", o.precision},   {"fp32_floor_ms", fp32_floor_ms}, {"bf16_gemm_gflops", gemm_bf16 * 1e-9},
       {"bf16_share_of_flops", flops_bf16 / flops}, {"cpu_bf16", rl::CpuHasBf16()},
       {"parallel_critics", o.parallel_critics}, {"backward", o.autograd ? "autograd" : "hand"},
-      {"gemm_only_ms", gemm_only_ms},
+      {"gemm_only_ms", gemm_only_ms}, {"engine", o.engine},
       {"non_gemm_ms", median_ms - gemm_only_ms}};
   fmt::print("{}\n", j.dump());
   return 0;
@@ -188,6 +190,9 @@ SubCommand AddBenchSac(CLI::App* bench) {
   cmd->add_flag("--parallel-critics", o->parallel_critics, "reward and cost critics as two concurrent tasks");
   cmd->add_flag("--autograd", o->autograd,
                 "the networks' backward by autograd (the reference) instead of the hand-written one (bit-identical)");
+  cmd->add_option("--engine", o->engine, "torch (LibTorch's operators, the reference) | native (oneDNN primitives)")
+      ->check(CLI::IsMember({"torch", "native"}))
+      ->capture_default_str();
   cmd->add_option("--trace", o->trace, "also write a Chrome trace of 200 profiled steps to this file");
   return {cmd, [o] { return Run(*o); }};
 }

@@ -37,6 +37,7 @@ struct TrainOptions {
   std::string critic_norm = "layer";
   std::string cost_horizon = "episode";
   std::string precision = "fp32";
+  std::string engine = "torch";
   std::string algo = "sac-lag";       // parsed into train.method
   std::string lagrange = "q_budget";  // parsed into train.sac.lagrange_mode
   std::string lagrangian = "naive";   // parsed into ppo.lagrangian
@@ -171,15 +172,20 @@ int Run(TrainOptions o, const CLI::App& cmd) {
   o.train.sac.episodic_cost = o.cost_horizon == "episode";
   // fp32 by default (bf16's outcome over 3 seeds x 1e5 steps differed in one of 24 cells: docs/learning.md, "bf16").
   // A resumed run keeps the precision it was started with (runs from before the option have none: fp32).
+  // So does the engine (runs from before it: torch): the engines' results agree to rounding, not bit for bit.
   const bool precision_given = cmd.get_option("--precision")->count() > 0;
-  if (!precision_given && o.resume && std::filesystem::exists(o.out + "/train.json")) {
+  const bool engine_given = cmd.get_option("--engine")->count() > 0;
+  if ((!precision_given || !engine_given) && o.resume && std::filesystem::exists(o.out + "/train.json")) {
     try {
-      o.precision = nlohmann::json::parse(ReadFile(o.out + "/train.json")).value("precision", "fp32");
+      const nlohmann::json stored = nlohmann::json::parse(ReadFile(o.out + "/train.json"));
+      if (!precision_given) o.precision = stored.value("precision", "fp32");
+      if (!engine_given) o.engine = stored.value("engine", "torch");
     } catch (const nlohmann::json::exception&) {
       // left to the resume check, which names the file
     }
   }
   o.train.sac.precision = rl::ParsePrecision(o.precision);
+  o.train.sac.engine = rl::ParseEngine(o.engine);
   if (on_policy) {
     if (precision_given && o.train.sac.precision == rl::Precision::kBf16) {
       throw InputError("--precision bf16: the SAC family only (ppo-lag trains in fp32)");
@@ -380,6 +386,12 @@ Command AddTrain(CLI::App& app) {
                   "SAC family: fp32 | bf16 (the hidden-to-hidden matrix products in bfloat16, fp32 master weights; "
                   "fp32 with a warning on CPUs without bf16 instructions); --resume keeps the run's own")
       ->check(CLI::IsMember({"fp32", "bf16"}))
+      ->capture_default_str();
+  cmd->add_option("--engine", o->engine,
+                  "SAC family: torch (LibTorch's operators, the reference) | native (oneDNN primitives and fused "
+                  "loops on the same weights and optimiser state; equal to rounding; bit-reproducible with --torch-threads 1); "
+                  "--resume keeps the run's own")
+      ->check(CLI::IsMember({"torch", "native"}))
       ->capture_default_str();
   cmd->add_flag("--parallel-critics", t.sac.parallel_critics,
                 "SAC family: update the reward and cost critics as two concurrent tasks (bit-identical results; "

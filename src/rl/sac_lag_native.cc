@@ -57,18 +57,18 @@ struct SacLag::Native {
   void Resize(std::int64_t rows, std::int64_t obs_dim, std::int64_t actions) {
     const auto ra = static_cast<std::size_t>(rows * actions), r = static_cast<std::size_t>(rows);
     const auto cost_width = static_cast<std::size_t>(obs_dim + 1);
-    for (std::vector<float>* v : {&logp, &p, &next_logp, &next_p, &qmin, &qcs, &d_q1, &d_q2, &d_qc, &d_logits}) {
+    for (native::AlignedFloats* v : {&logp, &p, &next_logp, &next_p, &qmin, &qcs, &d_q1, &d_q2, &d_qc, &d_logits}) {
       v->assign(ra, 0.0f);
     }
-    for (std::vector<float>* v : {&y, &yc, &rho}) v->assign(r, 1.0f);
+    for (native::AlignedFloats* v : {&y, &yc, &rho}) v->assign(r, 1.0f);
     g.assign(static_cast<std::size_t>(actions), 0.0f);
     cost_in.assign(r * cost_width, 0.0f);
     cost_next_in.assign(r * cost_width, 0.0f);
   }
 
   native::Mlp actor, actor_next, q1, q2, q1_target, q2_target, qc, qc_target;
-  std::vector<float> logp, p, next_logp, next_p, qmin, qcs, d_q1, d_q2, d_qc, d_logits, y, yc, rho, g;
-  std::vector<float> cost_in, cost_next_in;  // [obs, t / T] rows of the episodic cost critic
+  native::AlignedFloats logp, p, next_logp, next_p, qmin, qcs, d_q1, d_q2, d_qc, d_logits, y, yc, rho, g;
+  native::AlignedFloats cost_in, cost_next_in;  // [obs, t / T] rows of the episodic cost critic
 };
 
 std::vector<torch::Tensor> SacLag::Gradients() const {
@@ -255,7 +255,7 @@ UpdateMetrics SacLag::UpdateNative(const Batch& batch) {
     double loss = 0;
     for (std::int64_t i = 0; i < rows; ++i) {
       float f = 0;
-      std::vector<float>& g = n.g;  // the per-action terms of this state
+      native::AlignedFloats& g = n.g;  // the per-action terms of this state
       for (std::int64_t a = 0; a < A; ++a) {
         const std::int64_t k = i * A + a;
         g[static_cast<std::size_t>(a)] = alpha_f * n.logp[k] - n.qmin[k] + (c.use_cost ? beta_f * n.qcs[k] : 0.0f);

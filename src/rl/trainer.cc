@@ -178,6 +178,7 @@ struct OffPolicyTrainer::State {
               {"clip_targets", q.clip_targets},
               {"critic_layer_norm", q.critic_layer_norm},
               {"precision", PrecisionName(q.precision)},
+              {"engine", EngineName(q.engine)},
               {"parallel_critics", q.parallel_critics},
               {"cost_horizon", q.episodic_cost ? "episode" : "bootstrap"}});
     method->AddTrainJson(cfg, j);

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <sstream>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -136,6 +138,53 @@ INSTANTIATE_TEST_SUITE_P(
                 }},
         Variant{"Bf16HiddenProducts", [](SacLagConfig& c) { c.precision = Precision::kBf16; }}),
     [](const auto& p) { return p.param.name; });
+
+// Same seed, same bits; and a step after Save/Load is the step the uninterrupted learner takes (the engine keeps no
+// state of its own between steps: its plans hold the last pass's activations only). On one thread, as training
+// runs (--torch-threads 1): with more, oneDNN's LayerNorm backward sums its parameters' gradients across threads in
+// an order that varies run to run (seen: 1 ULP in ~4 % of them).
+TEST(NativeStepTest, SameSeedSameBitsAndASavedLearnerStepsOnIdentically) {
+  const int threads = torch::get_num_threads();
+  torch::set_num_threads(1);
+  SacLagConfig c = BaseConfig();
+  c.value_shaping = c.compat_weighting = true;
+  c.engine = Engine::kNative;
+  SacLag a(c, 7), b(c, 7);
+  for (int step = 0; step < 3; ++step) {
+    const Batch batch = RandomBatch(200 + static_cast<std::uint64_t>(step));
+    a.Update(batch);
+    b.Update(batch);
+  }
+  const auto same = [](SacLag& x, SacLag& y) {
+    for (const auto& pair : {std::pair<Mlp*, Mlp*>{&x.actor(), &y.actor()}, {&x.q1(), &y.q1()}, {&x.qc(), &y.qc()}}) {
+      const auto px = (*pair.first)->parameters(), py = (*pair.second)->parameters();
+      for (std::size_t k = 0; k < px.size(); ++k) {
+        if (!torch::equal(px[k], py[k])) return false;
+      }
+    }
+    return x.alpha() == y.alpha() && x.beta() == y.beta();
+  };
+  EXPECT_TRUE(same(a, b));
+  std::stringstream archive;
+  {
+    torch::serialize::OutputArchive out;
+    a.Save(out);
+    out.save_to(archive);
+  }
+  SacLag resumed(c, 99);
+  {
+    torch::serialize::InputArchive in;
+    in.load_from(archive);
+    resumed.Load(in);
+  }
+  for (int step = 3; step < 5; ++step) {
+    const Batch batch = RandomBatch(200 + static_cast<std::uint64_t>(step));
+    a.Update(batch);
+    resumed.Update(batch);
+  }
+  EXPECT_TRUE(same(a, resumed));
+  torch::set_num_threads(threads);
+}
 
 TEST(EngineNameTest, NamesRoundTripAndAnUnknownOneIsAnInputError) {
   for (const Engine e : {Engine::kTorch, Engine::kNative}) EXPECT_EQ(ParseEngine(EngineName(e)), e);

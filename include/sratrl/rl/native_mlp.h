@@ -8,9 +8,24 @@
 
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <vector>
 
 namespace sratrl::rl::native {
+
+/// 64-byte aligned storage for what the primitives read: oneDNN's kernels pick their loop peeling by an operand's
+/// alignment, so the same values at another address mod 64 can sum in another order (different bits run to run).
+template <typename T>
+struct AlignedAllocator {
+  using value_type = T;
+  AlignedAllocator() = default;
+  template <typename U>
+  explicit AlignedAllocator(const AlignedAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new[](n * sizeof(T), std::align_val_t(64))); }
+  void deallocate(T* p, std::size_t) { ::operator delete[](p, std::align_val_t(64)); }
+  bool operator==(const AlignedAllocator&) const { return true; }
+};
+using AlignedFloats = std::vector<float, AlignedAllocator<float>>;
 
 struct MlpShape {
   std::int64_t in = 0, out = 0;
