@@ -3,7 +3,7 @@
 // targets, losses and their gradients with respect to the networks' outputs are loops over the batch, so that no
 // LibTorch operator is dispatched per term. The parameters, gradients, Adam states, target networks, temperature
 // and multiplier are the reference's own (FlatParams buffers): checkpoints, resume and export are unchanged, and
-// the clipping, Adam and Polyak updates run on them as in the reference.
+// the clipping, Adam and Polyak updates run on them in fused loops (flat_params.h).
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -216,10 +216,10 @@ UpdateMetrics SacLag::UpdateNative(const Batch& batch) {
     n.q1.Backward(pq1, n.d_q1.data(), Floats(flat_q_.GradOf(0)));
     n.q2.Backward(pq2, n.d_q2.data(), Floats(flat_q_.GradOf(1)));
     if (c.grad_clip > 0) {
-      flat_q_.ClipGradNorm(0, c.grad_clip);
-      flat_q_.ClipGradNorm(1, c.grad_clip);
+      flat_q_.ClipGradNorm(0, c.grad_clip, /*fused=*/true);
+      flat_q_.ClipGradNorm(1, c.grad_clip, true);
     }
-    opt_q_.Step();
+    opt_q_.Step(/*fused=*/true);
     m.loss_q = loss_q;
     m.q_mean = q_sum / R;
   }
@@ -236,8 +236,8 @@ UpdateMetrics SacLag::UpdateNative(const Batch& batch) {
       n.d_qc[k] = 2 * wi * e / B;
     }
     n.qc.Backward(pqc, n.d_qc.data(), Floats(flat_qc_.grad()));
-    if (c.grad_clip > 0) flat_qc_.ClipGradNorm(0, c.grad_clip);
-    opt_qc_.Step();
+    if (c.grad_clip > 0) flat_qc_.ClipGradNorm(0, c.grad_clip, true);
+    opt_qc_.Step(true);
     m.loss_qc = se / R;
   }
   // 3. Actor against the updated critics: per state E_pi[alpha log pi - min Q (+ beta Q_c)], rho-weighted; the
@@ -268,8 +268,8 @@ UpdateMetrics SacLag::UpdateNative(const Batch& batch) {
       }
     }
     n.actor.Backward(pa, n.d_logits.data(), Floats(flat_actor_.grad()));
-    if (c.grad_clip > 0) flat_actor_.ClipGradNorm(0, c.grad_clip);
-    opt_actor_.Step();
+    if (c.grad_clip > 0) flat_actor_.ClipGradNorm(0, c.grad_clip, true);
+    opt_actor_.Step(true);
     m.loss_pi = norm * loss / R;
   }
   // 4. Temperature: log alpha falls when the entropy is above the target (torch Adam on the one scalar).
@@ -317,8 +317,8 @@ UpdateMetrics SacLag::UpdateNative(const Batch& batch) {
     }
   }
   // 6. Targets.
-  PolyakUpdate(flat_q_target_, flat_q_, c.polyak);
-  if (c.use_cost) PolyakUpdate(flat_qc_target_, flat_qc_, c.polyak);
+  PolyakUpdate(flat_q_target_, flat_q_, c.polyak, /*fused=*/true);
+  if (c.use_cost) PolyakUpdate(flat_qc_target_, flat_qc_, c.polyak, true);
   m.alpha = alpha_;
   m.beta = this->beta();
   return m;

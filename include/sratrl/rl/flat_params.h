@@ -26,21 +26,24 @@ class FlatParams {
 
   void ZeroGrad() { grad_.zero_(); }
   /// torch::nn::utils::clip_grad_norm_ on module k's gradient: scale by min(1, max_norm / (|g| + 1e-6)).
-  void ClipGradNorm(std::size_t k, double max_norm);
+  /// fused: one loop over the buffer (the native engine's), equal to LibTorch's operators to rounding.
+  void ClipGradNorm(std::size_t k, double max_norm, bool fused = false);
 
  private:
   torch::Tensor data_, grad_;
   std::vector<std::int64_t> offsets_;  // start of module k; offsets_.back() = total size
 };
 
-/// to <- (1 - tau) to + tau from over whole buffers (same architectures in the same order).
-void PolyakUpdate(FlatParams& to, const FlatParams& from, double tau);
+/// to <- (1 - tau) to + tau from over whole buffers (same architectures in the same order); fused as above.
+void PolyakUpdate(FlatParams& to, const FlatParams& from, double tau, bool fused = false);
 
 /// Adam exactly as LibTorch's torch::optim::Adam (no weight decay, no amsgrad), on one flat buffer.
 class FlatAdam {
  public:
   FlatAdam(FlatParams& params, double lr, double eps, double beta1 = 0.9, double beta2 = 0.999);
-  void Step();
+  /// fused = false: LibTorch's operator sequence (bit for bit its Adam); true: the same arithmetic in one loop over
+  /// the buffers (the native engine's; equal to rounding), on the same state.
+  void Step(bool fused = false);
 
   void Save(torch::serialize::OutputArchive& archive, const std::string& prefix) const;
   /// Reads what Save wrote; a checkpoint from before flat parameters holds a torch::optim::Adam archive named
