@@ -123,5 +123,41 @@ TEST(FlatParamsTest, LoadInPlaceKeepsTheBufferAndRejectsAnotherShape) {
   EXPECT_THROW(LoadInPlace(*wider, in2), c10::Error);
 }
 
+// The native engine's fused loops against the operator sequences they replace, on the same buffers: Adam over many
+// steps (its bias corrections), the clip on a gradient above and below the bound, Polyak. Equal to rounding (the
+// reference's vectorised kernels may contract or order the same arithmetic differently): 1e-6 of the scale; the
+// clip's 1e-5 because the reference sums the squared norm of 4.8k values in float (~sqrt(n) eps = 4e-6 relative),
+// the fused loop in double.
+TEST(FlatParamsTest, FusedAdamClipAndPolyakEqualTheOperatorSequencesToRounding) {
+  torch::manual_seed(9);
+  Mlp a(4, 5, H{64, 64}), b(4, 5, H{64, 64}), ta(4, 5, H{64, 64}), tb(4, 5, H{64, 64});
+  HardCopy(*b, *a);
+  HardCopy(*ta, *a);
+  HardCopy(*tb, *a);
+  FlatParams fa({a.ptr().get()}), fb({b.ptr().get()}), target_a({ta.ptr().get()}), target_b({tb.ptr().get()});
+  FlatAdam adam_a(fa, 1e-2, 1e-4), adam_b(fb, 1e-2, 1e-4);
+  auto close = [](const torch::Tensor& x, const torch::Tensor& y) {
+    return ((x - y).abs().max() / y.abs().max()).item<double>();
+  };
+  for (int k = 0; k < 25; ++k) {
+    const torch::Tensor x = torch::randn({16, 4}) * (k % 2 == 0 ? 1.0 : 100.0);  // odd steps: clipped
+    for (auto* pair : {&fa, &fb}) {
+      pair->ZeroGrad();
+      Loss(pair == &fa ? a : b, x).backward();
+    }
+    ASSERT_LT(close(fb.grad(), fa.grad()), 1e-5) << "step " << k;
+    fa.ClipGradNorm(0, 1.0);
+    fb.ClipGradNorm(0, 1.0, /*fused=*/true);
+    EXPECT_LT(close(fb.grad(), fa.grad()), 1e-5) << "clip, step " << k;
+    adam_a.Step();
+    adam_b.Step(/*fused=*/true);
+    EXPECT_LT(close(fb.data(), fa.data()), 1e-6) << "Adam, step " << k;
+    PolyakUpdate(target_a, fa, 0.05);
+    PolyakUpdate(target_b, fb, 0.05, /*fused=*/true);
+    EXPECT_LT(close(target_b.data(), target_a.data()), 1e-6) << "Polyak, step " << k;
+  }
+  EXPECT_GT(close(fa.data(), target_a.data()), 1e-3) << "the networks moved";
+}
+
 }  // namespace
 }  // namespace sratrl::rl
