@@ -38,6 +38,7 @@ struct ReproduceOptions {
   bool no_ablations = false;
   std::string ngsim = "auto";
   std::string precision;
+  std::string engine;
   std::string scenario, teacher_algo, cadence;
   int jobs = 0;
   double progress_seconds = 60;
@@ -68,6 +69,7 @@ experiments::Budget ResolveBudget(const ReproduceOptions& o) {
   if (!o.methods.empty()) b.methods = o.methods;
   if (o.no_ablations) b.ablations = false;
   if (!o.precision.empty()) b.precision = o.precision;
+  if (!o.engine.empty()) b.engine = o.engine;
   if (!o.scenario.empty()) b.scenario = o.scenario;
   if (!o.teacher_algo.empty()) b.teacher_algo = o.teacher_algo;
   if (o.cadence == "literal") b.updates_per_phase = 1;
@@ -319,6 +321,9 @@ Command AddReproduce(CLI::App& app) {
   cmd->add_option("--precision", o->precision,
                   "fp32 | bf16: the SAC family's hidden products (train --precision; default fp32)")
       ->check(CLI::IsMember({"fp32", "bf16"}));
+  cmd->add_option("--engine", o->engine,
+                  "torch | native: the SAC family's gradient step (train --engine; default torch)")
+      ->check(CLI::IsMember({"torch", "native"}));
   cmd->add_option("--scenario", o->scenario,
                   "the target task (default lanechange-cal; lanechange: the task of the results before issue #28)")
       ->check(CLI::IsMember({"lanechange", "lanechange-cal"}));
@@ -341,7 +346,7 @@ Command AddReproduce(CLI::App& app) {
             // The arguments that define the programme (not where or how it runs), for Slurm tasks and report.md.
             for (const char* name : {"--budget", "--seeds", "--ablation-seeds", "--eval-seeds", "--steps",
                                      "--teacher-steps", "--eval-episodes", "--methods", "--ngsim", "--precision",
-                                     "--scenario", "--teacher-algo", "--cadence"}) {
+                                     "--engine", "--scenario", "--teacher-algo", "--cadence"}) {
               const CLI::Option* opt = cmd->get_option(name);
               if (opt->count() == 0 && std::string(name) != "--budget") continue;
               o->argv.emplace_back(name);

@@ -126,6 +126,7 @@ Job TrainJob(const Budget& b, const std::string& run, const std::string& algo, c
   j.args.insert(j.args.end(), extra.begin(), extra.end());
   const bool off_policy = MethodNamed(algo).trainer == TrainerKind::kOffPolicy;
   if (b.precision != "fp32" && off_policy) j.args.insert(j.args.end(), {"--precision", b.precision});
+  if (b.engine != "torch" && off_policy) j.args.insert(j.args.end(), {"--engine", b.engine});
   if (b.updates_per_phase > 0 && off_policy && steps > 1) {
     j.args.insert(j.args.end(), {"--updates-per-phase", std::to_string(b.updates_per_phase)});
   }

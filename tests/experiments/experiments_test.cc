@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -80,17 +81,19 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
   EXPECT_EQ(ngsim, 10u + 2u);
 }
 
-TEST(PlanTest, Bf16ReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
-  const auto precision_of = [](const Job& j) {
-    const auto at = std::find(j.args.begin(), j.args.end(), "--precision");
+// A SAC-family option of the programme (--precision, --engine) reaches every SAC-family training job, no PPO-Lag or
+// evaluation job, and the default adds no flag (so the default programme's commands stay as they were).
+void ExpectSacFamilyOption(const char* flag, const std::function<void(Budget&)>& set, const std::string& value) {
+  const auto option_of = [&](const Job& j) {
+    const auto at = std::find(j.args.begin(), j.args.end(), flag);
     return at == j.args.end() ? std::string("none") : *(at + 1);
   };
   Budget b = BudgetByName("full");
-  for (const Job& j : Plan(b)) EXPECT_EQ(precision_of(j), "none") << j.name;
-  b.precision = "bf16";
+  for (const Job& j : Plan(b)) EXPECT_EQ(option_of(j), "none") << j.name;
+  set(b);
   std::map<std::string, std::string> of;
   for (const Job& j : Plan(b)) {
-    of[j.name] = precision_of(j);
+    of[j.name] = option_of(j);
     const bool ppo = std::find(j.args.begin(), j.args.end(), "ppo-lag") != j.args.end();
     if (!j.is_train || ppo) {
       EXPECT_EQ(of[j.name], "none") << j.name;
@@ -98,9 +101,17 @@ TEST(PlanTest, Bf16ReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
   }
   for (const char* name : {"train teacher_s0", "train student-init_s0", "train sratrl_s0", "train sac-lag_s0",
                            "train egpo_s0", "train ft_s0", "train sratrl-no-ci_s0"}) {
-    EXPECT_EQ(of[name], "bf16") << name;
+    EXPECT_EQ(of[name], value) << name;
   }
   EXPECT_EQ(of["train ppo-lag_s0"], "none");
+}
+
+TEST(PlanTest, Bf16ReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
+  ExpectSacFamilyOption("--precision", [](Budget& b) { b.precision = "bf16"; }, "bf16");
+}
+
+TEST(PlanTest, TheNativeEngineReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
+  ExpectSacFamilyOption("--engine", [](Budget& b) { b.engine = "native"; }, "native");
 }
 
 // Issue #28: the programme's default is the calibrated task with the paper's teacher (SAC); the previous task and

@@ -31,6 +31,8 @@ struct Budget {
   // The SAC family's `train --precision` (ppo-lag always trains in fp32); "fp32" adds no flag, so the default
   // programme's commands stay as they were.
   std::string precision = "fp32";
+  // The SAC family's `train --engine`; "torch" (the default) adds no flag.
+  std::string engine = "torch";
   // The target task every student trains and is evaluated on (issue #28: the calibrated one; "lanechange" is the
   // task of every result before it).
   std::string scenario = "lanechange-cal";
