@@ -5,13 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <functional>
-#include <sstream>
 #include <utility>
 #include <string>
 #include <vector>
 
 #include "sratrl/core/check.h"
 #include "sratrl/rl/sac_lag.h"
+#include "../support/checkpoint_copy.h"
 
 namespace sratrl::rl {
 namespace {
@@ -62,6 +62,16 @@ void ExpectNear(double native, double reference, double tolerance, const char* w
   EXPECT_NEAR(native, reference, tolerance * std::max(1.0, std::abs(reference))) << what;
 }
 
+// Every metric of a step.
+constexpr std::pair<const char*, double UpdateMetrics::*> kMetrics[] = {
+    {"loss_q", &UpdateMetrics::loss_q},         {"loss_qc", &UpdateMetrics::loss_qc},
+    {"loss_pi", &UpdateMetrics::loss_pi},       {"loss_alpha", &UpdateMetrics::loss_alpha},
+    {"loss_zeta", &UpdateMetrics::loss_zeta},   {"entropy", &UpdateMetrics::entropy},
+    {"cost_estimate", &UpdateMetrics::cost_estimate}, {"q_mean", &UpdateMetrics::q_mean},
+    {"alpha", &UpdateMetrics::alpha},           {"beta", &UpdateMetrics::beta},
+    {"shaping", &UpdateMetrics::shaping},       {"rho_teacher", &UpdateMetrics::rho_teacher},
+    {"teacher_share", &UpdateMetrics::teacher_share}};
+
 class NativeStepTest : public ::testing::TestWithParam<Variant> {};
 
 // fp32: the two engines add the same terms in another order (oneDNN's products, loops over the batch against
@@ -78,19 +88,7 @@ TEST_P(NativeStepTest, LossesMetricsAndGradientsMatchTheReferenceStepAfterStep) 
     SCOPED_TRACE("step " + std::to_string(step));
     const Batch b = RandomBatch(100 + static_cast<std::uint64_t>(step));
     const UpdateMetrics r = reference.Update(b), n = native.Update(b);
-    ExpectNear(n.loss_q, r.loss_q, tolerance, "loss_q");
-    ExpectNear(n.loss_qc, r.loss_qc, tolerance, "loss_qc");
-    ExpectNear(n.loss_pi, r.loss_pi, tolerance, "loss_pi");
-    ExpectNear(n.loss_alpha, r.loss_alpha, tolerance, "loss_alpha");
-    ExpectNear(n.loss_zeta, r.loss_zeta, tolerance, "loss_zeta");
-    ExpectNear(n.entropy, r.entropy, tolerance, "entropy");
-    ExpectNear(n.cost_estimate, r.cost_estimate, tolerance, "cost_estimate");
-    ExpectNear(n.q_mean, r.q_mean, tolerance, "q_mean");
-    ExpectNear(n.alpha, r.alpha, tolerance, "alpha");
-    ExpectNear(n.beta, r.beta, tolerance, "beta");
-    ExpectNear(n.shaping, r.shaping, tolerance, "shaping");
-    ExpectNear(n.rho_teacher, r.rho_teacher, tolerance, "rho_teacher");
-    ExpectNear(n.teacher_share, r.teacher_share, tolerance, "teacher_share");
+    for (const auto& [name, field] : kMetrics) ExpectNear(n.*field, r.*field, tolerance, name);
     const std::vector<torch::Tensor> gr = reference.Gradients(), gn = native.Gradients();
     const char* names[] = {"actor", "q1", "q2", "qc"};
     for (std::size_t k = 0; k < gr.size(); ++k) {
@@ -165,18 +163,8 @@ TEST(NativeStepTest, SameSeedSameBitsAndASavedLearnerStepsOnIdentically) {
     return x.alpha() == y.alpha() && x.beta() == y.beta();
   };
   EXPECT_TRUE(same(a, b));
-  std::stringstream archive;
-  {
-    torch::serialize::OutputArchive out;
-    a.Save(out);
-    out.save_to(archive);
-  }
   SacLag resumed(c, 99);
-  {
-    torch::serialize::InputArchive in;
-    in.load_from(archive);
-    resumed.Load(in);
-  }
+  testing::CopyThroughCheckpoint(a, resumed);
   for (int step = 3; step < 5; ++step) {
     const Batch batch = RandomBatch(200 + static_cast<std::uint64_t>(step));
     a.Update(batch);

@@ -4,7 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <sstream>
+
+#include "../support/checkpoint_copy.h"
 
 namespace sratrl::rl {
 namespace {
@@ -369,18 +370,8 @@ TEST(SacLagTest, CheckpointRoundTripContinuesIdentically) {
   const ReplayBuffer buffer = BanditBuffer(0.3, false);
   Pcg64 rng(4);
   for (int k = 0; k < 5; ++k) a.Update(buffer.Sample(32, rng));
-  std::stringstream stream;
-  {
-    torch::serialize::OutputArchive out;
-    a.Save(out);
-    out.save_to(stream);
-  }
   SacLag b(c, 999);
-  {
-    torch::serialize::InputArchive in;
-    in.load_from(stream);
-    b.Load(in);
-  }
+  testing::CopyThroughCheckpoint(a, b);
   Pcg64 ra(8), rb(8);
   const UpdateMetrics ma = a.Update(buffer.Sample(32, ra));
   const UpdateMetrics mb = b.Update(buffer.Sample(32, rb));
