@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <tuple>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "sratrl/core/runtime.h"
+#include "sratrl/rl/native_mlp.h"
 #include "sratrl/rl/sac_lag.h"
 #include "sratrl/rl/step_flops.h"
 
@@ -89,6 +92,49 @@ double GemmOnlyMs(const std::vector<rl::StepGemm>& gemms, bool bf16, double seco
   return 1e3 * Seconds(start) / static_cast<double>(steps);
 }
 
+// The native engine's network passes of one step alone (the plans of sac_lag_native.cc on random weights: the
+// actor's training pass and its pass on s', the three target critics, the three critics' training passes and their
+// passes after the update), repeated for `seconds`: the step's time if its loops, Adam, clip and Polyak cost nothing.
+double NativeNetworksMs(const rl::SacLagConfig& c, std::int64_t batch, double seconds) {
+  namespace native = rl::native;
+  const auto shape = [&](bool critic, bool cost) {
+    return native::MlpShape{.in = c.obs_dim + (cost && c.episodic_cost ? 1 : 0), .out = c.num_actions,
+                            .hidden = c.hidden, .layer_norm = critic && c.critic_layer_norm,
+                            .bf16 = c.precision == rl::Precision::kBf16};
+  };
+  struct Net {
+    native::Mlp plan;
+    native::AlignedFloats params, grads, x, grad_out;
+    bool backward;
+  };
+  std::vector<Net> nets;
+  Pcg64 rng(5);
+  for (const auto& [critic, cost, backward] : std::vector<std::tuple<bool, bool, bool>>{
+           {false, false, true}, {false, false, false}, {true, false, false}, {true, false, false},
+           {true, true, false}, {true, false, true}, {true, false, true}, {true, true, true},
+           {true, false, false}, {true, false, false}, {true, true, false}}) {
+    Net n{native::Mlp(shape(critic, cost)), {}, {}, {}, {}, backward};
+    const auto size = static_cast<std::size_t>(native::NumParameters(n.plan.shape()));
+    n.params.resize(size);
+    for (float& v : n.params) v = static_cast<float>(rng.Uniform(-0.05, 0.05));
+    n.grads.resize(size);
+    n.x.resize(static_cast<std::size_t>(batch * n.plan.shape().in));
+    for (float& v : n.x) v = static_cast<float>(rng.Uniform(-1, 1));
+    n.grad_out.assign(static_cast<std::size_t>(batch * c.num_actions), 1e-3f);
+    nets.push_back(std::move(n));
+  }
+  long steps = 0;
+  const auto start = Clock::now();
+  while (steps < 3 || Seconds(start) < seconds) {
+    for (Net& n : nets) {
+      (void)n.plan.Forward(n.params.data(), n.x.data(), batch);
+      if (n.backward) n.plan.Backward(n.params.data(), n.grad_out.data(), n.grads.data());
+    }
+    ++steps;
+  }
+  return 1e3 * Seconds(start) / static_cast<double>(steps);
+}
+
 int Run(const BenchSacOptions& o) {
   TuneAllocator();
   torch::set_num_threads(o.threads);
@@ -151,6 +197,8 @@ int Run(const BenchSacOptions& o) {
   const double median_ms = Median(step_ms);
   const double gemm_only_ms =
       GemmOnlyMs(rl::SacLagStepGemms(o.batch, c.obs_dim, c.num_actions, c.hidden), bf16, std::min(2.0, o.seconds));
+  const bool native = c.engine == rl::Engine::kNative;
+  const double networks_ms = native ? NativeNetworksMs(c, o.batch, std::min(2.0, o.seconds)) : 0.0;
   const nlohmann::json j = {
       {"grad_step_ms", median_ms},  {"flop_floor_ms", floor_ms},  {"floor_multiple", median_ms / floor_ms},
       {"step_gflop", flops * 1e-9}, {"gemm_gflops", gemm_fp32 * 1e-9}, {"forward_us", Median(forward_us)},
@@ -160,6 +208,9 @@ int Run(const BenchSacOptions& o) {
       {"bf16_share_of_flops", flops_bf16 / flops}, {"cpu_bf16", rl::CpuHasBf16()},
       {"parallel_critics", o.parallel_critics}, {"backward", o.autograd ? "autograd" : "hand"},
       {"gemm_only_ms", gemm_only_ms}, {"engine", o.engine},
+      // native: the step's network passes alone (oneDNN primitives and the networks' own loops), and the rest
+      {"native_networks_ms", native ? nlohmann::json(networks_ms) : nlohmann::json(nullptr)},
+      {"native_rest_ms", native ? nlohmann::json(median_ms - networks_ms) : nlohmann::json(nullptr)},
       {"non_gemm_ms", median_ms - gemm_only_ms}};
   fmt::print("{}\n", j.dump());
   return 0;
