@@ -3,16 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vector_clones.h"
+
 namespace sratrl::rl {
 namespace {
-
-// The fused loops, compiled for AVX-512, AVX2 and the baseline, picked at load time by the CPU (the build itself
-// targets the baseline x86-64).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define SRATRL_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define SRATRL_VECTOR_CLONES
-#endif
 
 // Eight partial sums (a vector's lanes) in double: the strict floating-point order of one running sum would be a
 // chain of dependent additions, one per element.

@@ -9,6 +9,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include "../vector_clones.h"
+
 namespace sratrl::rl::native {
 namespace {
 
@@ -46,6 +48,24 @@ class Buffer {
   }
   T* data_ = nullptr;
 };
+
+SRATRL_VECTOR_CLONES void Relu(float* h, std::int64_t n) {
+  for (std::int64_t i = 0; i < n; ++i) h[i] = std::max(h[i], 0.0f);
+}
+
+// ReLU's backward from its own output: d where h > 0, else 0.
+SRATRL_VECTOR_CLONES void ReluBackward(float* d, const float* h, std::int64_t n) {
+  for (std::int64_t i = 0; i < n; ++i) d[i] = h[i] > 0.0f ? d[i] : 0.0f;
+}
+
+// The bias's gradient: the column sums of g [rows, cols], row after row (vectorised across the columns).
+SRATRL_VECTOR_CLONES void ColumnSums(const float* g, std::int64_t rows, std::int64_t cols, float* out) {
+  std::fill(out, out + cols, 0.0f);
+  for (std::int64_t r = 0; r < rows; ++r) {
+    const float* row = g + r * cols;
+    for (std::int64_t j = 0; j < cols; ++j) out[j] += row[j];
+  }
+}
 
 dnnl::memory::desc Md(std::int64_t rows, std::int64_t cols, dt type, tag layout = tag::ab) {
   return dnnl::memory::desc({rows, cols}, type, layout);
@@ -303,9 +323,7 @@ const float* Mlp::Forward(const float* params, const float* x, std::int64_t rows
     l.forward.execute(p.stream, l.forward_args);
     if (l.norm) {
       l.norm_forward.execute(p.stream, l.norm_forward_args);
-      float* h = p.activation[k + 1].get();
-      const std::int64_t size = rows * shape_.OutputWidth(k);
-      for (std::int64_t i = 0; i < size; ++i) h[i] = std::max(h[i], 0.0f);
+      Relu(p.activation[k + 1].get(), rows * shape_.OutputWidth(k));
     }
   }
   return p.activation.back().get();
@@ -323,21 +341,14 @@ void Mlp::Backward(const float* params, const float* grad_out, float* grads) {
     const std::int64_t out = shape_.OutputWidth(k);
     const float* g = grad_out;  // d loss / d (the Linear's output)
     if (l.relu) {  // ReLU's backward from its own output (the next layer's input)
-      float* d = l.grad_out.get();
-      const float* h = p.activation[k + 1].get();
-      for (std::int64_t i = 0; i < rows * out; ++i) d[i] = h[i] > 0.0f ? d[i] : 0.0f;
-      g = d;
+      ReluBackward(l.grad_out.get(), p.activation[k + 1].get(), rows * out);
+      g = l.grad_out.get();
     }
     if (l.norm) {
       l.norm_backward.execute(p.stream, l.norm_backward_args);
       g = l.grad_pre_norm.get();
     }
-    float* bias_grad = grads + p.offsets[k].bias;
-    std::fill(bias_grad, bias_grad + out, 0.0f);
-    for (std::int64_t r = 0; r < rows; ++r) {
-      const float* row = g + r * out;
-      for (std::int64_t j = 0; j < out; ++j) bias_grad[j] += row[j];
-    }
+    ColumnSums(g, rows, out, grads + p.offsets[k].bias);
     if (l.bf16) {
       l.grad_to_bf16.execute(p.stream, l.grad_to_bf16_args);
     } else {
