@@ -186,6 +186,9 @@ int Run(TrainOptions o, const CLI::App& cmd) {
   }
   o.train.sac.precision = rl::ParsePrecision(o.precision);
   o.train.sac.engine = rl::ParseEngine(o.engine);
+  if (o.train.sac.engine == rl::Engine::kNative && o.train.sac.parallel_critics) {
+    throw InputError("--parallel-critics: the torch engine's option (the native engine updates the critics in turn)");
+  }
   if (on_policy) {
     if (precision_given && o.train.sac.precision == rl::Precision::kBf16) {
       throw InputError("--precision bf16: the SAC family only (ppo-lag trains in fp32)");
@@ -389,8 +392,8 @@ Command AddTrain(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--engine", o->engine,
                   "SAC family: torch (LibTorch's operators, the reference) | native (oneDNN primitives and fused "
-                  "loops on the same weights and optimiser state; equal to rounding; bit-reproducible with --torch-threads 1); "
-                  "--resume keeps the run's own")
+                  "loops on the same weights and optimiser state; equal to rounding; bit-reproducible with "
+                  "--torch-threads 1); --resume keeps the run's own")
       ->check(CLI::IsMember({"torch", "native"}))
       ->capture_default_str();
   cmd->add_flag("--parallel-critics", t.sac.parallel_critics,

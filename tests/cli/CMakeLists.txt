@@ -226,6 +226,10 @@ if(SRATRL_WITH_TORCH)
     $<TARGET_FILE:sratrl> train --algo ppo-lag --pid-kp 2 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
   sratrl_cli_test(cli_train_refuses_lagrangian_outside_ppo 2 "--lagrangian does nothing with --algo sratrl"
     $<TARGET_FILE:sratrl> train --algo sratrl --lagrangian pid --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_the_engine_for_ppo 2 "--engine does nothing with --algo ppo-lag"
+    $<TARGET_FILE:sratrl> train --algo ppo-lag --engine native --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_parallel_critics_on_the_native_engine 2 "--parallel-critics: the torch engine's option"
+    $<TARGET_FILE:sratrl> train --engine native --parallel-critics --out ${CMAKE_CURRENT_BINARY_DIR}/never)
   sratrl_cli_test(cli_train_refuses_tau_fixed_with_ci 2 "--tau-fixed does nothing with --algo sratrl \\(it is a 'sratrl --no-ci' option\\)"
     $<TARGET_FILE:sratrl> train --algo sratrl --tau-fixed 0.2 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
   sratrl_cli_test(cli_train_refuses_gamma_1_with_a_bootstrapped_budget 2 "the cost budget \\(d/T\\)/\\(1 - gamma\\) is infinite"

@@ -114,16 +114,13 @@ TEST_P(NativeMlpTest, OutputAndEveryGradientMatchLibTorch) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Architectures, NativeMlpTest,
-                         ::testing::Values(Case{H{64, 48}, true, Precision::kFp32, 256},
-                                           Case{H{64, 48}, false, Precision::kFp32, 256},
-                                           Case{H{64}, true, Precision::kFp32, 7},
-                                           Case{H{64, 48, 32}, true, Precision::kFp32, 1},
-                                           Case{H{64, 48, 32}, false, Precision::kFp32, 33},
-                                           Case{H{256, 256}, true, Precision::kFp32, 256},
-                                           Case{H{64, 48}, true, Precision::kBf16, 256},
-                                           Case{H{64, 48, 32}, false, Precision::kBf16, 64}),
-                         [](const auto& p) { return "case" + std::to_string(p.index); });
+INSTANTIATE_TEST_SUITE_P(
+    Architectures, NativeMlpTest,
+    ::testing::Values(Case{H{64, 48}, true, Precision::kFp32, 256}, Case{H{64, 48}, false, Precision::kFp32, 256},
+                      Case{H{64}, true, Precision::kFp32, 7}, Case{H{64, 48, 32}, true, Precision::kFp32, 1},
+                      Case{H{64, 48, 32}, false, Precision::kFp32, 33}, Case{H{256, 256}, true, Precision::kFp32, 256},
+                      Case{H{64, 48}, true, Precision::kBf16, 256}, Case{H{64, 48, 32}, false, Precision::kBf16, 64}),
+    [](const auto& p) { return "case" + std::to_string(p.index); });
 
 // The parameters are read from the caller's buffer on every pass (a network and its target share a plan), and a
 // new batch size builds a new plan.

@@ -5,13 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <functional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "../support/checkpoint_copy.h"
 #include "sratrl/core/check.h"
 #include "sratrl/rl/sac_lag.h"
-#include "../support/checkpoint_copy.h"
 
 namespace sratrl::rl {
 namespace {
@@ -64,12 +64,18 @@ void ExpectNear(double native, double reference, double tolerance, const char* w
 
 // Every metric of a step.
 constexpr std::pair<const char*, double UpdateMetrics::*> kMetrics[] = {
-    {"loss_q", &UpdateMetrics::loss_q},         {"loss_qc", &UpdateMetrics::loss_qc},
-    {"loss_pi", &UpdateMetrics::loss_pi},       {"loss_alpha", &UpdateMetrics::loss_alpha},
-    {"loss_zeta", &UpdateMetrics::loss_zeta},   {"entropy", &UpdateMetrics::entropy},
-    {"cost_estimate", &UpdateMetrics::cost_estimate}, {"q_mean", &UpdateMetrics::q_mean},
-    {"alpha", &UpdateMetrics::alpha},           {"beta", &UpdateMetrics::beta},
-    {"shaping", &UpdateMetrics::shaping},       {"rho_teacher", &UpdateMetrics::rho_teacher},
+    {"loss_q", &UpdateMetrics::loss_q},
+    {"loss_qc", &UpdateMetrics::loss_qc},
+    {"loss_pi", &UpdateMetrics::loss_pi},
+    {"loss_alpha", &UpdateMetrics::loss_alpha},
+    {"loss_zeta", &UpdateMetrics::loss_zeta},
+    {"entropy", &UpdateMetrics::entropy},
+    {"cost_estimate", &UpdateMetrics::cost_estimate},
+    {"q_mean", &UpdateMetrics::q_mean},
+    {"alpha", &UpdateMetrics::alpha},
+    {"beta", &UpdateMetrics::beta},
+    {"shaping", &UpdateMetrics::shaping},
+    {"rho_teacher", &UpdateMetrics::rho_teacher},
     {"teacher_share", &UpdateMetrics::teacher_share}};
 
 class NativeStepTest : public ::testing::TestWithParam<Variant> {};
@@ -100,42 +106,42 @@ TEST_P(NativeStepTest, LossesMetricsAndGradientsMatchTheReferenceStepAfterStep) 
   EXPECT_LT(RelativeError(native.actor()->parameters()[0], reference.actor()->parameters()[0]), tolerance);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Terms, NativeStepTest,
-    ::testing::Values(
-        Variant{"SacLagEpisodicCost", [](SacLagConfig&) {}},
-        Variant{"PlainSac", [](SacLagConfig& c) { c.use_cost = false; }},
-        Variant{"BootstrappedCostOnStudentRows",
-                [](SacLagConfig& c) {
-                  c.episodic_cost = false;
-                  c.student_rows_estimate = true;
-                }},
-        Variant{"SratrlShapingAndRho",
-                [](SacLagConfig& c) {
-                  c.value_shaping = c.compat_weighting = true;
-                  c.rho_min = 0.05;
-                }},
-        Variant{"SratrlRhoOnRewardCriticsOnly",
-                [](SacLagConfig& c) {
-                  c.compat_weighting = true;
-                  c.rho_on_cost_critic = false;
-                }},
-        Variant{"EgpoConservativeTerm", [](SacLagConfig& c) { c.alpha_cql = 0.5; }},
-        Variant{"ClippedTargetsNormalisedActor",
-                [](SacLagConfig& c) {
-                  c.clip_targets = true;
-                  c.reward_max = 0.2;  // the batch's rewards reach 1: some targets are clipped
-                  c.cost_max = 0.1;
-                  c.normalize_actor = true;
-                  c.init_zeta = 1.0;
-                }},
-        Variant{"NoLayerNormThreeLayers",
-                [](SacLagConfig& c) {
-                  c.critic_layer_norm = false;
-                  c.hidden = {32, 24, 16};
-                }},
-        Variant{"Bf16HiddenProducts", [](SacLagConfig& c) { c.precision = Precision::kBf16; }}),
-    [](const auto& p) { return p.param.name; });
+INSTANTIATE_TEST_SUITE_P(Terms, NativeStepTest,
+                         ::testing::Values(Variant{"SacLagEpisodicCost", [](SacLagConfig&) {}},
+                                           Variant{"PlainSac", [](SacLagConfig& c) { c.use_cost = false; }},
+                                           Variant{"BootstrappedCostOnStudentRows",
+                                                   [](SacLagConfig& c) {
+                                                     c.episodic_cost = false;
+                                                     c.student_rows_estimate = true;
+                                                   }},
+                                           Variant{"SratrlShapingAndRho",
+                                                   [](SacLagConfig& c) {
+                                                     c.value_shaping = c.compat_weighting = true;
+                                                     c.rho_min = 0.05;
+                                                   }},
+                                           Variant{"SratrlRhoOnRewardCriticsOnly",
+                                                   [](SacLagConfig& c) {
+                                                     c.compat_weighting = true;
+                                                     c.rho_on_cost_critic = false;
+                                                   }},
+                                           Variant{"EgpoConservativeTerm", [](SacLagConfig& c) { c.alpha_cql = 0.5; }},
+                                           Variant{"ClippedTargetsNormalisedActor",
+                                                   [](SacLagConfig& c) {
+                                                     c.clip_targets = true;
+                                                     c.reward_max =
+                                                         0.2;  // the batch's rewards reach 1: some targets are clipped
+                                                     c.cost_max = 0.1;
+                                                     c.normalize_actor = true;
+                                                     c.init_zeta = 1.0;
+                                                   }},
+                                           Variant{"NoLayerNormThreeLayers",
+                                                   [](SacLagConfig& c) {
+                                                     c.critic_layer_norm = false;
+                                                     c.hidden = {32, 24, 16};
+                                                   }},
+                                           Variant{"Bf16HiddenProducts",
+                                                   [](SacLagConfig& c) { c.precision = Precision::kBf16; }}),
+                         [](const auto& p) { return p.param.name; });
 
 // Same seed, same bits; and a step after Save/Load is the step the uninterrupted learner takes (the engine keeps no
 // state of its own between steps: its plans hold the last pass's activations only). On one thread, as training

@@ -1,10 +1,9 @@
 #include "sratrl/rl/native_mlp.h"
 
-#include <oneapi/dnnl/dnnl.hpp>
-
 #include <algorithm>
 #include <cstdint>
 #include <new>
+#include <oneapi/dnnl/dnnl.hpp>
 #include <stdexcept>
 #include <unordered_map>
 #include <utility>
@@ -27,7 +26,7 @@ class Buffer {
   Buffer() = default;
   explicit Buffer(std::int64_t n)
       : data_(static_cast<T*>(::operator new[](static_cast<std::size_t>(std::max<std::int64_t>(n, 1)) * sizeof(T),
-                                                std::align_val_t(64)))) {}
+                                               std::align_val_t(64)))) {}
   ~Buffer() { Release(); }
   Buffer(Buffer&& o) noexcept : data_(std::exchange(o.data_, nullptr)) {}
   Buffer& operator=(Buffer&& o) noexcept {
@@ -206,8 +205,8 @@ void Mlp::Plan::BuildForward(const MlpShape& s, std::size_t k, const LayerOffset
   const dnnl::memory::desc stat({rows}, dt::f32, tag::a);
   const auto flags = dnnl::normalization_flags::use_scale | dnnl::normalization_flags::use_shift;
   const dnnl::layer_normalization_forward::primitive_desc pd(
-      dnnl::layer_normalization_forward::desc(dnnl::prop_kind::forward_training, pre.get_desc(), stat,
-                                              kLayerNormEps, flags),
+      dnnl::layer_normalization_forward::desc(dnnl::prop_kind::forward_training, pre.get_desc(), stat, kLayerNormEps,
+                                              flags),
       UserScratchpad(), engine);
   l.norm_forward = dnnl::layer_normalization_forward(pd);
   const dnnl::memory::desc vec({out}, dt::f32, tag::a);
@@ -232,8 +231,7 @@ void Mlp::Plan::BuildBackward(const MlpShape& s, std::size_t k, const LayerOffse
     const auto flags = dnnl::normalization_flags::use_scale | dnnl::normalization_flags::use_shift;
     const dnnl::memory::desc data = Md(rows, out, dt::f32);
     const dnnl::layer_normalization_forward::primitive_desc hint(
-        dnnl::layer_normalization_forward::desc(dnnl::prop_kind::forward_training, data, stat, kLayerNormEps,
-                                                flags),
+        dnnl::layer_normalization_forward::desc(dnnl::prop_kind::forward_training, data, stat, kLayerNormEps, flags),
         engine);
     const dnnl::layer_normalization_backward::primitive_desc pd(
         dnnl::layer_normalization_backward::desc(dnnl::prop_kind::backward, data, data, stat, kLayerNormEps, flags),
@@ -259,12 +257,12 @@ void Mlp::Plan::BuildBackward(const MlpShape& s, std::size_t k, const LayerOffse
     l.grad_bf16 = Buffer<std::uint16_t>(rows * out);
     const dnnl::memory grad_b = Own(Md(rows, out, dt::bf16), l.grad_bf16);
     Reorder(l.grad_to_bf16, l.grad_to_bf16_args, grad_linear, grad_b);
-    l.backward_weights = MatMul(Own(Md(out, rows, dt::bf16, tag::ba), l.grad_bf16),
-                                Own(Md(rows, in, dt::bf16), l.input_bf16), nullptr, grad_weight, false,
-                                l.backward_weights_args);
+    l.backward_weights =
+        MatMul(Own(Md(out, rows, dt::bf16, tag::ba), l.grad_bf16), Own(Md(rows, in, dt::bf16), l.input_bf16), nullptr,
+               grad_weight, false, l.backward_weights_args);
     if (data_grad) {
-      l.backward_data = MatMul(grad_b, Own(Md(out, in, dt::bf16), l.weight_bf16), nullptr, grad_input(), false,
-                               l.backward_data_args);
+      l.backward_data =
+          MatMul(grad_b, Own(Md(out, in, dt::bf16), l.weight_bf16), nullptr, grad_input(), false, l.backward_data_args);
     }
     return;
   }
@@ -340,7 +338,7 @@ void Mlp::Backward(const float* params, const float* grad_out, float* grads) {
     Plan::Linear& l = p.linear[k];
     const std::int64_t out = shape_.OutputWidth(k);
     const float* g = grad_out;  // d loss / d (the Linear's output)
-    if (l.relu) {  // ReLU's backward from its own output (the next layer's input)
+    if (l.relu) {               // ReLU's backward from its own output (the next layer's input)
       ReluBackward(l.grad_out.get(), p.activation[k + 1].get(), rows * out);
       g = l.grad_out.get();
     }
