@@ -65,7 +65,7 @@ struct Rows {
 };
 
 // The reward critics' targets y = r [+ beta max(log pi_T, floor)] + gamma (1 - term) E_pi'[min Q' - alpha log pi']
-// [clipped], as SacLag::RewardTarget; returns the mean shaping term.
+// [clipped], as SacLag::RewardTarget; returns the mean shaping term (0 without shaping).
 double RewardTargets(const SacLagConfig& c, const Rows& b, const float* q1n, const float* q2n, const float* next_p,
                      const float* next_logp, double alpha, double beta, float* y) {
   const std::int64_t A = c.num_actions;
@@ -288,7 +288,6 @@ UpdateMetrics SacLag::UpdateNative(const Batch& batch) {
   m.shaping = RewardTargets(c, b, n.q1_target.Forward(Floats(flat_q_target_.DataOf(0)), b.next_obs, rows),
                             n.q2_target.Forward(Floats(flat_q_target_.DataOf(1)), b.next_obs, rows), n.next_p.data(),
                             n.next_logp.data(), alpha, beta, n.y.data());
-  if (!c.value_shaping) m.shaping = 0;
   const float* cost_obs = b.obs;  // the cost critic's input rows
   if (c.use_cost) {
     if (c.episodic_cost) CostInputs(c, b, n.cost_in.data(), n.cost_next_in.data());
