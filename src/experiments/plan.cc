@@ -38,18 +38,10 @@ std::vector<Variant> MainVariants(const Budget& b) {
   return v;
 }
 
-std::vector<Variant> AblationVariants() {
-  using S = std::vector<std::string>;  // spelled out: two string literals in braces would pick the iterator-pair constructor
-  return {
-      {"sratrl-no-ci", "sratrl", S{"--no-ci"}, true},
-      {"sratrl-no-ci-rs", "sratrl", S{std::string("--no-ci"), "--no-rs"}, true},
-      {"sratrl-no-ci-rs-cw", "sratrl", S{std::string("--no-ci"), "--no-rs", "--no-cw"}, true},
-      {"sratrl-no-rs", "sratrl", S{"--no-rs"}, true},
-      {"sratrl-no-cw", "sratrl", S{"--no-cw"}, true},
-      {"sratrl-rstar-0.1", "sratrl", S{std::string("--r-star"), "0.1"}, true},
-      {"sratrl-rstar-0.01", "sratrl", S{std::string("--r-star"), "0.01"}, true},
-      {"sratrl-rstar-0.001", "sratrl", S{std::string("--r-star"), "0.001"}, true},
-  };
+std::vector<Variant> AblationRuns() {
+  std::vector<Variant> v;
+  for (const AblationVariant& a : AblationVariants()) v.push_back({a.name, "sratrl", a.flags, true});
+  return v;
 }
 
 std::string SeedList(const std::vector<std::uint64_t>& seeds) {
@@ -72,6 +64,21 @@ std::int64_t LastEnvSteps(const std::string& metrics_path) {
 }
 
 }  // namespace
+
+const std::vector<AblationVariant>& AblationVariants() {
+  using S = std::vector<std::string>;  // spelled out: two string literals in braces would pick the iterator-pair constructor
+  static const std::vector<AblationVariant> variants = {
+      {"sratrl-no-ci", "w/o CI", S{"--no-ci"}},
+      {"sratrl-no-ci-rs", "w/o CI and RS", S{std::string("--no-ci"), "--no-rs"}},
+      {"sratrl-no-ci-rs-cw", "w/o CI, RS and CW", S{std::string("--no-ci"), "--no-rs", "--no-cw"}},
+      {"sratrl-no-rs", "w/o RS", S{"--no-rs"}},
+      {"sratrl-no-cw", "w/o CW", S{"--no-cw"}},
+      {"sratrl-rstar-0.1", "r* = 0.1", S{std::string("--r-star"), "0.1"}},
+      {"sratrl-rstar-0.01", "r* = 0.01", S{std::string("--r-star"), "0.01"}},
+      {"sratrl-rstar-0.001", "r* = 0.001", S{std::string("--r-star"), "0.001"}},
+  };
+  return variants;
+}
 
 Budget BudgetByName(const std::string& name) {
   Budget b;
@@ -173,7 +180,7 @@ std::set<std::string> AddTrainJobs(const Budget& b, std::vector<Job>& jobs) {
     }
   };
   add_variants(MainVariants(b), b.main_seeds, true);
-  if (b.ablations) add_variants(AblationVariants(), b.ablation_seeds.empty() ? b.main_seeds : b.ablation_seeds, false);
+  if (b.ablations) add_variants(AblationRuns(), b.ablation_seeds.empty() ? b.main_seeds : b.ablation_seeds, false);
   return bounded;
 }
 

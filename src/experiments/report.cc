@@ -103,16 +103,11 @@ std::string Format(const Cell& c, int digits = 2) {
 
 std::string Label(const std::string& variant) {
   if (const MethodInfo* m = FindMethod(variant)) return std::string(m->label);
+  for (const AblationVariant& a : AblationVariants()) {
+    if (a.name == variant) return a.label;
+  }
   static const std::map<std::string, std::string> labels = {
-      {"sratrl-no-ci", "w/o CI"},
-      {"sratrl-no-ci-rs", "w/o CI and RS"},
-      {"sratrl-no-ci-rs-cw", "w/o CI, RS and CW"},
-      {"sratrl-no-rs", "w/o RS"},
-      {"sratrl-no-cw", "w/o CW"},
-      {"sratrl-rstar-0.1", "r* = 0.1"},
-      {"sratrl-rstar-0.01", "r* = 0.01"},
-      {"sratrl-rstar-0.001", "r* = 0.001"},
-      {"sratrl-rstar-0.3", "r* = 0.3 (from the latch curve)"},
+      {"sratrl-rstar-0.3", "r* = 0.3 (from the latch curve)"},  // a run of the latch-curve note, not of the plan
       {"teacher", "Teacher"},
       {"student-init", "Initial Student"},
       {"scripted-idle", "idle (scripted)"},

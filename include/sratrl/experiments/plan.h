@@ -58,6 +58,14 @@ struct Job {
   std::string output;      // eval jobs: finished when this file exists (relative to the output dir)
 };
 
+/// The SRATRL variants of the ablations (Tables IV and V) and the r* sweep (Fig. 7): the run name's variant, the
+/// label the report prints, and the `train` flags that make it. One table for the plan and the report.
+struct AblationVariant {
+  std::string name, label;
+  std::vector<std::string> flags;
+};
+[[nodiscard]] const std::vector<AblationVariant>& AblationVariants();
+
 /// Every job of the programme under `budget`.
 [[nodiscard]] std::vector<Job> Plan(const Budget& budget);
 
