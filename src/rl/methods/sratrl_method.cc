@@ -18,9 +18,9 @@ class Sratrl final : public OffPolicyMethod {
   explicit Sratrl(const TrainConfig& c)
       : c_(c.sratrl), teacher_dir_(c.teacher), tau_(c_.ci ? c_.tau0 : c_.tau_fixed) {}
 
-  void ConfigureLearner(const TrainConfig& c, SacLagConfig& learner) const override {
-    learner.value_shaping = c.sratrl.rs;
-    learner.compat_weighting = c.sratrl.cw;
+  void ConfigureLearner(const TrainConfig& /*c*/, SacLagConfig& learner) const override {
+    learner.value_shaping = c_.rs;  // the method's own copy of c.sratrl
+    learner.compat_weighting = c_.cw;
   }
   void Attach(SacLag& /*learner*/, std::int64_t obs_dim) override {
     // After the learner, as before the method interface: the learner seeds LibTorch's generator, the teacher's
