@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include <cmath>
 #include <filesystem>
 
@@ -37,12 +39,17 @@ std::vector<torch::Tensor> Weights(OffPolicyTrainer& t) {
   return w;
 }
 
+// On both engines: the native one keeps no state of its own between steps, so a resume is exact there too.
 TEST(TrainerTest, ResumedRunEndsWithTheSameWeightsAndMetrics) {
-  for (const bool episodic : {false, true}) {  // the episodic cost critic adds the replay's time column
+  for (const auto& [episodic, engine] : {std::pair{false, Engine::kTorch}, std::pair{true, Engine::kTorch},
+                                         std::pair{true, Engine::kNative}}) {
+    // (the episodic cost critic adds the replay's time column)
+    SCOPED_TRACE(std::string(EngineName(engine)) + (episodic ? " episodic" : " bootstrap"));
     const std::string full_dir = TempDir("full"), part_dir = TempDir("part");
     auto training = [&](std::int64_t steps) {
       TrainConfig c = TinyTraining(steps);
       c.sac.episodic_cost = episodic;
+      c.sac.engine = engine;
       return c;
     };
     OffPolicyTrainer full(TinyEnv(), training(300), full_dir);
@@ -59,7 +66,8 @@ TEST(TrainerTest, ResumedRunEndsWithTheSameWeightsAndMetrics) {
     for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "tensor " << i;
     EXPECT_EQ(ReadFile(full_dir + "/metrics.csv"), ReadFile(part_dir + "/metrics.csv")) << "episodic " << episodic;
     EXPECT_TRUE(std::filesystem::exists(part_dir + "/config.toml"));
-    EXPECT_TRUE(std::filesystem::exists(part_dir + "/train.json"));
+    EXPECT_NE(ReadFile(part_dir + "/train.json").find(std::string("\"engine\": \"") + EngineName(engine)),
+              std::string::npos);
   }
 }
 
