@@ -4,10 +4,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <utility>
-
 #include <cmath>
 #include <filesystem>
+#include <utility>
 
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
