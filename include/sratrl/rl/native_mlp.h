@@ -25,7 +25,9 @@ struct AlignedAllocator {
   void deallocate(T* p, std::size_t) { ::operator delete[](p, std::align_val_t(64)); }
   bool operator==(const AlignedAllocator&) const { return true; }
 };
-using AlignedFloats = std::vector<float, AlignedAllocator<float>>;
+template <typename T>
+using AlignedVector = std::vector<T, AlignedAllocator<T>>;
+using AlignedFloats = AlignedVector<float>;
 
 struct MlpShape {
   std::int64_t in = 0, out = 0;

@@ -18,35 +18,8 @@ using tag = dnnl::memory::format_tag;
 using Args = std::unordered_map<int, dnnl::memory>;
 
 constexpr float kLayerNormEps = 1e-5f;  // torch::nn::LayerNorm's default
-
-// A 64-byte aligned buffer of T (activations, gradients, bf16 copies, scratchpad).
-template <typename T>
-class Buffer {
- public:
-  Buffer() = default;
-  explicit Buffer(std::int64_t n)
-      : data_(static_cast<T*>(::operator new[](static_cast<std::size_t>(std::max<std::int64_t>(n, 1)) * sizeof(T),
-                                               std::align_val_t(64)))) {}
-  ~Buffer() { Release(); }
-  Buffer(Buffer&& o) noexcept : data_(std::exchange(o.data_, nullptr)) {}
-  Buffer& operator=(Buffer&& o) noexcept {
-    if (this != &o) {
-      Release();
-      data_ = std::exchange(o.data_, nullptr);
-    }
-    return *this;
-  }
-  Buffer(const Buffer&) = delete;
-  Buffer& operator=(const Buffer&) = delete;
-  [[nodiscard]] T* get() const { return data_; }
-
- private:
-  void Release() {
-    if (data_ != nullptr) ::operator delete[](data_, std::align_val_t(64));
-    data_ = nullptr;
-  }
-  T* data_ = nullptr;
-};
+// LayerNorm with its affine weight and bias (the module's own parameters, in the flat buffer).
+const auto kNormFlags = dnnl::normalization_flags::use_scale | dnnl::normalization_flags::use_shift;
 
 SRATRL_VECTOR_CLONES void Relu(float* h, std::int64_t n) {
   for (std::int64_t i = 0; i < n; ++i) h[i] = std::max(h[i], 0.0f);
@@ -91,12 +64,13 @@ struct Mlp::Plan {
     bool bf16 = false, norm = false, relu = false;
     dnnl::matmul forward, backward_data, backward_weights;
     dnnl::layer_normalization_forward norm_forward;
+    dnnl::layer_normalization_forward::primitive_desc norm_forward_pd;  // also the backward's hint
     dnnl::layer_normalization_backward norm_backward;
     dnnl::reorder input_to_bf16, weight_to_bf16, grad_to_bf16;
     Args forward_args, backward_data_args, backward_weights_args, norm_forward_args, norm_backward_args;
     Args input_to_bf16_args, weight_to_bf16_args, grad_to_bf16_args;
-    Buffer<float> pre_norm, mean, variance, grad_out, grad_pre_norm;  // grad_out: d loss / d (this layer's output)
-    Buffer<std::uint16_t> input_bf16, weight_bf16, grad_bf16;
+    AlignedFloats pre_norm, mean, variance, grad_out, grad_pre_norm;  // grad_out: d loss / d (this layer's output)
+    AlignedVector<std::uint16_t> input_bf16, weight_bf16, grad_bf16;
     dnnl::memory input;  // [rows, in] fp32: the previous layer's output (the caller's x for k = 0)
   };
 
@@ -105,10 +79,10 @@ struct Mlp::Plan {
   std::int64_t rows = 0;
   std::vector<LayerOffsets> offsets;
   std::vector<Linear> linear;
-  std::vector<Buffer<float>> activation;  // activation[k]: the input of Linear k (k >= 1); activation[n]: output
+  std::vector<AlignedFloats> activation;  // activation[k]: the input of Linear k (k >= 1); activation[n]: output
   std::vector<External> params, grads;
   dnnl::memory x, grad_in;  // the caller's input and d loss / d output
-  Buffer<std::uint8_t> scratchpad;
+  AlignedVector<std::uint8_t> scratchpad;
   std::vector<std::pair<dnnl::memory::desc, Args*>> scratch_users;
 
   Plan(const MlpShape& s, std::int64_t batch);
@@ -122,8 +96,8 @@ struct Mlp::Plan {
     return grads.back().memory;
   }
   template <typename T>
-  dnnl::memory Own(const dnnl::memory::desc& md, const Buffer<T>& b) {
-    return dnnl::memory(md, engine, b.get());
+  dnnl::memory Own(const dnnl::memory::desc& md, AlignedVector<T>& b) {
+    return dnnl::memory(md, engine, b.data());
   }
   // The arguments' scratchpad, filled in once every primitive is known (one buffer, the largest need).
   template <typename PrimitiveDesc>
@@ -162,15 +136,16 @@ Mlp::Plan::Plan(const MlpShape& s, std::int64_t batch) : rows(batch) {
   offsets = ParameterOffsets(s);
   linear.resize(n);
   activation.resize(n + 1);
-  for (std::size_t k = 1; k <= n; ++k) activation[k] = Buffer<float>(rows * s.OutputWidth(k - 1));
+  for (std::size_t k = 1; k <= n; ++k)
+    activation[k] = AlignedFloats(static_cast<std::size_t>(rows * s.OutputWidth(k - 1)));
   x = dnnl::memory(Md(rows, s.in, dt::f32), engine, DNNL_MEMORY_NONE);
   grad_in = dnnl::memory(Md(rows, s.out, dt::f32), engine, DNNL_MEMORY_NONE);
   for (std::size_t k = 0; k < n; ++k) BuildForward(s, k, offsets[k]);
   for (std::size_t k = n; k-- > 0;) BuildBackward(s, k, offsets[k]);
   std::size_t need = 0;
   for (const auto& [md, args] : scratch_users) need = std::max(need, md.get_size());
-  scratchpad = Buffer<std::uint8_t>(static_cast<std::int64_t>(need));
-  for (auto& [md, args] : scratch_users) (*args)[DNNL_ARG_SCRATCHPAD] = dnnl::memory(md, engine, scratchpad.get());
+  scratchpad = AlignedVector<std::uint8_t>(std::max<std::size_t>(need, 1));
+  for (auto& [md, args] : scratch_users) (*args)[DNNL_ARG_SCRATCHPAD] = dnnl::memory(md, engine, scratchpad.data());
 }
 
 void Mlp::Plan::BuildForward(const MlpShape& s, std::size_t k, const LayerOffsets& o) {
@@ -179,14 +154,14 @@ void Mlp::Plan::BuildForward(const MlpShape& s, std::size_t k, const LayerOffset
   l.bf16 = s.Bf16Linear(k);
   l.relu = k + 1 < s.NumLinears();
   l.norm = l.relu && s.layer_norm;
-  if (l.relu) l.grad_out = Buffer<float>(rows * out);  // written by Linear k + 1's backward
+  if (l.relu) l.grad_out = AlignedFloats(static_cast<std::size_t>(rows * out));  // written by Linear k + 1's backward
   l.input = k == 0 ? x : Own(Md(rows, in, dt::f32), activation[k]);
   const dnnl::memory output = Own(Md(rows, out, dt::f32), activation[k + 1]);
   const dnnl::memory bias = Param(Md(1, out, dt::f32), o.bias);
   dnnl::memory src = l.input, weights = Param(Md(in, out, dt::f32, tag::ba), o.weight);
   if (l.bf16) {
-    l.input_bf16 = Buffer<std::uint16_t>(rows * in);
-    l.weight_bf16 = Buffer<std::uint16_t>(out * in);
+    l.input_bf16 = AlignedVector<std::uint16_t>(static_cast<std::size_t>(rows * in));
+    l.weight_bf16 = AlignedVector<std::uint16_t>(static_cast<std::size_t>(out * in));
     src = Own(Md(rows, in, dt::bf16), l.input_bf16);
     Reorder(l.input_to_bf16, l.input_to_bf16_args, l.input, src);
     Reorder(l.weight_to_bf16, l.weight_to_bf16_args, Param(Md(out, in, dt::f32), o.weight),
@@ -197,17 +172,17 @@ void Mlp::Plan::BuildForward(const MlpShape& s, std::size_t k, const LayerOffset
     l.forward = MatMul(src, weights, &bias, output, l.relu, l.forward_args);
     return;
   }
-  l.pre_norm = Buffer<float>(rows * out);
-  l.mean = Buffer<float>(rows);
-  l.variance = Buffer<float>(rows);
+  l.pre_norm = AlignedFloats(static_cast<std::size_t>(rows * out));
+  l.mean = AlignedFloats(static_cast<std::size_t>(rows));
+  l.variance = AlignedFloats(static_cast<std::size_t>(rows));
   const dnnl::memory pre = Own(Md(rows, out, dt::f32), l.pre_norm);
   l.forward = MatMul(src, weights, &bias, pre, false, l.forward_args);
   const dnnl::memory::desc stat({rows}, dt::f32, tag::a);
-  const auto flags = dnnl::normalization_flags::use_scale | dnnl::normalization_flags::use_shift;
-  const dnnl::layer_normalization_forward::primitive_desc pd(
+  l.norm_forward_pd = dnnl::layer_normalization_forward::primitive_desc(
       dnnl::layer_normalization_forward::desc(dnnl::prop_kind::forward_training, pre.get_desc(), stat, kLayerNormEps,
-                                              flags),
+                                              kNormFlags),
       UserScratchpad(), engine);
+  const auto& pd = l.norm_forward_pd;
   l.norm_forward = dnnl::layer_normalization_forward(pd);
   const dnnl::memory::desc vec({out}, dt::f32, tag::a);
   l.norm_forward_args = {{DNNL_ARG_SRC, pre},
@@ -225,17 +200,14 @@ void Mlp::Plan::BuildBackward(const MlpShape& s, std::size_t k, const LayerOffse
   // d loss / d (the Linear's output): the caller's for the output layer, else this layer's buffers.
   dnnl::memory grad_linear = l.relu ? Own(Md(rows, out, dt::f32), l.grad_out) : grad_in;
   if (l.norm) {
-    l.grad_pre_norm = Buffer<float>(rows * out);
+    l.grad_pre_norm = AlignedFloats(static_cast<std::size_t>(rows * out));
     const dnnl::memory grad_pre = Own(Md(rows, out, dt::f32), l.grad_pre_norm);
     const dnnl::memory::desc stat({rows}, dt::f32, tag::a), vec({out}, dt::f32, tag::a);
-    const auto flags = dnnl::normalization_flags::use_scale | dnnl::normalization_flags::use_shift;
     const dnnl::memory::desc data = Md(rows, out, dt::f32);
-    const dnnl::layer_normalization_forward::primitive_desc hint(
-        dnnl::layer_normalization_forward::desc(dnnl::prop_kind::forward_training, data, stat, kLayerNormEps, flags),
-        engine);
     const dnnl::layer_normalization_backward::primitive_desc pd(
-        dnnl::layer_normalization_backward::desc(dnnl::prop_kind::backward, data, data, stat, kLayerNormEps, flags),
-        UserScratchpad(), engine, hint);
+        dnnl::layer_normalization_backward::desc(dnnl::prop_kind::backward, data, data, stat, kLayerNormEps,
+                                                 kNormFlags),
+        UserScratchpad(), engine, l.norm_forward_pd);
     l.norm_backward = dnnl::layer_normalization_backward(pd);
     l.norm_backward_args = {{DNNL_ARG_SRC, Own(data, l.pre_norm)},
                             {DNNL_ARG_MEAN, Own(stat, l.mean)},
@@ -254,7 +226,7 @@ void Mlp::Plan::BuildBackward(const MlpShape& s, std::size_t k, const LayerOffse
   const bool data_grad = k > 0;
   auto grad_input = [&] { return Own(Md(rows, in, dt::f32), linear[k - 1].grad_out); };
   if (l.bf16) {
-    l.grad_bf16 = Buffer<std::uint16_t>(rows * out);
+    l.grad_bf16 = AlignedVector<std::uint16_t>(static_cast<std::size_t>(rows * out));
     const dnnl::memory grad_b = Own(Md(rows, out, dt::bf16), l.grad_bf16);
     Reorder(l.grad_to_bf16, l.grad_to_bf16_args, grad_linear, grad_b);
     l.backward_weights =
@@ -321,10 +293,10 @@ const float* Mlp::Forward(const float* params, const float* x, std::int64_t rows
     l.forward.execute(p.stream, l.forward_args);
     if (l.norm) {
       l.norm_forward.execute(p.stream, l.norm_forward_args);
-      Relu(p.activation[k + 1].get(), rows * shape_.OutputWidth(k));
+      Relu(p.activation[k + 1].data(), rows * shape_.OutputWidth(k));
     }
   }
-  return p.activation.back().get();
+  return p.activation.back().data();
 }
 
 void Mlp::Backward(const float* params, const float* grad_out, float* grads) {
@@ -339,12 +311,12 @@ void Mlp::Backward(const float* params, const float* grad_out, float* grads) {
     const std::int64_t out = shape_.OutputWidth(k);
     const float* g = grad_out;  // d loss / d (the Linear's output)
     if (l.relu) {               // ReLU's backward from its own output (the next layer's input)
-      ReluBackward(l.grad_out.get(), p.activation[k + 1].get(), rows * out);
-      g = l.grad_out.get();
+      ReluBackward(l.grad_out.data(), p.activation[k + 1].data(), rows * out);
+      g = l.grad_out.data();
     }
     if (l.norm) {
       l.norm_backward.execute(p.stream, l.norm_backward_args);
-      g = l.grad_pre_norm.get();
+      g = l.grad_pre_norm.data();
     }
     ColumnSums(g, rows, out, grads + p.offsets[k].bias);
     if (l.bf16) {
