@@ -5,13 +5,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <tuple>
+#include <utility>
 #include <vector>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "sratrl/core/runtime.h"
-#include "sratrl/rl/native_mlp.h"
 #include "sratrl/rl/sac_lag.h"
 #include "sratrl/rl/step_flops.h"
 
@@ -97,11 +96,7 @@ double GemmOnlyMs(const std::vector<rl::StepGemm>& gemms, bool bf16, double seco
 // passes after the update), repeated for `seconds`: the step's time if its loops, Adam, clip and Polyak cost nothing.
 double NativeNetworksMs(const rl::SacLagConfig& c, std::int64_t batch, double seconds) {
   namespace native = rl::native;
-  const auto shape = [&](bool critic, bool cost) {
-    return native::MlpShape{.in = c.obs_dim + (cost && c.episodic_cost ? 1 : 0), .out = c.num_actions,
-                            .hidden = c.hidden, .layer_norm = critic && c.critic_layer_norm,
-                            .bf16 = c.precision == rl::Precision::kBf16};
-  };
+  using rl::Network;
   struct Net {
     native::Mlp plan;
     native::AlignedFloats params, grads, x, grad_out;
@@ -109,11 +104,12 @@ double NativeNetworksMs(const rl::SacLagConfig& c, std::int64_t batch, double se
   };
   std::vector<Net> nets;
   Pcg64 rng(5);
-  for (const auto& [critic, cost, backward] : std::vector<std::tuple<bool, bool, bool>>{
-           {false, false, true}, {false, false, false}, {true, false, false}, {true, false, false},
-           {true, true, false}, {true, false, true}, {true, false, true}, {true, true, true},
-           {true, false, false}, {true, false, false}, {true, true, false}}) {
-    Net n{native::Mlp(shape(critic, cost)), {}, {}, {}, {}, backward};
+  for (const auto& [which, backward] : std::vector<std::pair<Network, bool>>{
+           {Network::kActor, true}, {Network::kActor, false}, {Network::kRewardCritic, false},
+           {Network::kRewardCritic, false}, {Network::kCostCritic, false}, {Network::kRewardCritic, true},
+           {Network::kRewardCritic, true}, {Network::kCostCritic, true}, {Network::kRewardCritic, false},
+           {Network::kRewardCritic, false}, {Network::kCostCritic, false}}) {
+    Net n{native::Mlp(rl::NetworkShape(c, which)), {}, {}, {}, {}, backward};
     const auto size = static_cast<std::size_t>(native::NumParameters(n.plan.shape()));
     n.params.resize(size);
     for (float& v : n.params) v = static_cast<float>(rng.Uniform(-0.05, 0.05));

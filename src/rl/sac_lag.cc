@@ -59,10 +59,10 @@ std::vector<torch::nn::Module*> Frozen(std::vector<torch::nn::Module*> modules) 
   return modules;
 }
 
-// A reward critic, or the cost critic (with episodic_cost its input has the episode time appended).
-Mlp Critic(const SacLagConfig& c, bool cost) {
-  return Mlp(c.obs_dim + (cost && c.episodic_cost ? 1 : 0), c.num_actions, c.hidden, /*tanh=*/false,
-             c.critic_layer_norm);
+// The LibTorch module of one of the networks (NetworkShape).
+Mlp Module(const SacLagConfig& c, Network which) {
+  const native::MlpShape s = NetworkShape(c, which);
+  return Mlp(s.in, s.out, s.hidden, /*tanh=*/false, s.layer_norm);
 }
 
 // Runs `side` on LibTorch's inter-op pool (whose threads run one intra-op thread each, as the caller under
@@ -95,6 +95,15 @@ torch::Tensor PickAction(const torch::Tensor& q, const torch::Tensor& action) {
 }
 
 }  // namespace
+
+native::MlpShape NetworkShape(const SacLagConfig& c, Network which) {
+  const bool critic = which != Network::kActor;
+  return {.in = c.obs_dim + (which == Network::kCostCritic && c.episodic_cost ? 1 : 0),
+          .out = c.num_actions,
+          .hidden = c.hidden,
+          .layer_norm = critic && c.critic_layer_norm,
+          .bf16 = c.precision == Precision::kBf16};
+}
 
 double SacLagConfig::QBudget() const {
   return episodic_cost ? cost_limit : (cost_limit / static_cast<double>(episode_steps)) / (1 - gamma);
@@ -152,13 +161,13 @@ LagrangeConfig SacLagConfig::Multiplier() const {
 SacLag::SacLag(const SacLagConfig& config, std::uint64_t seed)
     // Seed LibTorch first: the default Linear initialisation of the members below draws from its generator.
     : config_((torch::manual_seed(seed), config)),
-      actor_(config.obs_dim, config.num_actions, config.hidden),
-      q1_(Critic(config, false)),
-      q2_(Critic(config, false)),
-      qc_(Critic(config, true)),
-      q1_target_(Critic(config, false)),
-      q2_target_(Critic(config, false)),
-      qc_target_(Critic(config, true)),
+      actor_(Module(config, Network::kActor)),
+      q1_(Module(config, Network::kRewardCritic)),
+      q2_(Module(config, Network::kRewardCritic)),
+      qc_(Module(config, Network::kCostCritic)),
+      q1_target_(Module(config, Network::kRewardCritic)),
+      q2_target_(Module(config, Network::kRewardCritic)),
+      qc_target_(Module(config, Network::kCostCritic)),
       flat_actor_({actor_.ptr().get()}),
       flat_q_({q1_.ptr().get(), q2_.ptr().get()}),
       flat_qc_({qc_.ptr().get()}),

@@ -16,14 +16,6 @@
 namespace sratrl::rl {
 namespace {
 
-native::MlpShape Shape(const SacLagConfig& c, bool critic, bool cost) {
-  return {.in = c.obs_dim + (cost && c.episodic_cost ? 1 : 0),
-          .out = c.num_actions,
-          .hidden = c.hidden,
-          .layer_norm = critic && c.critic_layer_norm,
-          .bf16 = c.precision == Precision::kBf16};
-}
-
 float* Floats(const torch::Tensor& t) { return t.data_ptr<float>(); }
 
 // log_softmax of each row of `logits` [rows, A] into logp, and exp(logp) into p (spec §0.5 rule 2).
@@ -241,14 +233,14 @@ std::pair<double, bool> CostEstimate(const SacLagConfig& c, const Rows& b, const
 // per-row and per-action buffers.
 struct SacLag::Native {
   explicit Native(const SacLagConfig& c)
-      : actor(Shape(c, false, false)),
-        actor_next(Shape(c, false, false)),
-        q1(Shape(c, true, false)),
-        q2(Shape(c, true, false)),
-        q1_target(Shape(c, true, false)),
-        q2_target(Shape(c, true, false)),
-        qc(Shape(c, true, true)),
-        qc_target(Shape(c, true, true)) {}
+      : actor(NetworkShape(c, Network::kActor)),
+        actor_next(NetworkShape(c, Network::kActor)),
+        q1(NetworkShape(c, Network::kRewardCritic)),
+        q2(NetworkShape(c, Network::kRewardCritic)),
+        q1_target(NetworkShape(c, Network::kRewardCritic)),
+        q2_target(NetworkShape(c, Network::kRewardCritic)),
+        qc(NetworkShape(c, Network::kCostCritic)),
+        qc_target(NetworkShape(c, Network::kCostCritic)) {}
 
   void Resize(std::int64_t rows, std::int64_t obs_dim, std::int64_t actions) {
     const auto ra = static_cast<std::size_t>(rows * actions), r = static_cast<std::size_t>(rows);

@@ -15,6 +15,7 @@
 
 #include "sratrl/rl/flat_params.h"
 #include "sratrl/rl/lagrange.h"
+#include "sratrl/rl/native_mlp.h"
 #include "sratrl/rl/networks.h"
 #include "sratrl/rl/replay_buffer.h"
 
@@ -103,6 +104,12 @@ struct SacLagConfig {
   /// The multiplier rule, cadence and constants that this config implies.
   [[nodiscard]] LagrangeConfig Multiplier() const;
 };
+
+/// The SAC family's networks under a config: the actor, a reward critic, the cost critic.
+enum class Network { kActor, kRewardCritic, kCostCritic };
+/// Its architecture, for both engines: the critics have LayerNorm when configured, and with the episodic cost
+/// horizon the cost critic's input has the episode time appended; bf16 as the config's precision.
+[[nodiscard]] native::MlpShape NetworkShape(const SacLagConfig& c, Network which);
 
 /// Named metrics of one gradient step.
 struct UpdateMetrics {
