@@ -14,6 +14,7 @@ work=${3:-$(mktemp -d)}
 mkdir -p "$work"
 common=(--density medium --seed 3 --steps 3000 --epoch-steps 1000 --update-after 500 --update-every 100
         --updates-per-phase 20 --eval-episodes 2 --hidden 64 --record-every 1)
+rm -rf "$work/teacher"
 "$old" train --algo sac --scenario source "${common[@]}" --out "$work/teacher" > /dev/null
 # metrics.csv: every column both files have, cell for cell as text (a column one binary adds is not a difference;
 # it is listed once).
@@ -28,10 +29,18 @@ if extra:
 sys.exit(0 if len(a) == len(b) and all(x[k] == y[k] for x, y in zip(a, b) for k in common) else 1)
 PY
 }
+specs=("sac-lag" "sac" "sratrl" "sratrl --no-ci --no-rs" "egpo" "ft" "ppo-lag" "ppo-lag --lagrangian pid"
+       "sac-lag --lagrange episode" "sac-lag --cost-horizon bootstrap --cost-estimate student"
+       "sratrl --parallel-critics --clip-targets --no-rho-cost")
+# The native engine's runs too, when both binaries have it (issue #29); ONLY=native compares just those.
+if [[ $("$old" train --help) == *--engine* ]]; then
+  native=("sac-lag --engine native" "sac --engine native" "sratrl --engine native" "egpo --engine native"
+          "ft --engine native" "sac-lag --engine native --precision bf16")
+  [[ ${ONLY:-} == native ]] && specs=()
+  specs+=("${native[@]}")
+fi
 status=0
-for spec in "sac-lag" "sac" "sratrl" "sratrl --no-ci --no-rs" "egpo" "ft" "ppo-lag" "ppo-lag --lagrangian pid" \
-            "sac-lag --lagrange episode" "sac-lag --cost-horizon bootstrap --cost-estimate student" \
-            "sratrl --parallel-critics --clip-targets --no-rho-cost"; do
+for spec in "${specs[@]}"; do
   read -r -a args <<< "$spec"
   name=$(echo "$spec" | tr -c 'a-z0-9\n' '_')
   teacher=()
