@@ -32,8 +32,10 @@ PY
 specs=("sac-lag" "sac" "sratrl" "sratrl --no-ci --no-rs" "egpo" "ft" "ppo-lag" "ppo-lag --lagrangian pid"
        "sac-lag --lagrange episode" "sac-lag --cost-horizon bootstrap --cost-estimate student"
        "sratrl --parallel-critics --clip-targets --no-rho-cost")
-# The native engine's runs too, when both binaries have it (issue #29); ONLY=native compares just those.
+# When both binaries have the engine option (issue #29): each of the above on LibTorch's (the default engine
+# changed to native), and the native engine's runs too; ONLY=native compares just those.
 if [[ $("$old" train --help) == *--engine* ]]; then
+  for k in "${!specs[@]}"; do [[ ${specs[k]} == ppo-lag* ]] || specs[k]+=" --engine torch"; done
   native=("sac-lag --engine native" "sac --engine native" "sratrl --engine native" "egpo --engine native"
           "ft --engine native" "sac-lag --engine native --precision bf16")
   [[ ${ONLY:-} == native ]] && specs=()

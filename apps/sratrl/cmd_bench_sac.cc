@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "sratrl/core/check.h"
+#include "sratrl/core/methods.h"
 #include "sratrl/core/runtime.h"
 #include "sratrl/rl/sac_lag.h"
 #include "sratrl/rl/step_flops.h"
@@ -28,7 +30,7 @@ struct BenchSacOptions {
   std::string trace;
   bool parallel_critics = false;
   bool autograd = false;
-  std::string engine = "torch";
+  std::string engine{kDefaultEngine};
 };
 
 using Clock = std::chrono::steady_clock;
@@ -141,6 +143,10 @@ int Run(const BenchSacOptions& o) {
   c.parallel_critics = o.parallel_critics;
   c.hand_backward = !o.autograd;
   c.engine = rl::ParseEngine(o.engine);
+  if (c.engine == rl::Engine::kNative && (o.parallel_critics || o.autograd)) {
+    throw InputError(std::string(o.parallel_critics ? "--parallel-critics" : "--autograd") +
+                     ": an option of the torch engine's step (add --engine torch)");
+  }
   rl::SacLag sac(c, 0);
   rl::ReplayBuffer buffer(4096, c.obs_dim);
   Pcg64 rng(1);
@@ -237,7 +243,8 @@ SubCommand AddBenchSac(CLI::App* bench) {
   cmd->add_flag("--parallel-critics", o->parallel_critics, "reward and cost critics as two concurrent tasks");
   cmd->add_flag("--autograd", o->autograd,
                 "the networks' backward by autograd (the reference) instead of the hand-written one (bit-identical)");
-  cmd->add_option("--engine", o->engine, "torch (LibTorch's operators, the reference) | native (oneDNN primitives)")
+  cmd->add_option("--engine", o->engine,
+                  "native (oneDNN primitives; train's default) | torch (LibTorch's operators, the reference)")
       ->check(CLI::IsMember({"torch", "native"}))
       ->capture_default_str();
   cmd->add_option("--trace", o->trace, "also write a Chrome trace of 200 profiled steps to this file");

@@ -38,7 +38,7 @@ struct ReproduceOptions {
   bool no_ablations = false;
   std::string ngsim = "auto";
   std::string precision;
-  std::string engine;
+  std::string engine, teacher_engine;
   std::string scenario, teacher_algo, cadence;
   int jobs = 0;
   double progress_seconds = 60;
@@ -70,6 +70,7 @@ experiments::Budget ResolveBudget(const ReproduceOptions& o) {
   if (o.no_ablations) b.ablations = false;
   if (!o.precision.empty()) b.precision = o.precision;
   if (!o.engine.empty()) b.engine = o.engine;
+  if (!o.teacher_engine.empty()) b.teacher_engine = o.teacher_engine;
   if (!o.scenario.empty()) b.scenario = o.scenario;
   if (!o.teacher_algo.empty()) b.teacher_algo = o.teacher_algo;
   if (o.cadence == "literal") b.updates_per_phase = 1;
@@ -282,7 +283,9 @@ int Reproduce(const ReproduceOptions& o) {
                               {"main_seeds", b.main_seeds}, {"ablation_seeds", b.ablation_seeds},
                               {"eval_seeds", b.eval_seeds}, {"eval_episodes", b.eval_episodes},
                               {"methods", b.methods}, {"ablations", b.ablations}, {"scenario", b.scenario},
-                              {"teacher_algo", b.teacher_algo}, {"updates_per_phase", b.updates_per_phase}};
+                              {"teacher_algo", b.teacher_algo}, {"updates_per_phase", b.updates_per_phase},
+                              {"engine", b.engine},
+                              {"teacher_engine", b.teacher_engine.empty() ? b.engine : b.teacher_engine}};
   for (const Job& j : jobs) programme["jobs"].push_back({{"name", j.name}, {"command", "sratrl " + Joined(j.args)}});
   WriteFileAtomic(o.out + "/programme.json", programme.dump(2) + "\n");
   const int parallel = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -322,7 +325,10 @@ Command AddReproduce(CLI::App& app) {
                   "fp32 | bf16: the SAC family's hidden products (train --precision; default fp32)")
       ->check(CLI::IsMember({"fp32", "bf16"}));
   cmd->add_option("--engine", o->engine,
-                  "torch | native: the SAC family's gradient step (train --engine; default torch)")
+                  "native | torch: the SAC family's gradient step (train --engine; default native)")
+      ->check(CLI::IsMember({"torch", "native"}));
+  cmd->add_option("--teacher-engine", o->teacher_engine,
+                  "native | torch: the teacher's gradient step when it is not the students' (default: --engine)")
       ->check(CLI::IsMember({"torch", "native"}));
   cmd->add_option("--scenario", o->scenario,
                   "the target task (default lanechange-cal; lanechange: the task of the results before issue #28)")
@@ -346,7 +352,7 @@ Command AddReproduce(CLI::App& app) {
             // The arguments that define the programme (not where or how it runs), for Slurm tasks and report.md.
             for (const char* name : {"--budget", "--seeds", "--ablation-seeds", "--eval-seeds", "--steps",
                                      "--teacher-steps", "--eval-episodes", "--methods", "--ngsim", "--precision",
-                                     "--engine", "--scenario", "--teacher-algo", "--cadence"}) {
+                                     "--engine", "--teacher-engine", "--scenario", "--teacher-algo", "--cadence"}) {
               const CLI::Option* opt = cmd->get_option(name);
               if (opt->count() == 0 && std::string(name) != "--budget") continue;
               o->argv.emplace_back(name);

@@ -37,7 +37,7 @@ struct TrainOptions {
   std::string critic_norm = "layer";
   std::string cost_horizon = "episode";
   std::string precision = "fp32";
-  std::string engine = "torch";
+  std::string engine{kDefaultEngine};  // the SAC family's; PPO-Lag runs on LibTorch
   std::string algo = "sac-lag";       // parsed into train.method
   std::string lagrange = "q_budget";  // parsed into train.sac.lagrange_mode
   std::string lagrangian = "naive";   // parsed into ppo.lagrangian
@@ -179,7 +179,7 @@ int Run(TrainOptions o, const CLI::App& cmd) {
     try {
       const nlohmann::json stored = nlohmann::json::parse(ReadFile(o.out + "/train.json"));
       if (!precision_given) o.precision = stored.value("precision", "fp32");
-      if (!engine_given) o.engine = stored.value("engine", "torch");
+      if (!engine_given) o.engine = stored.value("engine", std::string(kUnrecordedEngine));
     } catch (const nlohmann::json::exception&) {
       // left to the resume check, which names the file
     }
@@ -187,7 +187,9 @@ int Run(TrainOptions o, const CLI::App& cmd) {
   o.train.sac.precision = rl::ParsePrecision(o.precision);
   o.train.sac.engine = rl::ParseEngine(o.engine);
   if (o.train.sac.engine == rl::Engine::kNative && o.train.sac.parallel_critics) {
-    throw InputError("--parallel-critics: the torch engine's option (the native engine updates the critics in turn)");
+    throw InputError(
+        std::string("--parallel-critics: the torch engine's option (the native engine updates the critics in turn)") +
+        (engine_given ? "" : "; add --engine torch"));
   }
   if (on_policy) {
     if (precision_given && o.train.sac.precision == rl::Precision::kBf16) {
@@ -391,9 +393,9 @@ Command AddTrain(CLI::App& app) {
       ->check(CLI::IsMember({"fp32", "bf16"}))
       ->capture_default_str();
   cmd->add_option("--engine", o->engine,
-                  "SAC family: torch (LibTorch's operators, the reference) | native (oneDNN primitives and fused "
-                  "loops on the same weights and optimiser state; equal to rounding; bit-reproducible with "
-                  "--torch-threads 1); --resume keeps the run's own")
+                  "SAC family: native (oneDNN primitives and fused loops; bit-reproducible with --torch-threads 1) "
+                  "| torch (LibTorch's operators, the reference, on the same weights and optimiser state; the "
+                  "engines agree to rounding); --resume keeps the run's own")
       ->check(CLI::IsMember({"torch", "native"}))
       ->capture_default_str();
   cmd->add_flag("--parallel-critics", t.sac.parallel_critics,

@@ -133,7 +133,7 @@ Job TrainJob(const Budget& b, const std::string& run, const std::string& algo, c
   j.args.insert(j.args.end(), extra.begin(), extra.end());
   const bool off_policy = MethodNamed(algo).trainer == TrainerKind::kOffPolicy;
   if (b.precision != "fp32" && off_policy) j.args.insert(j.args.end(), {"--precision", b.precision});
-  if (b.engine != "torch" && off_policy) j.args.insert(j.args.end(), {"--engine", b.engine});
+  if (b.engine != kDefaultEngine && off_policy) j.args.insert(j.args.end(), {"--engine", b.engine});
   if (b.updates_per_phase > 0 && off_policy && steps > 1) {
     j.args.insert(j.args.end(), {"--updates-per-phase", std::to_string(b.updates_per_phase)});
   }
@@ -155,7 +155,9 @@ std::set<std::string> AddTrainJobs(const Budget& b, std::vector<Job>& jobs) {
     throw InputError(fmt::format("unknown teacher algorithm '{}' ({})", b.teacher_algo, fmt::join(teachers, " or ")));
   }
   const std::string teacher = kTeacherRun;
-  jobs.push_back(TrainJob(b, teacher, b.teacher_algo, "source", 0, b.teacher_steps, {}, {}, 0));
+  Budget teacher_budget = b;
+  if (!b.teacher_engine.empty()) teacher_budget.engine = b.teacher_engine;
+  jobs.push_back(TrainJob(teacher_budget, teacher, b.teacher_algo, "source", 0, b.teacher_steps, {}, {}, 0));
   // The initial student: the untrained weights every SAC-family student of that seed starts from (Table VI).
   for (const std::uint64_t s : b.main_seeds) {
     jobs.push_back(TrainJob(b, fmt::format("student-init_s{}", s), std::string(Info(Method::kSacLag).name),
@@ -370,6 +372,13 @@ std::vector<std::string> PlanDifferences(const std::vector<Job>& jobs, const std
         }
       }
       if (j.contains("plan_changes")) recorded["--steps"] = j.value("total_steps", nlohmann::json()).dump();
+      // The engine as the run recorded it and as the plan would run it, not as the commands spell it: the default
+      // changed (torch -> native), so the same command line meant another engine before.
+      const auto algo = planned.find("--algo");
+      if (algo != planned.end() && MethodNamed(algo->second).trainer == TrainerKind::kOffPolicy) {
+        recorded["--engine"] = j.value("engine", std::string(kUnrecordedEngine));
+        planned["--engine"] = given.count("--engine") != 0 ? given.at("--engine") : std::string(kDefaultEngine);
+      }
     } else {
       // What an output file records of its command: episodes and seeds.
       for (const char* key : {"episodes_per_seed", "episodes"}) {

@@ -230,6 +230,12 @@ if(SRATRL_WITH_TORCH)
     $<TARGET_FILE:sratrl> train --algo ppo-lag --engine native --out ${CMAKE_CURRENT_BINARY_DIR}/never)
   sratrl_cli_test(cli_train_refuses_parallel_critics_on_the_native_engine 2 "--parallel-critics: the torch engine's option"
     $<TARGET_FILE:sratrl> train --engine native --parallel-critics --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_parallel_critics_on_the_default_engine 2 "in turn\\). add --engine torch"
+    $<TARGET_FILE:sratrl> train --parallel-critics --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_bench_sac_refuses_the_torch_steps_options_on_native 2 "--autograd: an option of the torch engine's step \\(add --engine torch\\)"
+    $<TARGET_FILE:sratrl> bench sac --autograd --seconds 0.1)
+  sratrl_cli_test(cli_train_trains_on_the_native_engine_by_default 0 "engine=\"native\""
+    $<TARGET_FILE:sratrl> train --algo sratrl --show-config)
   sratrl_cli_test(cli_train_refuses_tau_fixed_with_ci 2 "--tau-fixed does nothing with --algo sratrl \\(it is a 'sratrl --no-ci' option\\)"
     $<TARGET_FILE:sratrl> train --algo sratrl --tau-fixed 0.2 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
   sratrl_cli_test(cli_train_refuses_gamma_1_with_a_bootstrapped_budget 2 "the cost budget \\(d/T\\)/\\(1 - gamma\\) is infinite"

@@ -82,7 +82,7 @@ TEST(PlanTest, TeacherFirstEveryGuidedMethodDependsOnItAndEveryRunIsEvaluatedOnT
 }
 
 // A SAC-family option of the programme (--precision, --engine) reaches every SAC-family training job, no PPO-Lag or
-// evaluation job, and the default adds no flag (so the default programme's commands stay as they were).
+// evaluation job, and the default adds no flag (so the default programme's commands stay short).
 void ExpectSacFamilyOption(const char* flag, const std::function<void(Budget&)>& set, const std::string& value) {
   const auto option_of = [&](const Job& j) {
     const auto at = std::find(j.args.begin(), j.args.end(), flag);
@@ -110,8 +110,22 @@ TEST(PlanTest, Bf16ReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
   ExpectSacFamilyOption("--precision", [](Budget& b) { b.precision = "bf16"; }, "bf16");
 }
 
-TEST(PlanTest, TheNativeEngineReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
-  ExpectSacFamilyOption("--engine", [](Budget& b) { b.engine = "native"; }, "native");
+TEST(PlanTest, LibTorchsEngineReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
+  ExpectSacFamilyOption("--engine", [](Budget& b) { b.engine = "torch"; }, "torch");
+}
+
+// Issue #29's learning check: students on one engine, the teacher they share trained on the other.
+TEST(PlanTest, TheTeachersEngineReachesTheTeacherJobAlone) {
+  Budget b = BudgetByName("full");
+  b.teacher_engine = "torch";
+  int teachers = 0;
+  for (const Job& j : Plan(b)) {
+    const auto at = std::find(j.args.begin(), j.args.end(), "--engine");
+    const std::string engine = at == j.args.end() ? "none" : *(at + 1);
+    teachers += j.name == "train teacher_s0";
+    EXPECT_EQ(engine, j.name == "train teacher_s0" ? "torch" : "none") << j.name;
+  }
+  EXPECT_EQ(teachers, 1);
 }
 
 // Issue #28: the programme's default is the calibrated task with the paper's teacher (SAC); the previous task and
@@ -126,14 +140,23 @@ TEST(PlanTest, ResultsOfAnotherPlanAreNamedWithEachDifferingOption) {
   };
   const Job train = job("train sratrl_s0");
   fs::create_directories(out + "/runs/sratrl_s0");
-  nlohmann::json recorded = {{"command", train.args}, {"total_steps", train.steps}};
+  nlohmann::json recorded = {{"command", train.args}, {"total_steps", train.steps}, {"engine", "native"}};
   WriteFileAtomic(out + "/runs/sratrl_s0/train.json", recorded.dump());
   EXPECT_TRUE(PlanDifferences(jobs, out).empty()) << "the same command";
+  // The same command line from before the default engine changed (train.json without "engine": LibTorch's).
+  recorded.erase("engine");
+  WriteFileAtomic(out + "/runs/sratrl_s0/train.json", recorded.dump());
+  std::vector<std::string> d = PlanDifferences(jobs, out);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].find("--engine (torch -> native)"), std::string::npos) << d[0];
+  Budget torch_budget = BudgetByName("quick");
+  torch_budget.engine = "torch";
+  EXPECT_TRUE(PlanDifferences(Plan(torch_budget), out).empty()) << "the torch programme's own run";
   std::vector<std::string> other = train.args;
   *(std::find(other.begin(), other.end(), "--steps") + 1) = "999";
   other.push_back("--no-rs");
-  WriteFileAtomic(out + "/runs/sratrl_s0/train.json", nlohmann::json{{"command", other}}.dump());
-  std::vector<std::string> d = PlanDifferences(jobs, out);
+  WriteFileAtomic(out + "/runs/sratrl_s0/train.json", nlohmann::json{{"command", other}, {"engine", "native"}}.dump());
+  d = PlanDifferences(jobs, out);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].find("train sratrl_s0"), std::string::npos) << d[0];
   EXPECT_NE(d[0].find(fmt::format("--steps (999 -> {})", train.steps)), std::string::npos) << d[0];

@@ -51,4 +51,10 @@ struct MethodInfo {
 /// The methods a programme's teacher may be trained with: off-policy (FT copies its networks), without a teacher.
 [[nodiscard]] std::vector<std::string> TeacherMethodNames();
 
+/// The off-policy methods' gradient-step engine when a command names none (`train --engine`, `reproduce`'s plan):
+/// the native one since it matched LibTorch's learning outcomes (docs/learning.md, "The native engine"). A run
+/// records its engine in train.json; runs from before the option record none and were LibTorch's.
+inline constexpr std::string_view kDefaultEngine = "native";
+inline constexpr std::string_view kUnrecordedEngine = "torch";
+
 }  // namespace sratrl

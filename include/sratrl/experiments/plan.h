@@ -31,8 +31,11 @@ struct Budget {
   // The SAC family's `train --precision` (ppo-lag always trains in fp32); "fp32" adds no flag, so the default
   // programme's commands stay as they were.
   std::string precision = "fp32";
-  // The SAC family's `train --engine`; "torch" (the default) adds no flag.
-  std::string engine = "torch";
+  // The SAC family's `train --engine`; the default (kDefaultEngine) adds no flag.
+  std::string engine{kDefaultEngine};
+  // The teacher's engine when it is not the students' (empty: theirs): students on one engine can learn from a
+  // teacher trained on the other, so that the engines' runs share one teacher (the learning check of issue #29).
+  std::string teacher_engine;
   // The target task every student trains and is evaluated on (issue #28: the calibrated one; "lanechange" is the
   // task of every result before it).
   std::string scenario = "lanechange-cal";
