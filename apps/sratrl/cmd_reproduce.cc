@@ -284,8 +284,7 @@ int Reproduce(const ReproduceOptions& o) {
                               {"eval_seeds", b.eval_seeds}, {"eval_episodes", b.eval_episodes},
                               {"methods", b.methods}, {"ablations", b.ablations}, {"scenario", b.scenario},
                               {"teacher_algo", b.teacher_algo}, {"updates_per_phase", b.updates_per_phase},
-                              {"engine", b.engine},
-                              {"teacher_engine", b.teacher_engine.empty() ? b.engine : b.teacher_engine}};
+                              {"engine", b.engine}, {"teacher_engine", b.TeacherEngine()}};
   for (const Job& j : jobs) programme["jobs"].push_back({{"name", j.name}, {"command", "sratrl " + Joined(j.args)}});
   WriteFileAtomic(o.out + "/programme.json", programme.dump(2) + "\n");
   const int parallel = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

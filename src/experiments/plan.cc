@@ -156,7 +156,7 @@ std::set<std::string> AddTrainJobs(const Budget& b, std::vector<Job>& jobs) {
   }
   const std::string teacher = kTeacherRun;
   Budget teacher_budget = b;
-  if (!b.teacher_engine.empty()) teacher_budget.engine = b.teacher_engine;
+  teacher_budget.engine = b.TeacherEngine();
   jobs.push_back(TrainJob(teacher_budget, teacher, b.teacher_algo, "source", 0, b.teacher_steps, {}, {}, 0));
   // The initial student: the untrained weights every SAC-family student of that seed starts from (Table VI).
   for (const std::uint64_t s : b.main_seeds) {

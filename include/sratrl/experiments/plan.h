@@ -36,6 +36,7 @@ struct Budget {
   // The teacher's engine when it is not the students' (empty: theirs): students on one engine can learn from a
   // teacher trained on the other, so that the engines' runs share one teacher (the learning check of issue #29).
   std::string teacher_engine;
+  [[nodiscard]] const std::string& TeacherEngine() const { return teacher_engine.empty() ? engine : teacher_engine; }
   // The target task every student trains and is evaluated on (issue #28: the calibrated one; "lanechange" is the
   // task of every result before it).
   std::string scenario = "lanechange-cal";
