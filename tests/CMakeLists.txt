@@ -7,8 +7,8 @@ sratrl_add_test(sim_unit_test
   LIBS sratrl::sim nlohmann_json::nlohmann_json)
 sratrl_add_test(env_unit_test
   SOURCES unit/env/reward_test.cc unit/env/config_test.cc unit/env/scenario_test.cc unit/env/task_feasibility_test.cc
-    unit/env/replay_test.cc
-  LIBS sratrl::env nlohmann_json::nlohmann_json)
+    unit/env/replay_test.cc unit/env/parallel_chunks_test.cc
+  LIBS sratrl::env TBB::tbb nlohmann_json::nlohmann_json)
 sratrl_add_test(ngsim_test SOURCES unit/ngsim/commonroad_test.cc unit/ngsim/raw_test.cc unit/ngsim/replay_scene_test.cc LIBS sratrl::ngsim fmt::fmt)
 sratrl_add_test(viz_test SOURCES unit/viz/render_test.cc LIBS sratrl::viz)
 sratrl_add_test(reference_test SOURCES reference/highway_env_reference_test.cc

@@ -1,14 +1,12 @@
 #include "sratrl/env/batched_env.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <atomic>
 #include <utility>
 
 #include "sratrl/core/check.h"
+#include "sratrl/env/parallel_chunks.h"
 
 namespace sratrl::env {
 
@@ -35,23 +33,14 @@ BatchedEnv::BatchedEnv(const EnvConfig& config, int num_envs, std::uint64_t base
 BatchedEnv::~BatchedEnv() = default;
 
 void BatchedEnv::ForEachEnv(const std::function<void(std::size_t)>& fn) {
-  // The caller's writes before the loop and the workers' writes in it are ordered by TBB's own synchronisation,
-  // which ThreadSanitizer cannot see (Debian's libtbb is not instrumented): the two atomics state the same
-  // happens-before edges in code it does see (one release/acquire pair per chunk; free next to a chunk's work).
-  std::atomic<int> handed_over{0}, chunks_done{0};
-  handed_over.store(1, std::memory_order_release);
   // Static partitioning: each worker always gets the same envs; the results do not depend on it anyway.
   pool_->arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, envs_.size()),
-        [&](const tbb::blocked_range<std::size_t>& r) {
-          (void)handed_over.load(std::memory_order_acquire);
-          for (std::size_t i = r.begin(); i < r.end(); ++i) fn(i);
-          chunks_done.fetch_add(1, std::memory_order_release);
+    ParallelChunks(
+        envs_.size(), [&](std::size_t begin, std::size_t end) {
+          for (std::size_t i = begin; i < end; ++i) fn(i);
         },
-        tbb::static_partitioner());
+        Partition::kStatic);
   });
-  (void)chunks_done.load(std::memory_order_acquire);
 }
 
 const std::vector<float>& BatchedEnv::Reset() {

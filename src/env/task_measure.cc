@@ -1,13 +1,10 @@
 #include "sratrl/env/task_measure.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
-#include <atomic>
 #include <memory>
 
 #include "sratrl/env/highway_env.h"
+#include "sratrl/env/parallel_chunks.h"
 
 namespace sratrl::env {
 
@@ -36,8 +33,6 @@ std::vector<ScriptedEpisode> RunScriptedEpisodes(const EnvConfig& config, const 
                                                  const ExpertConfig& expert, const std::vector<std::uint64_t>& seeds) {
   (void)MakeScriptedPolicy(policy, expert);  // an unknown name fails here, on the caller's thread
   std::vector<ScriptedEpisode> out(seeds.size());
-  // As BatchedEnv::ForEachEnv: the atomics state TBB's happens-before edges where ThreadSanitizer sees them.
-  std::atomic<int> handed_over{0}, done{0};
   auto episode = [&](std::size_t k) {
     HighwayEnv e(config);
     const std::unique_ptr<ScriptedPolicy> driver = MakeScriptedPolicy(policy, expert);
@@ -59,14 +54,9 @@ std::vector<ScriptedEpisode> RunScriptedEpisodes(const EnvConfig& config, const 
     ep.crashed = r.info.crashed;
     ep.goal = r.info.on_goal_lane && !r.info.crashed;
   };
-  // The blocked-range form copies the body into TBB's tasks (header code TSan sees), as BatchedEnv does.
-  handed_over.store(1, std::memory_order_release);  // after every write the workers read
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, seeds.size()), [&](const tbb::blocked_range<std::size_t>& r) {
-    (void)handed_over.load(std::memory_order_acquire);
-    for (std::size_t k = r.begin(); k < r.end(); ++k) episode(k);
-    done.fetch_add(1, std::memory_order_release);
+  ParallelChunks(seeds.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) episode(k);
   });
-  (void)done.load(std::memory_order_acquire);
   return out;
 }
 
