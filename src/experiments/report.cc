@@ -451,6 +451,7 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
       try {
         const auto j = nlohmann::json::parse(ReadFile((p / "train.json").string()));
         r.algo = j.at("algo").get<std::string>();
+        r.engine = j.value("engine", std::string(kUnrecordedEngine));
         r.seed = JsonAs<std::uint64_t>(j.at("seed"), "'" + (p / "train.json").string() + "': 'seed'");
       } catch (const nlohmann::json::exception& e) {
         throw InputError("malformed '" + (p / "train.json").string() + "': " + e.what());
@@ -643,6 +644,23 @@ std::string DrawFigures(const std::string& dir, const ReportOptions& o) {
   return figures_note;
 }
 
+/// Which engine trained the runs (train.json): a folder may mix them (a teacher shared across engines).
+std::string EnginesLine(const std::vector<RunData>& runs) {
+  std::map<std::string, std::vector<std::string>> by_engine;
+  for (const RunData& r : runs) {
+    if (!r.engine.empty()) by_engine[r.engine].push_back(r.name);
+  }
+  if (by_engine.empty()) return "";
+  std::vector<std::string> parts;
+  for (const auto& [engine, names] : by_engine) {
+    parts.push_back(by_engine.size() > 1 && names.size() <= 4
+                        ? fmt::format("{} {} ({})", engine, names.size(), fmt::join(names, ", "))
+                        : fmt::format("{} {}", engine, names.size()));
+  }
+  return fmt::format("Trained on the engine (train.json; none recorded = {}): {}.\n", kUnrecordedEngine,
+                     fmt::join(parts, "; "));
+}
+
 /// report.md's opening: runs, wall time, command, version, protocol.
 std::string ReportHeader(const std::string& dir, const std::string& task, const std::vector<RunData>& runs,
                          const ReportOptions& o) {
@@ -652,6 +670,7 @@ std::string ReportHeader(const std::string& dir, const std::string& task, const 
   md += fmt::format("Runs: {} in `{}/runs`; summed training wall time {:.1f} min (jobs ran in parallel).\n", runs.size(),
                     dir, wall / 60);
   if (!o.command_line.empty()) md += fmt::format("Produced by: `{}`\n", o.command_line);
+  md += EnginesLine(runs);
   md += fmt::format("Version: sratrl {}. Every run directory holds its config.toml, train.json (full training "
                     "config, seed, version), metrics.csv, episodes.csv and its evaluations.\n\n",
                     SRATRL_VERSION);

@@ -320,6 +320,23 @@ TEST(ReportTest, TablesAreMeanAndStdOverSeedsOfTheRunFiles) {
   EXPECT_NE(curves.find("sratrl,200,avg_return,22,2,2"), std::string::npos) << curves;
 }
 
+TEST(ReportTest, TheHeaderNamesTheEngineEachRunRecordedAndLibTorchsWhereNoneIs) {
+  const std::string dir = TempDir("report-engines");
+  WriteRun(dir, "sratrl_s0", "sratrl", 0, 20.0, 5);
+  WriteRun(dir, "sratrl_s1", "sratrl", 1, 24.0, 7);
+  WriteRun(dir, "teacher_s0", "sac", 0, 10.0, 30);
+  for (const char* run : {"sratrl_s0", "sratrl_s1"}) {
+    const std::string path = dir + "/runs/" + run + "/train.json";
+    nlohmann::json j = nlohmann::json::parse(ReadFile(path));
+    j["engine"] = "native";
+    WriteFileAtomic(path, j.dump());
+  }
+  const std::string md = ReadFile(WriteReport(dir, {}));
+  EXPECT_NE(md.find("none recorded = torch): native 2 (sratrl_s0, sratrl_s1); torch 1 (teacher_s0)."),
+            std::string::npos)
+      << md.substr(0, 600);
+}
+
 // eval --ngsim's episodes of one run: two windows (3 s and 8 s) in both modes, returns r and r + 2, one crash.
 void WriteNgsim(const std::string& dir, const std::string& name, double r) {
   std::string csv =

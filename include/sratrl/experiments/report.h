@@ -21,6 +21,7 @@ struct NgsimEpisode {
 /// One run directory as the report sees it.
 struct RunData {
   std::string name, variant, algo;
+  std::string engine;  // train.json's "engine" (kUnrecordedEngine where absent); "" for a scripted driver
   std::uint64_t seed = 0;
   std::map<std::string, std::vector<double>> curves;  // metrics.csv columns (by header name)
   std::map<std::string, std::map<std::string, double>> eval;  // density -> metric -> mean over evaluation seeds
