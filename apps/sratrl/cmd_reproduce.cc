@@ -171,9 +171,11 @@ int RunAll(const std::vector<Job>& jobs, const std::string& out, int parallel, d
     std::fflush(stdout);
   };
   auto last_report = Clock::now();
+  const std::vector<const Job*> order = experiments::LaunchOrder(jobs);
   while (true) {
     // Launch whatever is ready.
-    for (const Job& j : jobs) {
+    for (const Job* job : order) {
+      const Job& j = *job;
       if (static_cast<int>(running.size()) >= parallel) break;
       if (done.count(j.name) != 0 || failed.count(j.name) != 0) continue;
       if (std::any_of(running.begin(), running.end(), [&](const auto& r) { return r.second == &j; })) continue;

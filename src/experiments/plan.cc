@@ -295,6 +295,13 @@ double JobProgress(const Job& job, const std::string& out_dir) {
   return std::clamp(static_cast<double>(steps) / static_cast<double>(std::max<std::int64_t>(job.steps, 1)), 0.0, 1.0);
 }
 
+std::vector<const Job*> LaunchOrder(const std::vector<Job>& jobs) {
+  std::vector<const Job*> order;
+  for (const Job& j : jobs) order.push_back(&j);
+  std::stable_partition(order.begin(), order.end(), [](const Job* j) { return !j->is_train; });
+  return order;
+}
+
 bool JobResumable(const Job& job, const std::string& out_dir) {
   return job.is_train && std::filesystem::exists(out_dir + "/runs/" + job.run + "/checkpoint.pt");
 }

@@ -106,6 +106,24 @@ void ExpectSacFamilyOption(const char* flag, const std::function<void(Budget&)>&
   EXPECT_EQ(of["train ppo-lag_s0"], "none");
 }
 
+TEST(PlanTest, TheLocalRunnerConsidersEvaluationsBeforeTrainingsEachInPlanOrder) {
+  const std::vector<Job> jobs = Plan(BudgetByName("full"));
+  const std::vector<const Job*> order = LaunchOrder(jobs);
+  ASSERT_EQ(order.size(), jobs.size());
+  std::size_t first_train = order.size();
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (order[k]->is_train && first_train == order.size()) first_train = k;
+    if (k >= first_train) {
+      EXPECT_TRUE(order[k]->is_train) << order[k]->name << " after a training";
+    }
+    if (k > 0 && order[k]->is_train == order[k - 1]->is_train) {
+      EXPECT_LT(order[k - 1], order[k]) << "plan order kept within each kind: " << order[k]->name;
+    }
+  }
+  EXPECT_GT(first_train, 0u);
+  EXPECT_LT(first_train, order.size());
+}
+
 TEST(PlanTest, Bf16ReachesEverySacFamilyTrainingJobAndNeitherPpoNorTheDefault) {
   ExpectSacFamilyOption("--precision", [](Budget& b) { b.precision = "bf16"; }, "bf16");
 }

@@ -73,6 +73,10 @@ struct AblationVariant {
 /// Every job of the programme under `budget`.
 [[nodiscard]] std::vector<Job> Plan(const Budget& budget);
 
+/// The order in which a local runner considers the jobs that are ready: evaluations (seconds to minutes each)
+/// before trainings, each in plan order, so a run is evaluated as soon as it finishes, not after every training.
+[[nodiscard]] std::vector<const Job*> LaunchOrder(const std::vector<Job>& jobs);
+
 /// Whether a job's output is complete in `out_dir`, and whether a train job has a checkpoint to resume.
 [[nodiscard]] bool JobDone(const Job& job, const std::string& out_dir);
 [[nodiscard]] bool JobResumable(const Job& job, const std::string& out_dir);
