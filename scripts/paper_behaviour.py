@@ -61,30 +61,31 @@ def concordance(cells, metric, methods):
     return agree, total
 
 
+def seed_curves(folder, method):
+    """metrics.csv rows of each training seed of `method` (runs/<method>_s<k>, not its variants)."""
+    paths = sorted(glob.glob(os.path.join(folder, "runs", f"{method}_s[0-9]*", "metrics.csv")))
+    return [list(csv.DictReader(open(p))) for p in paths
+            if re.fullmatch(rf"{re.escape(method)}_s\d+", os.path.basename(os.path.dirname(p)))]
+
+
 def curve_reach(folder, method, share=0.9):
-    runs = sorted(glob.glob(os.path.join(folder, "runs", f"{method}_s[0-9]*", "metrics.csv")))
-    runs = [r for r in runs if re.fullmatch(rf"{re.escape(method)}_s\d+", os.path.basename(os.path.dirname(r)))]
-    if not runs:
+    rows = seed_curves(folder, method)
+    if not rows:
         return None
-    rows = [list(csv.DictReader(open(r))) for r in runs]
     n = min(len(r) for r in rows)
     steps = [int(rows[0][i]["env_steps"]) for i in range(n)]
     ret = [mean(float(r[i]["eval_return"]) for r in rows) for i in range(n)]
     rise = ret[-1] - ret[0]
     reach = next(s for s, v in zip(steps, ret) if v - ret[0] >= share * rise) if rise > 0 else None
-    return reach, steps[-1], len(runs)
+    return reach, steps[-1], len(rows)
 
 
 def training_crashes(folder, method, within=100000):
     """Mean over seeds of the training crashes in the first `within` steps and in the whole run."""
-    first, whole = [], []
-    for path in glob.glob(os.path.join(folder, "runs", f"{method}_s[0-9]*", "metrics.csv")):
-        if not re.fullmatch(rf"{re.escape(method)}_s\d+", os.path.basename(os.path.dirname(path))):
-            continue
-        rows = list(csv.DictReader(open(path)))
-        first.append(max(float(r["train_crashes_total"]) for r in rows if int(r["env_steps"]) <= within))
-        whole.append(float(rows[-1]["train_crashes_total"]))
-    return (mean(first), mean(whole), int(rows[-1]["env_steps"])) if first else None
+    runs = seed_curves(folder, method)
+    first = [max(float(r["train_crashes_total"]) for r in rows if int(r["env_steps"]) <= within) for rows in runs]
+    whole = [float(rows[-1]["train_crashes_total"]) for rows in runs]
+    return (mean(first), mean(whole), int(runs[0][-1]["env_steps"])) if runs else None
 
 
 def main():

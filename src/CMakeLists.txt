@@ -4,7 +4,7 @@ add_library(sratrl::core ALIAS sratrl_core)
 target_include_directories(sratrl_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_definitions(sratrl_core PUBLIC SRATRL_VERSION="${PROJECT_VERSION}")
 sratrl_target_options(sratrl_core)
-target_link_libraries(sratrl_core PRIVATE fmt::fmt)
+target_link_libraries(sratrl_core PUBLIC nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 
 add_library(sratrl_sim
   sim/numeric.cc sim/road.cc sim/traffic.cc sim/collision.cc sim/world.cc sim/spawn.cc

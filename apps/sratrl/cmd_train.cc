@@ -179,7 +179,7 @@ int Run(TrainOptions o, const CLI::App& cmd) {
     try {
       const nlohmann::json stored = nlohmann::json::parse(ReadFile(o.out + "/train.json"));
       if (!precision_given) o.precision = stored.value("precision", "fp32");
-      if (!engine_given) o.engine = stored.value("engine", std::string(kUnrecordedEngine));
+      if (!engine_given) o.engine = RecordedEngine(stored);
     } catch (const nlohmann::json::exception&) {
       // left to the resume check, which names the file
     }

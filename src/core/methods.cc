@@ -1,6 +1,7 @@
 #include "sratrl/core/methods.h"
 
 #include <array>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "sratrl/core/check.h"
@@ -69,6 +70,10 @@ std::vector<std::string> TeacherMethodNames() {
     if (m.trainer == kOffPolicy && !m.needs_teacher) names.emplace_back(m.name);
   }
   return names;
+}
+
+std::string RecordedEngine(const nlohmann::json& train_json) {
+  return train_json.value("engine", std::string(kUnrecordedEngine));
 }
 
 }  // namespace sratrl

@@ -383,7 +383,7 @@ std::vector<std::string> PlanDifferences(const std::vector<Job>& jobs, const std
       // changed (torch -> native), so the same command line meant another engine before.
       const auto algo = planned.find("--algo");
       if (algo != planned.end() && MethodNamed(algo->second).trainer == TrainerKind::kOffPolicy) {
-        recorded["--engine"] = j.value("engine", std::string(kUnrecordedEngine));
+        recorded["--engine"] = RecordedEngine(j);
         planned["--engine"] = given.count("--engine") != 0 ? given.at("--engine") : std::string(kDefaultEngine);
       }
     } else {

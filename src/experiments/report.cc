@@ -451,7 +451,7 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
       try {
         const auto j = nlohmann::json::parse(ReadFile((p / "train.json").string()));
         r.algo = j.at("algo").get<std::string>();
-        r.engine = j.value("engine", std::string(kUnrecordedEngine));
+        r.engine = RecordedEngine(j);
         r.seed = JsonAs<std::uint64_t>(j.at("seed"), "'" + (p / "train.json").string() + "': 'seed'");
       } catch (const nlohmann::json::exception& e) {
         throw InputError("malformed '" + (p / "train.json").string() + "': " + e.what());

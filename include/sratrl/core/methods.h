@@ -5,6 +5,7 @@
 // its implementation. Adding a method: one line here, one line there, and its own file (docs/architecture.md).
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <span>
 #include <string>
 #include <string_view>
@@ -56,5 +57,7 @@ struct MethodInfo {
 /// records its engine in train.json; runs from before the option record none and were LibTorch's.
 inline constexpr std::string_view kDefaultEngine = "native";
 inline constexpr std::string_view kUnrecordedEngine = "torch";
+/// The engine a run's train.json (an object) records: its "engine", kUnrecordedEngine where it has none.
+[[nodiscard]] std::string RecordedEngine(const nlohmann::json& train_json);
 
 }  // namespace sratrl
