@@ -6,20 +6,12 @@
 #include <cmath>
 
 #include "../support/checkpoint_copy.h"
+#include "../support/tiny_training.h"
 
 namespace sratrl::rl {
 namespace {
 
 constexpr std::int64_t kObsDim = 4;
-
-SacLagConfig TinyConfig() {
-  SacLagConfig c;
-  c.obs_dim = kObsDim;
-  c.hidden = {32, 32};
-  c.lr_actor = c.lr_critic = c.lr_cost_critic = 3e-3;
-  c.episodic_cost = false;  // the hand-derived targets here are the bootstrapped, discounted ones
-  return c;
-}
 
 // One-step bandit: a constant observation, reward 1 for action 2 only, every step terminal.
 ReplayBuffer BanditBuffer(double cost_value, bool terminal = true) {
@@ -36,7 +28,7 @@ ReplayBuffer BanditBuffer(double cost_value, bool terminal = true) {
 torch::Tensor BanditObs() { return torch::tensor({0.5f, -0.25f, 1.0f, 0.0f}).view({1, kObsDim}); }
 
 void ExpectBanditLearned(Precision precision) {
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   c.precision = precision;
   c.use_cost = false;
   c.target_entropy_scale = 0.3;  // the temperature settles where the entropy is 0.3 ln 5 = 0.48 nats
@@ -63,7 +55,7 @@ TEST(DiscreteSacTest, TemperatureFallsAboveTargetEntropyAndRisesBelow) {
   Pcg64 rng(3);
   const Batch batch = buffer.Sample(64, rng);
   {
-    SacLagConfig c = TinyConfig();
+    SacLagConfig c = testing::TinySacLagConfig(kObsDim);
     c.target_entropy_scale = 0.5;  // a fresh, near-uniform policy is far above 0.5 ln 5
     SacLag sac(c, 1);
     const UpdateMetrics m = sac.Update(batch);
@@ -71,7 +63,7 @@ TEST(DiscreteSacTest, TemperatureFallsAboveTargetEntropyAndRisesBelow) {
     EXPECT_LT(sac.alpha(), 1.0);
   }
   {
-    SacLagConfig c = TinyConfig();
+    SacLagConfig c = testing::TinySacLagConfig(kObsDim);
     c.target_entropy_scale = 1.0;  // ln 5: the maximum, any policy is at or below it
     SacLag sac(c, 1);
     sac.Update(batch);
@@ -80,7 +72,7 @@ TEST(DiscreteSacTest, TemperatureFallsAboveTargetEntropyAndRisesBelow) {
 }
 
 TEST(SacLagTest, MultiplierRisesAboveTheBudgetFallsBelowAndStaysPositive) {
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   c.cost_limit = 0.1;  // b = (0.1 / 30) / (1 - 0.99) = 0.33
   SacLag sac(c, 4);
   Pcg64 rng(6);
@@ -101,7 +93,7 @@ TEST(SacLagTest, MultiplierRisesAboveTheBudgetFallsBelowAndStaysPositive) {
 TEST(SacLagTest, EachOptimiserMovesOnlyItsOwnNetwork) {
   // Only the cost critic learns: the reward critics, their targets and the actor must not change by a bit (the
   // networks live in separate flat buffers; an overlap would leak one network's steps into another).
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   c.lr_actor = c.lr_critic = 0.0;
   c.lr_cost_critic = 1e-2;
   SacLag sac(c, 4);
@@ -144,7 +136,7 @@ TEST(SacLagTest, LayerNormCriticsAreInvariantToTheScaleOfTheirFirstLayerAndTheAc
     }
     return (net->forward(x) - before).abs().max().item<double>();
   };
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   ASSERT_TRUE(c.critic_layer_norm) << "the default";
   SacLag with(c, 5);
   EXPECT_LT(scaled_output_gap(with.q1()), 1e-4);
@@ -158,7 +150,7 @@ TEST(SacLagTest, LayerNormCriticsAreInvariantToTheScaleOfTheirFirstLayerAndTheAc
 
 // The episodic cost critic (--cost-horizon episode): Q_c(s, t/T, a) of the rest of the episode, undiscounted.
 SacLagConfig EpisodicConfig(std::int64_t horizon) {
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   c.episodic_cost = true;
   c.episode_steps = horizon;
   return c;
@@ -241,7 +233,7 @@ TEST(EpisodicCostTest, CostCriticLearnsTheRemainingEpisodeCostOfAThreeStepEpisod
 }
 
 TEST(SacLagTest, ClippedTargetsStayInsideTheRangeOfTheTrueValues) {
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   c.clip_targets = true;
   c.reward_min = -1.0;
   c.reward_max = 1.0;
@@ -265,7 +257,7 @@ TEST(SacLagTest, ClippedTargetsStayInsideTheRangeOfTheTrueValues) {
 }
 
 TEST(SacLagTest, TargetNetworksMoveByExactlyThePolyakRate) {
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   SacLag sac(c, 7);
   std::vector<torch::Tensor> target_before;
   for (const auto& p : sac.q1_target()->parameters()) target_before.push_back(p.detach().clone());
@@ -280,7 +272,7 @@ TEST(SacLagTest, TargetNetworksMoveByExactlyThePolyakRate) {
 }
 
 TEST(SacLagTest, SameSeedSameBatchesGiveIdenticalLearners) {
-  const SacLagConfig c = TinyConfig();
+  const SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   SacLag a(c, 11), b(c, 11), other(c, 12);
   const ReplayBuffer buffer = BanditBuffer(0.3, false);
   Pcg64 ra(9), rb(9);
@@ -295,7 +287,7 @@ TEST(SacLagTest, SameSeedSameBatchesGiveIdenticalLearners) {
 
 TEST(SacLagTest, ParallelCriticsAreBitIdenticalToTheSerialOrder) {
   torch::set_num_threads(1);  // as `train` runs (a fixed thread count)
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   c.hidden = {64, 64};
   SacLagConfig parallel = c;
   parallel.parallel_critics = true;
@@ -324,7 +316,7 @@ TEST(SacLagTest, HandBackwardIsBitIdenticalToAutogradThroughTheNetworks) {
   torch::set_num_threads(1);
   for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
     SCOPED_TRACE(PrecisionName(precision));
-    SacLagConfig c = TinyConfig();
+    SacLagConfig c = testing::TinySacLagConfig(kObsDim);
     c.hidden = {48, 40};
     c.precision = precision;
     c.compat_weighting = c.value_shaping = c.rho_on_cost_critic = c.normalize_actor = true;
@@ -365,7 +357,7 @@ TEST(SacLagTest, HandBackwardIsBitIdenticalToAutogradThroughTheNetworks) {
 }
 
 TEST(SacLagTest, CheckpointRoundTripContinuesIdentically) {
-  const SacLagConfig c = TinyConfig();
+  const SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   SacLag a(c, 21);
   const ReplayBuffer buffer = BanditBuffer(0.3, false);
   Pcg64 rng(4);

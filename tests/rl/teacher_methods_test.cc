@@ -21,15 +21,6 @@ namespace {
 
 constexpr std::int64_t kObsDim = 4;
 
-SacLagConfig TinyConfig() {
-  SacLagConfig c;
-  c.obs_dim = kObsDim;
-  c.hidden = {32, 32};
-  c.lr_actor = c.lr_critic = c.lr_cost_critic = 3e-3;
-  c.episodic_cost = false;  // the hand-derived targets here are the bootstrapped, discounted ones
-  return c;
-}
-
 // Random transitions; rows [0, n_teacher) are teacher rows with log pi_T = `logp`.
 Batch RandomBatch(std::int64_t n, std::int64_t n_teacher, float logp, std::uint64_t seed) {
   torch::manual_seed(seed);
@@ -60,7 +51,7 @@ TEST(SratrlUpdateTest, CompatibilityWeightsAreOneOnStudentRowsAndClippedRatiosOn
 }
 
 TEST(SratrlUpdateTest, ShapingAddsBetaTimesTheFlooredTeacherLogProbabilityOnlyToTheRewardTarget) {
-  SacLagConfig plain = TinyConfig(), shaped = TinyConfig();
+  SacLagConfig plain = testing::TinySacLagConfig(kObsDim), shaped = testing::TinySacLagConfig(kObsDim);
   shaped.value_shaping = true;
   SacLag a(plain, 5), b(shaped, 5);
   Batch batch = RandomBatch(8, 4, -2.0f, 1);
@@ -73,10 +64,10 @@ TEST(SratrlUpdateTest, ShapingAddsBetaTimesTheFlooredTeacherLogProbabilityOnlyTo
 }
 
 TEST(SratrlUpdateTest, WithoutTeacherRowsAndWithZeroShapingTheUpdateIsSacLagBitForBit) {
-  SacLagConfig full = TinyConfig();
+  SacLagConfig full = testing::TinySacLagConfig(kObsDim);
   full.value_shaping = true;
   full.compat_weighting = true;
-  SacLag a(TinyConfig(), 9), b(full, 9);
+  SacLag a(testing::TinySacLagConfig(kObsDim), 9), b(full, 9);
   for (std::uint64_t k = 0; k < 5; ++k) {
     const Batch batch = RandomBatch(16, 0, 0.0f, 100 + k);  // log pi_T = 0: beta * 0 adds exactly nothing
     const UpdateMetrics ma = a.Update(batch), mb = b.Update(batch);
@@ -88,7 +79,7 @@ TEST(SratrlUpdateTest, WithoutTeacherRowsAndWithZeroShapingTheUpdateIsSacLagBitF
 }
 
 TEST(SratrlUpdateTest, TeacherRowsAreDownWeightedWhereTheStudentDisagrees) {
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   c.compat_weighting = true;
   SacLag sac(c, 3);
   // The teacher was certain (log pi_T = 0) of actions a near-uniform student gives ~0.2: rho = 0.2.
@@ -102,7 +93,7 @@ TEST(SratrlUpdateTest, RhoIsThatOfTheStudentBeforeItsUpdateExactly) {
   // The update takes the student's log pi for rho from the actor's own training pass: it must be bit for bit the
   // student's separate forward before any of the step's updates.
   for (const Precision precision : {Precision::kFp32, Precision::kBf16}) {
-    SacLagConfig c = TinyConfig();
+    SacLagConfig c = testing::TinySacLagConfig(kObsDim);
     c.compat_weighting = true;
     c.precision = precision;
     SacLag sac(c, 4);
@@ -125,7 +116,7 @@ TEST(SratrlUpdateTest, RhoWeightsTheRewardCriticsTheCostCriticAndTheActorLoss) {
   // Every row a teacher row with log pi_T = 3 (> log 1, so exp(log pi_S - 3) < e^-3 and rho clips at rho_min = 0.1):
   // each rho-weighted loss is exactly 0.1 times its unweighted value. The critics do not move (lr 0), so the actor
   // sees the same critics with and without CW. Deleting `rho *` from a loss breaks its line.
-  SacLagConfig plain = TinyConfig();
+  SacLagConfig plain = testing::TinySacLagConfig(kObsDim);
   plain.lr_critic = plain.lr_cost_critic = 0.0;
   SacLagConfig weighted = plain;
   weighted.compat_weighting = true;
@@ -143,7 +134,7 @@ TEST(SratrlUpdateTest, RhoWeightsTheRewardCriticsTheCostCriticAndTheActorLoss) {
 }
 
 TEST(SratrlUpdateTest, StudentRowsEstimateAveragesTheCostToGoOverStudentRowsOnly) {
-  SacLagConfig all = TinyConfig();
+  SacLagConfig all = testing::TinySacLagConfig(kObsDim);
   all.lr_actor = 0.0;  // J_c uses the actor before its step: keep it still so that it can be recomputed below
   SacLagConfig student = all;
   student.student_rows_estimate = true;
@@ -162,7 +153,7 @@ TEST(SratrlUpdateTest, StudentRowsEstimateAveragesTheCostToGoOverStudentRowsOnly
 }
 
 TEST(EgpoUpdateTest, ConservativeTermRaisesTheExecutedActionAndLowersTheProposal) {
-  SacLagConfig c = TinyConfig();
+  SacLagConfig c = testing::TinySacLagConfig(kObsDim);
   c.alpha_cql = 3.0;
   c.lagrange_mode = LagrangeMode::kExternal;
   SacLag sac(c, 2);

@@ -1,5 +1,6 @@
 // The tiny training run of the rl tests: 100-step epochs, 5 gradient steps every 25 env steps from step 50, batch
-// 16, 16x16 networks, one evaluation episode (a run of a few hundred steps takes a fraction of a second).
+// 16, 16x16 networks, one evaluation episode (a run of a few hundred steps takes a fraction of a second); and their
+// tiny SAC-Lag configuration.
 #pragma once
 
 #include <cstdint>
@@ -24,6 +25,17 @@ inline rl::TrainConfig TinyTraining(std::int64_t total, std::uint64_t seed, Meth
   c.buffer_capacity = 1000;
   c.seed = seed;
   c.sac.hidden = {16, 16};
+  return c;
+}
+
+// The tiny SAC-Lag of the update-rule tests: 32x32 networks, fast learning rates, bootstrapped discounted cost
+// targets (the hand-derived targets of those tests are these).
+inline rl::SacLagConfig TinySacLagConfig(std::int64_t obs_dim) {
+  rl::SacLagConfig c;
+  c.obs_dim = obs_dim;
+  c.hidden = {32, 32};
+  c.lr_actor = c.lr_critic = c.lr_cost_critic = 3e-3;
+  c.episodic_cost = false;
   return c;
 }
 
