@@ -1,5 +1,5 @@
 add_executable(sratrl sratrl/main.cc sratrl/cmd_rollout.cc sratrl/cmd_calibrate.cc sratrl/cmd_compare.cc sratrl/cmd_bench.cc
-               sratrl/cmd_scenario.cc sratrl/cmd_reproduce.cc sratrl/cmd_render.cc
+               sratrl/cmd_scenario.cc sratrl/cmd_reproduce.cc sratrl/local_runner.cc sratrl/cmd_render.cc
                sratrl/cmd_view.cc)
 target_link_libraries(sratrl PRIVATE sratrl::env sratrl::viz sratrl::experiments fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)
 # `reproduce` and `report` run scripts/figures.py from the source tree.

@@ -1,21 +1,14 @@
 // `sratrl reproduce` (the paper's programme as parallel, resumable jobs, or as a Slurm array script) and
 // `sratrl report` (tables and figures from any folder of finished runs).
 #include <fmt/format.h>
-#include <fcntl.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
-#include <csignal>
-#include <cstdio>
 #include <filesystem>
-#include <map>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <thread>
 
 #include "commands.h"
+#include "local_runner.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/core/methods.h"
@@ -47,8 +40,6 @@ struct ReproduceOptions {
   bool dry_run = false;
   std::vector<std::string> argv;  // the budget-selecting arguments, for Slurm and report.md
 };
-
-std::string SelfPath() { return fs::read_symlink("/proc/self/exe").string(); }
 
 experiments::ReportOptions ReportOptionsFor(const std::string& command_line) {
   experiments::ReportOptions r;
@@ -82,153 +73,6 @@ experiments::Budget ResolveBudget(const ReproduceOptions& o) {
     throw InputError(fmt::format("--ngsim: '{}' is not a folder", o.ngsim));
   }
   return b;
-}
-
-/// Starts `sratrl ARGS` in out_dir with stdout and stderr appended to `log`; returns the pid.
-pid_t Spawn(const std::vector<std::string>& args, const std::string& out_dir, const std::string& log) {
-  fs::create_directories(fs::path(out_dir + "/" + log).parent_path());
-  const std::string self = SelfPath();
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    // A job dies with its parent (killed or not) instead of training on as an orphan; its run resumes from its last
-    // commit when reproduce is started again. (getppid: the parent may have died before prctl.)
-    if (prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || getppid() != parent) _exit(125);
-    if (chdir(out_dir.c_str()) != 0) _exit(126);
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(self.c_str()));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(self.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-std::string LogPath(const Job& j) {
-  return j.is_train ? "runs/" + j.run + "/train.log" : "runs/" + j.run + "/" + j.name.substr(j.name.rfind(' ') + 1) + "_eval.log";
-}
-
-int RunOne(const Job& job, const std::string& out) {
-  if (experiments::JobDone(job, out)) {
-    fmt::print("{}: already done\n", job.name);
-    return 0;
-  }
-  const pid_t pid = Spawn(experiments::JobCommand(job, out), out, LogPath(job));
-  int status = 0;
-  waitpid(pid, &status, 0);
-  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  fmt::print("{}: exit {}\n", job.name, rc);
-  return rc;
-}
-
-int RunAll(const std::vector<Job>& jobs, const std::string& out, int parallel, double progress_seconds) {
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  std::set<std::string> done, failed;
-  double pending_weight = 0;  // jobs not done yet
-  double work = 0;            // this process's finished work, in weight
-  for (const Job& j : jobs) {
-    if (experiments::JobDone(j, out)) {
-      done.insert(j.name);
-    } else {
-      pending_weight += j.weight;
-    }
-  }
-  fmt::print("# {} jobs, {} already done; {} in parallel; logs in {}/runs/*/\n", jobs.size(), done.size(), parallel,
-             out);
-  std::map<pid_t, const Job*> running;
-  const bool tty = isatty(fileno(stdout)) != 0;
-  // Running jobs count with the share they have done (a train job's env steps), so the ETA moves between events;
-  // the share they started with (a resumed run) is not this process's work.
-  std::map<const Job*, double> start_share;
-  std::string last_running;  // a periodic line that would repeat the last one is not printed
-  auto progress = [&](const std::string& event) {
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    double partial = 0, remaining = pending_weight;
-    std::string names;
-    for (const auto& [pid, j] : running) {
-      const double share = experiments::JobProgress(*j, out);
-      partial += j->weight * (share - start_share[j]);
-      remaining -= j->weight * share;
-      names += (names.empty() ? "" : ", ") + j->run;
-      if (j->is_train) names += fmt::format(" {:.0f}%", 100 * share);
-    }
-    if (event.empty() && names == last_running) return;
-    last_running = names;
-    const double rate = (work + partial) / std::max(elapsed, 1e-9);
-    const double eta = rate > 0 ? remaining / rate : 0;
-    fmt::print("{}[{}/{} done, {:.0f} min elapsed, ETA {}] {}{}{}\n", tty ? "\r" : "", done.size(), jobs.size(),
-               elapsed / 60, rate > 0 ? fmt::format("{:.0f} min", eta / 60) : "?", event,
-               names.empty() ? "" : (event.empty() ? "running: " : "; running: "), names);
-    std::fflush(stdout);
-  };
-  auto last_report = Clock::now();
-  const std::vector<const Job*> order = experiments::LaunchOrder(jobs);
-  while (true) {
-    // Launch whatever is ready.
-    for (const Job* job : order) {
-      const Job& j = *job;
-      if (static_cast<int>(running.size()) >= parallel) break;
-      if (done.count(j.name) != 0 || failed.count(j.name) != 0) continue;
-      if (std::any_of(running.begin(), running.end(), [&](const auto& r) { return r.second == &j; })) continue;
-      bool blocked = false, ready = true;
-      for (const std::string& d : j.deps) {
-        if (failed.count(d) != 0) blocked = true;
-        if (done.count(d) == 0) ready = false;
-      }
-      if (blocked) {
-        failed.insert(j.name);
-        pending_weight -= j.weight;
-        progress("skipped " + j.name + " (a dependency failed)");
-        continue;
-      }
-      if (!ready) continue;
-      start_share[&j] = experiments::JobProgress(j, out);
-      running[Spawn(experiments::JobCommand(j, out), out, LogPath(j))] = &j;
-    }
-    if (running.empty()) break;
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
-    if (pid < 0) break;
-    if (pid == 0) {  // nothing finished: the running jobs' progress now and then
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-      if (std::chrono::duration<double>(Clock::now() - last_report).count() >= progress_seconds) {
-        progress("");
-        last_report = Clock::now();
-      }
-      continue;
-    }
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const Job* j = it->second;
-    running.erase(it);
-    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && experiments::JobDone(*j, out);
-    pending_weight -= j->weight;
-    if (ok) {
-      done.insert(j->name);
-      work += j->weight * (1 - start_share[j]);
-      progress("finished " + j->name);
-    } else {
-      failed.insert(j->name);
-      progress(fmt::format("FAILED {} (see {}/{})", j->name, out, LogPath(*j)));
-    }
-    last_report = Clock::now();
-  }
-  if (!failed.empty()) {
-    fmt::print("# {} jobs failed or were skipped:", failed.size());
-    for (const std::string& f : failed) fmt::print(" [{}]", f);
-    fmt::print("\n");
-    return 1;
-  }
-  return 0;
 }
 
 std::string Joined(const std::vector<std::string>& v) {
