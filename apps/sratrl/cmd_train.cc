@@ -269,6 +269,10 @@ Command AddTrain(CLI::App& app) {
   cmd->add_option("--egpo-epsilon", t.egpo.epsilon, "egpo: takeover when pi_T(a_S|s) < epsilon")
       ->check(Range(0.0, 0.2))
       ->capture_default_str();
+  cmd->add_option("--egpo-cost-weight", t.egpo.native_cost_weight,
+                  "egpo: w_c of the reward it learns from, r - w_c c (cost to reward)")
+      ->check(Range(0.0, 100.0))
+      ->capture_default_str();
   cmd->add_option("--alpha-cql", t.egpo.alpha_cql, "egpo: conservative critic weight")
       ->check(Range(0.0, 1000.0))
       ->capture_default_str();
