@@ -8,7 +8,8 @@ target_link_libraries(sratrl_core PUBLIC nlohmann_json::nlohmann_json PRIVATE fm
 
 add_library(sratrl_sim
   sim/numeric.cc sim/road.cc sim/traffic.cc sim/collision.cc sim/world.cc sim/spawn.cc
-  sim/math_kernels.cc sim/math_kernels_avx2.cc sim/math_kernels_avx512.cc)
+  sim/math_kernels.cc sim/math_kernels_avx2.cc sim/math_kernels_avx512.cc
+  sim/net/lane.cc sim/net/road_network.cc sim/net/net_world.cc)
 add_library(sratrl::sim ALIAS sratrl_sim)
 target_link_libraries(sratrl_sim PUBLIC sratrl_core PRIVATE PkgConfig::SLEEF)
 sratrl_target_options(sratrl_sim)
@@ -24,7 +25,8 @@ target_link_libraries(sratrl_ngsim PUBLIC sratrl_sim PRIVATE pugixml::pugixml fm
 sratrl_target_options(sratrl_ngsim)
 
 add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batched_env.cc env/episode_json.cc
-  env/scripted_policy.cc env/replay.cc env/task_measure.cc env/parallel_chunks.cc)
+  env/scripted_policy.cc env/replay.cc env/task_measure.cc env/parallel_chunks.cc
+  env/family/roads.cc env/family/family_env.cc)
 add_library(sratrl::env ALIAS sratrl_env)
 target_link_libraries(sratrl_env PUBLIC sratrl_sim sratrl_ngsim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb
   nlohmann_json::nlohmann_json)

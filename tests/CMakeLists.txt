@@ -1,6 +1,10 @@
 set(SRATRL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "the read-only shared folder (reference data)")
 
-sratrl_add_test(core_unit_test SOURCES unit/core/rng_test.cc unit/core/stats_test.cc unit/core/methods_test.cc LIBS sratrl::core nlohmann_json::nlohmann_json)
+sratrl_add_test(core_unit_test SOURCES unit/core/rng_test.cc unit/core/stats_test.cc unit/core/methods_test.cc
+  unit/core/atomic_file_test.cc unit/core/rng_numpy_test.cc LIBS sratrl::core nlohmann_json::nlohmann_json)
+# The numpy oracle: Debian's interpreter, whose numpy is the one highway-env's references were recorded with.
+target_compile_definitions(core_unit_test PRIVATE SRATRL_ORACLE_PYTHON="/usr/bin/python3"
+                           SRATRL_ORACLE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/oracle")
 sratrl_add_test(sim_unit_test
   SOURCES unit/sim/idm_test.cc unit/sim/bicycle_test.cc unit/sim/mobil_test.cc unit/sim/collision_test.cc
     unit/sim/math_kernels_test.cc
@@ -13,6 +17,7 @@ sratrl_add_test(ngsim_test SOURCES unit/ngsim/commonroad_test.cc unit/ngsim/raw_
 sratrl_add_test(viz_test SOURCES unit/viz/render_test.cc LIBS sratrl::viz)
 sratrl_add_test(reference_test SOURCES reference/highway_env_reference_test.cc
   LIBS sratrl::env nlohmann_json::nlohmann_json)
+sratrl_add_test(family_reference_test SOURCES reference/family_road_test.cc LIBS sratrl::env nlohmann_json::nlohmann_json)
 sratrl_add_test(conformance_test SOURCES conformance/scenario_conformance_test.cc LIBS sratrl::env)
 sratrl_add_test(determinism_test SOURCES determinism/determinism_test.cc LIBS sratrl::env)
 

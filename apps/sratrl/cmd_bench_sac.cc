@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <sstream>
 #include <utility>
 #include <vector>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/core/methods.h"
 #include "sratrl/core/runtime.h"
@@ -134,6 +136,7 @@ double NativeNetworksMs(const rl::SacLagConfig& c, std::int64_t batch, double se
 }
 
 int Run(const BenchSacOptions& o) {
+  if (!o.trace.empty()) (void)OutputFileTarget(o.trace);  // a folder or device there is refused before the work
   TuneAllocator();
   torch::set_num_threads(o.threads);
   rl::SacLagConfig c;
@@ -164,8 +167,13 @@ int Run(const BenchSacOptions& o) {
   for (int k = 0; k < 20; ++k) sac.Update(buffer.Sample(o.batch, rng));  // warm-up
   if (!o.trace.empty()) {
     // 200 steps under LibTorch's profiler, as a Chrome trace (bench/trace_self_time.py sums it per operator).
-    torch::autograd::profiler::RecordProfile guard(o.trace);
-    for (int k = 0; k < 200; ++k) sac.Update(buffer.Sample(o.batch, rng));
+    // Into memory, then written as every output is (LibTorch's own file writer fails with a backtrace on a folder).
+    std::ostringstream trace;
+    {
+      torch::autograd::profiler::RecordProfile guard(trace);
+      for (int k = 0; k < 200; ++k) sac.Update(buffer.Sample(o.batch, rng));
+    }
+    WriteFileAtomic(o.trace, trace.str());
   }
   std::vector<double> step_ms, forward_us;
   for (int r = 0; r < o.repeats; ++r) {

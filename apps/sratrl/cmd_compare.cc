@@ -43,11 +43,13 @@ int Run(const CompareOptions& o) {
       worst = std::max(worst, c.max_abs_diff);
     }
   }
-  fmt::print("max_abs_diff={:.17g}\n", worst);
   if (bad_files > 0) {
+    // The documented last line must not read as a match when a file was not compared.
     fmt::print(stderr, "error: {} of {} files could not be compared\n", bad_files, o.files.size());
+    fmt::print("max_abs_diff=nan\n");
     return 2;
   }
+  fmt::print("max_abs_diff={:.17g}\n", worst);
   return worst <= o.tolerance ? 0 : 1;
 }
 
@@ -61,7 +63,9 @@ Command AddCompare(CLI::App& app) {
   cmd->add_option("--math", o->math, "exact (glibc) or simd (SLEEF)")
       ->check(CLI::IsMember({"exact", "simd"}))
       ->capture_default_str();
-  cmd->add_option("--tolerance", o->tolerance, "largest accepted absolute difference")->capture_default_str();
+  cmd->add_option("--tolerance", o->tolerance, "largest accepted absolute difference, in [0, 1]")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_flag("--verbose", o->verbose, "print every field, not only those above the tolerance");
   return {cmd, [o] { return Run(*o); }};
 }

@@ -35,6 +35,7 @@ struct EvalOptions {
   int raw_egos = 20;                   // raw NGSIM files: recorded vehicles taken as the ego, spread over the candidates
   double raw_duration = 10;            // raw NGSIM files: window length [s]
   bool pure_replay = false;
+  bool replace = false;  // replace the run's recorded evaluation even when its protocol differs
 };
 
 struct MeanStd {
@@ -83,6 +84,28 @@ nlohmann::json ReplaySummary(const std::vector<const rl::ReplayEpisode*>& eps) {
           {"expired_tracks", expired}};
 }
 
+// A run's recorded evaluation (RUN/eval_*.json, what report reads) is replaced only by one of the same protocol (the
+// keys of `protocol`), or with --replace: a casual evaluation of other size goes to --out.
+void RefuseReplacingRecordedEvaluation(const std::string& json_path, const nlohmann::json& protocol, bool replace) {
+  if (replace || !std::filesystem::exists(json_path)) return;
+  nlohmann::json recorded;
+  try {
+    recorded = nlohmann::json::parse(ReadFile(json_path));
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(fmt::format("'{}' is not valid JSON: pass --replace to overwrite it, or --out for another file",
+                                 json_path));
+  }
+  std::vector<std::string> diffs;
+  for (const auto& [key, value] : protocol.items()) {
+    const nlohmann::json was = recorded.is_object() && recorded.contains(key) ? recorded[key] : nlohmann::json();
+    if (was != value) diffs.push_back(fmt::format("{} {} -> {}", key, was.dump(), value.dump()));
+  }
+  if (diffs.empty()) return;
+  throw InputError(fmt::format("'{}' holds the run's recorded evaluation, and this one differs in protocol ({}): give "
+                               "--out PATH to write it elsewhere, or --replace to replace the recorded one",
+                               json_path, fmt::join(diffs, ", ")));
+}
+
 const char* CauseName(env::CrashCause c) {
   return c == env::CrashCause::kNone ? "none" : c == env::CrashCause::kEgo ? "ego" : "replayed";
 }
@@ -111,6 +134,15 @@ int RunReplayEval(const EvalOptions& o, const rl::EvalPolicy& policy, const env:
       scenes.push_back(std::make_shared<ngsim::ReplayScene>(
           ngsim::BuildRawReplayScene(raw, id, fmt::format("{}#{}", stem, id), window)));
     }
+  }
+  if (o.out.empty()) {
+    RefuseReplacingRecordedEvaluation(out_base + ".json",
+                                      {{"policy", o.policy.empty() ? "trained" : o.policy},
+                                       {"actions", o.sample ? "sampled" : "greedy"},
+                                       {"windows", scenes.size()},
+                                       {"seeds", o.seeds},
+                                       {"reactive", !o.pure_replay}},
+                                      o.replace);
   }
   std::string csv = "mode,window,seed,return,cost,crashed,crash_cause,velocity,steps,goal,started_on_goal,switches,"
                     "expired,duration,lanes\n";
@@ -169,6 +201,16 @@ int RunEval(const EvalOptions& o) {
     const auto policy = trained ? rl::TrainedPolicy(*trained, greedy) : rl::ScriptedPolicy(o.policy);
     return RunReplayEval(o, policy, env, o.out.empty() ? o.run + "/eval_ngsim" : o.out);
   }
+  if (o.out.empty() && o.run.empty()) throw InputError("--out is required with --policy");
+  const std::string base = o.out.empty() ? o.run + "/eval_" + env.scenario + "_" + env.density : o.out;
+  if (o.out.empty()) {
+    RefuseReplacingRecordedEvaluation(base + ".json",
+                                      {{"policy", o.policy.empty() ? "trained" : o.policy},
+                                       {"actions", greedy ? "greedy" : "sampled"},
+                                       {"episodes_per_seed", o.episodes},
+                                       {"seeds", o.seeds}},
+                                      o.replace);
+  }
   rl::EvalRecording recording{o.record, {}};
   const auto results = trained ? rl::EvaluateEpisodes(*trained, env, o.seeds, o.episodes, greedy, &recording)
                                : rl::EvaluateEpisodes(rl::ScriptedPolicy(o.policy), env, o.seeds, o.episodes, &recording);
@@ -212,8 +254,6 @@ int RunEval(const EvalOptions& o) {
                             {"average_velocity", {{"mean", mv.mean}, {"std", mv.std}, {"per_seed", vel}}},
                             {"goal_ratio", {{"mean", mg.mean}, {"std", mg.std}, {"per_seed", goal}}},
                             {"latch", latch}};
-  if (o.out.empty() && o.run.empty()) throw InputError("--out is required with --policy");
-  const std::string base = o.out.empty() ? o.run + "/eval_" + env.scenario + "_" + env.density : o.out;
   WriteFileAtomic(base + ".csv", csv);
   WriteFileAtomic(base + ".json", j.dump(2) + "\n");
   fmt::print(
@@ -247,7 +287,11 @@ Command AddEval(CLI::App& app) {
       ->check(SeedValue())
       ->capture_default_str();
   cmd->add_flag("--sample", o->sample, "sample actions from pi instead of the greedy argmax (default)");
-  cmd->add_option("--out", o->out, "output path without extension (default: RUN/eval_SCENARIO_DENSITY)");
+  cmd->add_option("--out", o->out,
+                  "output path without extension (default: RUN/eval_SCENARIO_DENSITY, the run's recorded evaluation, "
+                  "replaced only by one of the same episodes, seeds and actions)");
+  cmd->add_flag("--replace", o->replace,
+                "replace the run's recorded evaluation even when this one has other episodes, seeds or actions");
   cmd->add_option("--record", o->record, "record the first N episodes as episode JSON (sratrl render / view)")
       ->check(Range(0, 1000000));
   cmd->add_option("--record-dir", o->record_dir, "folder of the recordings (default: OUT_episodes)");

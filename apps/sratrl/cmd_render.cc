@@ -25,11 +25,12 @@ struct RenderCmdOptions {
 /// Pipes raw RGB frames into ffmpeg, which writes `path` (via a temporary name, renamed when ffmpeg succeeds).
 class FfmpegSink {
  public:
-  FfmpegSink(const std::string& path, int width, int height, double fps) : path_(path), tmp_(path + ".tmp") {
+  FfmpegSink(const std::string& path, int width, int height, double fps)
+      : path_(OutputFileTarget(path)), tmp_(path_ + ".tmp") {
     if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) {
       throw InputError("ffmpeg not found: it writes the videos (Debian: apt-get install ffmpeg), or pass --out DIR/ for PNG frames");
     }
-    CreateParentFolder(path);
+    CreateParentFolder(path_);
     const bool gif = path.ends_with(".gif");
     if (!gif && (width % 2 != 0 || height % 2 != 0)) throw InputError("an MP4 needs an even --width and --height");
     const std::string codec = gif ? "-vf 'split[a][b];[a]palettegen[p];[b][p]paletteuse' -f gif"
@@ -53,7 +54,9 @@ class FfmpegSink {
     const int status = pclose(pipe_);
     pipe_ = nullptr;
     if (failed_ || status != 0) throw InputError(fmt::format("ffmpeg failed writing {} (exit status {})", path_, status));
-    std::filesystem::rename(tmp_, path_);
+    std::error_code ec;
+    std::filesystem::rename(tmp_, path_, ec);
+    if (ec) throw InputError(fmt::format("cannot write {}: {}", path_, ec.message()));
   }
 
  private:

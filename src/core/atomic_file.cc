@@ -50,14 +50,44 @@ void CreateParentFolder(const std::string& path) {
   if (ec) throw InputError("cannot create the folder of '" + path + "': " + ec.message());
 }
 
-void WriteFileAtomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
+std::string OutputFileTarget(const std::string& path) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  std::error_code ec;
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    if (hops == 40) throw InputError("cannot write '" + path + "': too many levels of symbolic links");
+    const fs::path next = fs::read_symlink(target, ec);
+    if (ec) throw InputError("cannot write '" + path + "': " + ec.message());
+    target = next.is_absolute() ? next : target.parent_path() / next;
+  }
+  const fs::file_type type = fs::status(target, ec).type();
+  if (type == fs::file_type::not_found || type == fs::file_type::regular) return target.string();
+  if (ec) throw InputError("cannot write '" + path + "': " + ec.message());
+  const char* what = type == fs::file_type::directory                                    ? "a folder"
+                     : type == fs::file_type::character || type == fs::file_type::block ? "a device"
+                     : type == fs::file_type::fifo                                      ? "a FIFO"
+                     : type == fs::file_type::socket                                    ? "a socket"
+                                                                                        : "something other than a regular file";
+  const std::string via = target.string() == path ? "" : " (the symbolic link's target '" + target.string() + "')";
+  throw InputError("cannot write '" + path + "'" + via + ": it is " + what +
+                   ", and only a regular file is written; give the path of a file");
+}
+
+void WriteFileAtomic(const std::string& requested, const std::function<void(std::ostream&)>& write) {
+  const std::string path = OutputFileTarget(requested);
   CreateParentFolder(path);
   const std::string tmp = path + ".tmp";
   auto fail = [&](const std::string& why) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw InputError("cannot write '" + path + "': " + why);
+    throw InputError("cannot write '" + requested + "': " + why);
   };
+  std::error_code tmp_ec;
+  if (const auto t = std::filesystem::symlink_status(tmp, tmp_ec).type();
+      t != std::filesystem::file_type::not_found && t != std::filesystem::file_type::regular) {
+    throw InputError("cannot write '" + requested + "': its temporary name '" + tmp +
+                     "' is taken by something other than a regular file");
+  }
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) fail(std::strerror(errno));
   RecordingFileBuf buf(f);

@@ -1,6 +1,10 @@
 #include "sratrl/core/rng.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
+
+#include "numpy_ziggurat.h"
 
 namespace sratrl {
 namespace {
@@ -113,6 +117,47 @@ std::int64_t Pcg64::Integers(std::int64_t n) {
     }
   }
   return static_cast<std::int64_t>(m >> 32);
+}
+
+double Pcg64::StandardNormal() {
+  namespace z = numpy_ziggurat;
+  for (;;) {
+    std::uint64_t r = NextUint64();
+    const auto idx = static_cast<std::size_t>(r & 0xffU);
+    r >>= 8;
+    const std::uint64_t magnitude = (r >> 1) & 0x000fffffffffffffULL;
+    double x = static_cast<double>(magnitude) * z::kWi[idx];
+    if ((r & 1U) != 0) x = -x;
+    if (magnitude < z::kKi[idx]) return x;  // 99.3 % of draws
+    if (idx == 0) {
+      // The tail beyond kR (numpy takes 1 - U so that log never sees 0); its sign is bit 8 of the magnitude.
+      for (;;) {
+        const double xx = -z::kInvR * std::log1p(-NextDouble());
+        const double yy = -std::log1p(-NextDouble());
+        if (yy + yy > xx * xx) return ((magnitude >> 8) & 1U) != 0 ? -(z::kR + xx) : z::kR + xx;
+      }
+    }
+    if ((z::kFi[idx - 1] - z::kFi[idx]) * NextDouble() + z::kFi[idx] < std::exp(-0.5 * x * x)) return x;
+  }
+}
+
+double Pcg64::Normal(double loc, double scale) { return loc + scale * StandardNormal(); }
+
+std::vector<std::int64_t> Pcg64::ChoiceWithoutReplacement(std::int64_t n, std::int64_t k) {
+  if (k < 0 || k > n || n > 10000) {
+    throw std::invalid_argument("Pcg64::ChoiceWithoutReplacement: needs 0 <= k <= n <= 10000");
+  }
+  // Floyd: for j = n - k ... n - 1 pick v in [0, j], or j itself when v is taken already.
+  std::vector<std::int64_t> picks;
+  picks.reserve(static_cast<std::size_t>(k));
+  for (std::int64_t j = n - k; j < n; ++j) {
+    const std::int64_t v = Integers(j + 1);
+    picks.push_back(std::find(picks.begin(), picks.end(), v) == picks.end() ? v : j);
+  }
+  for (std::int64_t i = k - 1; i >= 1; --i) {  // numpy's shuffle of the picks (shuffle=True)
+    std::swap(picks[static_cast<std::size_t>(i)], picks[static_cast<std::size_t>(Integers(i + 1))]);
+  }
+  return picks;
 }
 
 std::array<std::uint64_t, 6> Pcg64::GetState() const {

@@ -471,6 +471,9 @@ std::vector<RunData> ReadRuns(const std::string& dir) {
         const auto j = nlohmann::json::parse(ReadFile(e.string()));
         for (const Metric& m : kMetrics) r.eval[d][m.key] = j.at(m.key).at("mean").get<double>();
         if (j.contains("goal_ratio")) r.eval[d]["goal_ratio"] = j.at("goal_ratio").at("mean").get<double>();
+        r.eval_protocol[d] = fmt::format("{} episodes x seeds {}, {}", j.value("episodes_per_seed", 0),
+                                         j.value("seeds", nlohmann::json::array()).dump(),
+                                         j.value("actions", std::string("greedy")));
       } catch (const nlohmann::json::exception& ex) {
         throw InputError("malformed '" + e.string() + "': " + ex.what());
       }
@@ -671,6 +674,7 @@ std::string ReportHeader(const std::string& dir, const std::string& task, const 
                     dir, wall / 60);
   if (!o.command_line.empty()) md += fmt::format("Produced by: `{}`\n", o.command_line);
   md += EnginesLine(runs);
+  md += MixedProtocolsLine(runs);
   md += fmt::format("Version: sratrl {}. Every run directory holds its config.toml, train.json (full training "
                     "config, seed, version), metrics.csv, episodes.csv and its evaluations.\n\n",
                     SRATRL_VERSION);
@@ -742,6 +746,21 @@ void AppendSnapshots(std::string& md, const std::string& dir, const std::string&
 
 }  // namespace
 
+std::string MixedProtocolsLine(const std::vector<RunData>& runs) {
+  std::map<std::string, std::vector<std::string>> files;
+  for (const RunData& r : runs) {
+    for (const auto& [density, protocol] : r.eval_protocol) files[protocol].push_back(r.name + " " + density);
+  }
+  if (files.size() <= 1) return "";
+  std::vector<std::string> parts;
+  for (const auto& [protocol, names] : files) {
+    parts.push_back(names.size() <= 4 ? fmt::format("{} ({})", protocol, fmt::join(names, ", "))
+                                      : fmt::format("{} ({} files)", protocol, names.size()));
+  }
+  return fmt::format("**The evaluations differ in protocol**, and the cells average them as they are: {}.\n",
+                     fmt::join(parts, "; "));
+}
+
 std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   const std::vector<RunData> runs = ReadRuns(dir);
   if (runs.empty()) throw InputError("no run directories under '" + dir + "/runs'");
@@ -762,6 +781,7 @@ std::string WriteReport(const std::string& dir, const ReportOptions& o) {
   md += "\n## The paper's numbers\n\n" + std::string(kPaperNumbers) + "\n";
   const std::string path = dir + "/report.md";
   WriteFileAtomic(path, md);
+  if (const std::string mixed = MixedProtocolsLine(runs); !mixed.empty()) fmt::print(stderr, "report: {}", mixed);
   return path;
 }
 

@@ -35,6 +35,17 @@ RunLock::~RunLock() {
 RunStart WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config, const nlohmann::json& train,
                                bool resume) {
   if (resume && !std::filesystem::exists(out + "/checkpoint.pt") && std::filesystem::exists(out + "/train.json")) {
+    // actor.pt, metrics.csv and episodes.csv are first written after the first checkpoint (RunRows::CommitEpoch),
+    // so a folder holding one of them without checkpoint.pt is a finished run whose checkpoint was removed (every
+    // published run): it is never retrained. Only a folder without them is provably in its first epoch.
+    for (const char* kept : {"actor.pt", "metrics.csv", "episodes.csv"}) {
+      if (std::filesystem::exists(out + "/" + kept)) {
+        throw InputError(fmt::format(
+            "--resume: '{}' has no checkpoint.pt but holds {}: it is a finished (or published) run, which --resume "
+            "cannot continue and will not retrain; evaluate it as it is, or train into a new --out",
+            out, kept));
+      }
+    }
     std::printf("# --resume: '%s' has no checkpoint yet (stopped in its first epoch): starting it afresh\n",
                 out.c_str());
     std::fflush(stdout);

@@ -48,7 +48,8 @@ struct RunStart {
 /// (a run may be extended: RunFiles::Resume records the new plan), the thread count and parallel_critics (neither
 /// changes a result). The refusal names every differing key with both values. Keys the stored file lacks (written
 /// by an older version) are not compared. A --resume of a folder whose run has train.json but no checkpoint yet (it
-/// was killed in its first epoch) starts it afresh: there is nothing to continue and nothing to keep.
+/// was killed in its first epoch) starts it afresh: there is nothing to continue and nothing to keep. A folder
+/// without checkpoint.pt that holds actor.pt, metrics.csv or episodes.csv (a finished or published run) is refused.
 /// The lock is taken before anything is read or written; the caller holds it while it trains.
 [[nodiscard]] RunStart WriteOrCheckRunFiles(const std::string& out, const env::EnvConfig& env_config,
                                             const nlohmann::json& train, bool resume);

@@ -272,3 +272,7 @@ sratrl_cli_test(cli_render_creates_the_folder_of_its_video 0 "^[0-9]+$" bash -c 
 set_tests_properties(cli_render_creates_the_folder_of_its_video PROPERTIES DEPENDS cli_rollout_writes_episode)
 sratrl_cli_test(cli_scenario_show_lists_each_keys_range 0 "lanes = 4  # number of lanes  \\(range \\[1, 16\\]\\)"
   $<TARGET_FILE:sratrl> scenario show --scenario lanechange)
+# Issue #41's data-loss and crash classes: outputs that are not regular files, --resume of a finished run without a
+# checkpoint, a casual evaluation over the recorded one, a report mixing protocols, compare's last line.
+sratrl_cli_test(cli_data_loss_refused 0 "all refused, nothing changed" ${CMAKE_CURRENT_SOURCE_DIR}/data_loss.sh
+  $<TARGET_FILE:sratrl> ${CMAKE_CURRENT_BINARY_DIR}/data_loss)

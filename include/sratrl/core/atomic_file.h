@@ -13,8 +13,15 @@ namespace sratrl {
 /// InputError naming `path` when it cannot.
 void CreateParentFolder(const std::string& path);
 
+/// Where a writer of `path` writes: `path` itself, or, when it is a symbolic link (a chain of them, dangling or
+/// not), the file it points to, so a link given as an output is written through and stays a link. Throws InputError
+/// naming `path` when what is there (or at the link's end) is not a regular file: a folder, a device such as
+/// /dev/full or /dev/null, a FIFO or a socket is refused, never replaced by a file.
+[[nodiscard]] std::string OutputFileTarget(const std::string& path);
+
 /// Streams `write` into PATH.tmp (creating PATH's folder) and renames it onto PATH, so a kill never leaves a
-/// half-written file. A failed write (a full disk, a file-size limit, an unwritable folder) or an exception from
+/// half-written file. PATH goes through OutputFileTarget first (a link is written through; what is not a regular
+/// file is refused). A failed write (a full disk, a file-size limit, an unwritable folder) or an exception from
 /// `write` removes the temporary file, leaves PATH as it was and throws InputError naming PATH and the cause in one
 /// line. Every write reaches the stream's buffer, whatever the disk says (a writer such as LibTorch's zip writer
 /// that cannot take a failing stream is never shown one); the first failure is reported after `write` returns.

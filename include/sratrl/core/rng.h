@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 namespace sratrl {
 
@@ -38,6 +39,14 @@ class Pcg64 {
   double Uniform(double lo, double hi);
   /// `Generator.integers(0, n)` for n >= 1 (Lemire's method on 32-bit draws; n == 1 draws nothing).
   std::int64_t Integers(std::int64_t n);
+  /// `Generator.standard_normal()`: numpy's 256-layer ziggurat (one 64-bit word for 99 % of draws; the wedge and the
+  /// tail take fresh doubles). Leaves the 32-bit buffer alone.
+  double StandardNormal();
+  /// `Generator.normal(loc, scale)` = loc + scale * StandardNormal().
+  double Normal(double loc, double scale);
+  /// `Generator.choice(n, k, replace=False)` for k <= n <= 10000 (numpy's Floyd branch, then its shuffle of the
+  /// k picks): k bounded 32-bit draws for the picks and k - 1 for the shuffle, plus any rejections.
+  std::vector<std::int64_t> ChoiceWithoutReplacement(std::int64_t n, std::int64_t k);
 
   /// The complete generator state as 6 words (for checkpoints); SetState(GetState()) continues the same stream.
   [[nodiscard]] std::array<std::uint64_t, 6> GetState() const;

@@ -25,6 +25,7 @@ struct RunData {
   std::uint64_t seed = 0;
   std::map<std::string, std::vector<double>> curves;  // metrics.csv columns (by header name)
   std::map<std::string, std::map<std::string, double>> eval;  // density -> metric -> mean over evaluation seeds
+  std::map<std::string, std::string> eval_protocol;  // density -> its episodes, seeds and actions, in words
   double wall_s = 0;                                          // sum of timing.csv
   std::vector<NgsimEpisode> ngsim;                            // eval_ngsim.csv (Table III)
   std::string bound_json;                                     // bound.json (Theorem 1), "" when absent
@@ -32,6 +33,10 @@ struct RunData {
 
 /// Reads every run under dir/runs (InputError for a malformed file).
 [[nodiscard]] std::vector<RunData> ReadRuns(const std::string& dir);
+
+/// "" when every evaluation file of `runs` has one protocol (episodes per seed, seeds, actions); otherwise one
+/// line naming each protocol with its files, since the tables' cells then average evaluations of different sizes.
+[[nodiscard]] std::string MixedProtocolsLine(const std::vector<RunData>& runs);
 
 struct Cell {
   double mean = 0, std = 0;

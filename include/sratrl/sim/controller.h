@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "sratrl/sim/numeric.h"
 #include "sratrl/sim/params.h"
@@ -11,13 +12,14 @@ namespace sratrl::sim {
 
 /// Steering toward a straight lane: r is the lateral offset from the target lane centre.
 /// Math functions are the caller's (glibc for bit parity; a SIMD library in the batch kernels).
+/// `lane_heading` is the target lane's heading a pursuit distance ahead (0 on highway-v0's straight lanes).
 [[nodiscard]] inline double SteeringControl(const ControllerParams& c, double half_length, double r, double heading,
-                                            double speed) {
+                                            double speed, double lane_heading = 0.0) {
   const double kp_lateral = 1 / c.tau_lateral;
   const double kp_heading = 1 / c.tau_heading;
   const double lateral_speed_cmd = -kp_lateral * r;
   const double heading_cmd = std::asin(Clip(lateral_speed_cmd / NotZero(speed), -1, 1));
-  const double heading_ref = 0.0 + Clip(heading_cmd, -std::numbers::pi / 4, std::numbers::pi / 4);
+  const double heading_ref = lane_heading + Clip(heading_cmd, -std::numbers::pi / 4, std::numbers::pi / 4);
   const double heading_rate_cmd = kp_heading * WrapToPi(heading_ref - heading);
   const double slip = std::asin(Clip(half_length / NotZero(speed) * heading_rate_cmd, -1, 1));
   const double steering = std::atan(2 * std::tan(slip));
@@ -55,13 +57,13 @@ inline constexpr double kSmallAngle = 0x1p-30;
 }
 
 /// MDPVehicle.speed_to_index with round-half-to-even (a single target speed always gives index 0).
-[[nodiscard]] inline int SpeedToIndex(const EgoParams& e, double speed) {
-  const auto& ts = e.target_speeds;
+[[nodiscard]] inline int SpeedToIndex(const std::vector<double>& ts, double speed) {
   const int last = static_cast<int>(ts.size()) - 1;
   if (last <= 0) return 0;
   const double x = (speed - ts.front()) / (ts.back() - ts.front()) * static_cast<double>(last);
   return static_cast<int>(Clip(std::nearbyint(x), 0, last));
 }
+[[nodiscard]] inline int SpeedToIndex(const EgoParams& e, double speed) { return SpeedToIndex(e.target_speeds, speed); }
 
 /// The discrete meta-actions, in highway-env's DiscreteMetaAction order.
 enum class MetaAction : std::int8_t { kLaneLeft = 0, kIdle = 1, kLaneRight = 2, kFaster = 3, kSlower = 4 };
