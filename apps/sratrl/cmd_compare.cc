@@ -5,6 +5,7 @@
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
 #include "sratrl/env/episode_json.h"
+#include "sratrl/env/family/family_reference.h"
 
 namespace sratrl::cli {
 namespace {
@@ -24,8 +25,13 @@ int Run(const CompareOptions& o) {
     env::CaseComparison runs[2];
     try {
       const std::string text = ReadFile(file);
-      runs[0] = env::CompareHighwayEnvCase(text, false, o.math);
-      runs[1] = env::CompareHighwayEnvCase(text, true, o.math);
+      if (env::family::IsFamilyReference(text)) {  // merge-v0, roundabout-v0, intersection-v0 (glibc math only)
+        runs[0] = env::family::CompareFamilyCase(text, false);
+        runs[1] = env::family::CompareFamilyCase(text, true);
+      } else {
+        runs[0] = env::CompareHighwayEnvCase(text, false, o.math);
+        runs[1] = env::CompareHighwayEnvCase(text, true, o.math);
+      }
     } catch (const InputError& e) {
       fmt::print(stderr, "error: {}: {}\n", file, e.what());
       ++bad_files;

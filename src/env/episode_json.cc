@@ -8,6 +8,7 @@
 
 #include "sratrl/core/check.h"
 #include "sratrl/core/json_value.h"
+#include "sratrl/env/diff_table.h"
 #include "sratrl/env/registry.h"
 
 namespace sratrl::env {
@@ -48,40 +49,6 @@ std::string EpisodeRecorder::Dump() const {
 }
 
 namespace {
-
-class DiffTable {
- public:
-  /// Where the next values come from (step or frame, vehicle or element index).
-  void SetContext(std::string context) { context_ = std::move(context); }
-  void Add(const std::string& field, double expected, double actual, int index = -1) {
-    FieldDiff& d = diffs_[field];
-    d.field = field;
-    const double diff = (std::isnan(expected) != std::isnan(actual)) ? INFINITY
-                        : std::isnan(expected)                       ? 0.0
-                                                                     : std::abs(expected - actual);
-    if (diff > d.max_abs_diff) {
-      d.max_abs_diff = diff;
-      d.where = fmt::format("{} [{}]: expected {:.17g}, got {:.17g}", context_, index, expected, actual);
-    }
-    ++d.count;
-  }
-  void AddBool(const std::string& field, bool expected, bool actual, int index = -1) {
-    Add(field, expected ? 1.0 : 0.0, actual ? 1.0 : 0.0, index);
-  }
-  CaseComparison Finish(std::string mode) const {
-    CaseComparison c;
-    c.mode = std::move(mode);
-    for (const auto& [name, d] : diffs_) {
-      c.fields.push_back(d);
-      c.max_abs_diff = std::max(c.max_abs_diff, d.max_abs_diff);
-    }
-    return c;
-  }
-
- private:
-  std::map<std::string, FieldDiff> diffs_;
-  std::string context_;
-};
 
 template <typename T>
 T Get(const json& j, const char* key, const std::string& where) {

@@ -529,6 +529,7 @@ FamilyStep FamilyEnv::Step(int action) {
     world_->Act();
     Frame(dt);
     ++env_frames_;
+    if (frame_observer_) frame_observer_(env_frames_);
   }
   FamilyStep r = Result(action);
   if (config_.id == FamilyId::kIntersection) {

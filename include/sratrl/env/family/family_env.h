@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -87,6 +88,8 @@ class FamilyEnv {
   /// Starts an episode on `world` (its vehicles and objects already placed) with `rng`: what Reset does after its
   /// draws. `frames` is the regulated road's frame counter (intersection-v0 counts the warm-up).
   FamilyStep StartFrom(sim::net::NetWorld world, const Pcg64& rng, int ego_uid, int next_uid, long frames);
+  /// Called after every simulation frame of Step with the frame's number since reset (1, 2, ...).
+  void SetFrameObserver(std::function<void(long)> observer) { frame_observer_ = std::move(observer); }
 
  private:
   void MakeVehicles();
@@ -118,6 +121,7 @@ class FamilyEnv {
   long road_frames_ = 0;  // RegulatedRoad.steps: frames since the road was built (warm-up included)
   int ego_uid_ = 0, next_uid_ = 0;
   std::optional<std::array<std::pair<double, double>, 4>> obs_range_;  // fixed at the first observation
+  std::function<void(long)> frame_observer_;
 };
 
 }  // namespace sratrl::env::family
