@@ -9,6 +9,7 @@
 #include "sratrl/core/check.h"
 #include "sratrl/core/rng.h"
 #include "sratrl/env/batched_env.h"
+#include "sratrl/env/family/family_env.h"
 #include "sratrl/sim/math_kernels.h"
 
 namespace sratrl::cli {
@@ -71,7 +72,61 @@ Measure RunBatched(const env::EnvConfig& c, int envs, int threads, double second
   }
 }
 
+// The highway-env family (network simulator): one env, random actions, resets included.
+Measure RunFamily(env::family::FamilyId id, double seconds, std::uint64_t seed) {
+  env::family::FamilyEnv e(env::family::DefaultFamilyConfig(id));
+  Pcg64 rng(DeriveSeed(seed, 1));
+  std::uint64_t episode = 0;
+  e.Reset(seed);
+  Measure m;
+  const auto start = Clock::now();
+  while (true) {
+    for (int k = 0; k < 64; ++k) {
+      const env::family::FamilyStep r = e.Step(static_cast<int>(rng.Integers(e.NumActions())));
+      m.steps += 1;
+      m.vehicle_steps += static_cast<double>(e.world().vehicles().size());
+      if (r.terminated || r.truncated) e.Reset(seed + ++episode);
+    }
+    m.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    if (m.elapsed >= seconds) return m;
+  }
+}
+
+int RunFamilyBench(const BenchSimOptions& o, env::family::FamilyId id) {
+  if (o.vehicles >= 0 || o.sim_hz > 0 || o.policy_hz > 0 || o.threads != 1 || o.envs > 0 ||
+      !o.env.config_file.empty() || !o.env.density.empty() || !o.env.overrides.empty()) {
+    throw InputError(fmt::format("bench sim --scenario {}: runs the env's default config on one thread (no --vehicles, "
+                                 "--sim-hz, --policy-hz, --threads, --envs, --config, --density or --set)",
+                                 env::family::FamilyEnvName(id)));
+  }
+  std::vector<double> rates, vehicles;
+  for (int r = 0; r < o.repeats; ++r) {
+    const Measure m = RunFamily(id, o.seconds, o.seed);
+    rates.push_back(m.steps / m.elapsed);
+    vehicles.push_back(m.vehicle_steps / m.steps);
+    fmt::print("# repeat {}: {:.0f} env steps/s ({:.1f} vehicles on average, {:.2f} s)\n", r + 1, rates.back(),
+               vehicles.back(), m.elapsed);
+  }
+  std::vector<double> sorted = rates;
+  std::sort(sorted.begin(), sorted.end());
+  const env::family::FamilyConfig c = env::family::DefaultFamilyConfig(id);
+  const nlohmann::json j = {{"env_steps_per_s", sorted[sorted.size() / 2]},
+                            {"scenario", env::family::FamilyEnvName(id)},
+                            {"vehicles", vehicles.front()},
+                            {"sim_hz", c.simulation_frequency},
+                            {"policy_hz", c.policy_frequency},
+                            {"threads", 1},
+                            {"envs", 1},
+                            {"seconds", o.seconds},
+                            {"repeats", o.repeats},
+                            {"all_env_steps_per_s", rates},
+                            {"math", "exact"}};
+  fmt::print("{}\n", j.dump());
+  return 0;
+}
+
 int Run(const BenchSimOptions& o) {
+  if (const auto id = env::family::FamilyIdNamed(o.env.scenario)) return RunFamilyBench(o, *id);
   env::EnvConfig c = o.env.Resolve();
   if (o.vehicles >= 0) {
     if (c.traffic_kind() != env::TrafficKind::kHighwayEnv) throw InputError("--vehicles applies to highway-env traffic only");

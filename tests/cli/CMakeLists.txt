@@ -34,6 +34,10 @@ if(SRATRL_BUILD_PYTHON)
   set_tests_properties(cli_view_in_chromium PROPERTIES LABELS cli ENVIRONMENT "SRATRL_CLI=$<TARGET_FILE:sratrl>")
 endif()
 sratrl_cli_test(cli_compare_highway_env 0 "^max_abs_diff=0$" $<TARGET_FILE:sratrl> compare-highway-env ${REF_CASES})
+# The highway-env family (merge-v0, roundabout-v0, intersection-v0) on the network simulator: every reference file,
+# from its recorded state and from its seed, bit for bit.
+file(GLOB FAMILY_CASES ${SRATRL_SHARED_DIR}/reference/family/*.json)
+sratrl_cli_test(cli_compare_highway_env_family 0 "^max_abs_diff=0$" $<TARGET_FILE:sratrl> compare-highway-env ${FAMILY_CASES})
 sratrl_cli_test(cli_compare_simd 0 "^max_abs_diff=" $<TARGET_FILE:sratrl> compare-highway-env --math simd ${REF_CASES})
 sratrl_cli_test(cli_compare_rejects_corrupt_file 2 "malformed JSON"
   $<TARGET_FILE:sratrl> compare-highway-env ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
