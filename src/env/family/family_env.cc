@@ -271,18 +271,22 @@ void FamilyEnv::ClearIntersectionVehicles() {
 
 namespace {
 
-// utils.point_in_rotated_rectangle, with its rotation by +angle (a quirk: the inverse rotation is meant).
-bool PointInRotatedRectangle(Vec2 p, Vec2 center, double length, double width, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  const Vec2 d{p.x - center.x, p.y - center.y};
-  const Vec2 ru{sim::net::Dot2({c, -s}, d), sim::net::Dot2({s, c}, d)};
-  return -length / 2 <= ru.x && ru.x <= length / 2 && -width / 2 <= ru.y && ru.y <= width / 2;
-}
-
 struct Rect {
   Vec2 center;
   double length, width, angle;
+  double c, s;  // cos and sin of the angle, computed once (rect_corners and the point test each take them)
 };
+
+Rect MakeRect(Vec2 center, double length, double width, double angle) {
+  return {center, length, width, angle, std::cos(angle), std::sin(angle)};
+}
+
+// utils.point_in_rotated_rectangle, with its rotation by +angle (a quirk: the inverse rotation is meant).
+bool PointInRotatedRectangle(Vec2 p, const Rect& r) {
+  const Vec2 d{p.x - r.center.x, p.y - r.center.y};
+  const Vec2 ru{sim::net::Dot2({r.c, -r.s}, d), sim::net::Dot2({r.s, r.c}, d)};
+  return -r.length / 2 <= ru.x && ru.x <= r.length / 2 && -r.width / 2 <= ru.y && ru.y <= r.width / 2;
+}
 
 // has_corner_inside(r1, r2): any of r1's corners, centre and edge midpoints in r2.
 bool HasCornerInside(const Rect& r1, const Rect& r2) {
@@ -290,31 +294,39 @@ bool HasCornerInside(const Rect& r1, const Rect& r2) {
   const std::array<Vec2, 9> points = {Vec2{-hl - 0, 0 - hw}, Vec2{-hl + 0, -0.0 + hw}, Vec2{hl + 0, 0 + hw},
                                       Vec2{hl - 0, 0 - hw},  Vec2{0, 0},             Vec2{-hl, -0.0},
                                       Vec2{hl, 0},           Vec2{-0.0, -hw},        Vec2{0, hw}};
-  const double c = std::cos(r1.angle), s = std::sin(r1.angle);
-  bool any = false;
   for (const Vec2& q : points) {
-    const Vec2 p{sim::net::Dot2({c, -s}, q) + r1.center.x, sim::net::Dot2({s, c}, q) + r1.center.y};
-    any = PointInRotatedRectangle(p, r2.center, r2.length, r2.width, r2.angle) || any;
+    const Vec2 p{sim::net::Dot2({r1.c, -r1.s}, q) + r1.center.x, sim::net::Dot2({r1.s, r1.c}, q) + r1.center.y};
+    if (PointInRotatedRectangle(p, r2)) return true;
   }
-  return any;
+  return false;
 }
+
+constexpr int kPredictions = 11;  // np.arange(0.25, 3, 0.25)
 
 }  // namespace
 
-bool FamilyEnv::ConflictPossible(const NetVehicle& a, const NetVehicle& b) const {
+// predict_trajectory_constant_speed at t = 0.25 ... 2.75 s: along the route from the current lane's s.
+std::array<FamilyEnv::Pose, 11> FamilyEnv::Predict(const NetVehicle& v) const {
   const auto& net = world_->network();
-  const auto predict = [&](const NetVehicle& v, double t) {
-    const sim::net::Lane& lane = net.GetLane(v.lane_index);
-    const double s = sim::net::LocalCoordinates(lane, v.position).s;
-    const sim::net::Route route = v.has_route && !v.route.empty() ? v.route : sim::net::Route{v.lane_index};
-    return net.PositionHeadingAlongRoute(route, s + v.speed * t, 0, v.lane_index);
-  };
-  for (int k = 1; k <= 11; ++k) {  // np.arange(0.25, 3, 0.25)
-    const double t = 0.25 * k;
-    const auto [p1, h1] = predict(a, t);
-    const auto [p2, h2] = predict(b, t);
+  const sim::net::Lane& lane = net.GetLane(v.lane_index);
+  const double s = sim::net::LocalCoordinates(lane, v.position).s;
+  const sim::net::Route single{v.lane_index};
+  const sim::net::Route& route = v.has_route && !v.route.empty() ? v.route : single;
+  std::array<Pose, kPredictions> out;
+  for (int k = 0; k < kPredictions; ++k) {
+    const auto [p, h] = net.PositionHeadingAlongRoute(route, s + v.speed * (0.25 * (k + 1)), 0, v.lane_index);
+    out[static_cast<std::size_t>(k)] = {p, h};
+  }
+  return out;
+}
+
+bool FamilyEnv::ConflictPossible(const NetVehicle& a, const std::array<Pose, 11>& pa, const NetVehicle& b,
+                                 const std::array<Pose, 11>& pb) const {
+  for (std::size_t k = 0; k < kPredictions; ++k) {
+    const Vec2 p1 = pa[k].position, p2 = pb[k].position;
     if (sim::net::Norm2({p2.x - p1.x, p2.y - p1.y}) > a.length) continue;
-    const Rect r1{p1, 1.5 * a.length, 0.9 * a.width, h1}, r2{p2, 1.5 * b.length, 0.9 * b.width, h2};
+    const Rect r1 = MakeRect(p1, 1.5 * a.length, 0.9 * a.width, pa[k].heading);
+    const Rect r2 = MakeRect(p2, 1.5 * b.length, 0.9 * b.width, pb[k].heading);
     if (HasCornerInside(r1, r2) || HasCornerInside(r2, r1)) return true;
   }
   return false;
@@ -332,9 +344,13 @@ void FamilyEnv::EnforceRoadRules() {
       ++v.yield_timer;
     }
   }
+  // Each car's predicted poses once: a yield changes only target speeds, which the prediction does not read.
+  std::vector<std::array<Pose, kPredictions>> predicted;
+  predicted.reserve(vs.size());
+  for (const NetVehicle& v : vs) predicted.push_back(Predict(v));
   for (std::size_t i = 0; i + 1 < vs.size(); ++i) {
     for (std::size_t j = i + 1; j < vs.size(); ++j) {
-      if (!ConflictPossible(vs[i], vs[j])) continue;
+      if (!ConflictPossible(vs[i], predicted[i], vs[j], predicted[j])) continue;
       const int p1 = net.GetLane(vs[i].lane_index).priority, p2 = net.GetLane(vs[j].lane_index).priority;
       NetVehicle* yielding = nullptr;
       if (p1 > p2) {

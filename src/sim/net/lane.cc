@@ -1,7 +1,9 @@
 #include "sratrl/sim/net/lane.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <vector>
 
 #include "sratrl/sim/numeric.h"
 
@@ -19,6 +21,19 @@ Vec2 StraightPosition(const Lane& l, double s, double r) {
 LaneCoords StraightLocal(const Lane& l, Vec2 p) {
   const Vec2 delta = Sub(p, l.start);
   return {Dot2(delta, l.direction), Dot2(delta, l.direction_lateral)};
+}
+
+// Box of the given points, inflated by 1e-6 m (far above the rounding of any coordinate here, ~1e-13 m).
+void SetBox(Lane& l, std::initializer_list<Vec2> points, double reach) {
+  l.box_min = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  l.box_max = {-l.box_min.x, -l.box_min.y};
+  for (const Vec2 q : points) {
+    l.box_min = {std::min(l.box_min.x, q.x), std::min(l.box_min.y, q.y)};
+    l.box_max = {std::max(l.box_max.x, q.x), std::max(l.box_max.y, q.y)};
+  }
+  l.box_min = {l.box_min.x - 1e-6, l.box_min.y - 1e-6};
+  l.box_max = {l.box_max.x + 1e-6, l.box_max.y + 1e-6};
+  l.box_reach = reach;
 }
 
 }  // namespace
@@ -40,6 +55,7 @@ Lane StraightLane(Vec2 start, Vec2 end, const LaneOptions& o) {
   l.length = Norm2(d);
   l.direction = {d.x / l.length, d.y / l.length};
   l.direction_lateral = {-l.direction.y, l.direction.x};
+  SetBox(l, {start, end}, l.width / 2 + kLaneVehicleLength);
   return l;
 }
 
@@ -49,6 +65,12 @@ Lane SineLane(Vec2 start, Vec2 end, double amplitude, double pulsation, double p
   l.amplitude = amplitude;
   l.pulsation = pulsation;
   l.phase = phase;
+  // The band start/end +- |A| along the normal; its ends extended by 5 m of curve (slope at most |A w|).
+  const double a = std::abs(amplitude);
+  const Vec2 n{l.direction_lateral.x * a, l.direction_lateral.y * a};
+  SetBox(l, {{start.x + n.x, start.y + n.y}, {start.x - n.x, start.y - n.y}, {end.x + n.x, end.y + n.y},
+             {end.x - n.x, end.y - n.y}},
+         l.width / 2 + kLaneVehicleLength * std::sqrt(1 + (a * pulsation) * (a * pulsation)) + 1e-6);
   return l;
 }
 
@@ -68,6 +90,25 @@ Lane CircularLane(Vec2 center, double radius, double start_phase, double end_pha
   l.clockwise = clockwise;
   l.dir = clockwise ? 1 : -1;
   l.length = radius * (end_phase - start_phase) * l.dir;
+  // The arc's end points and every axis extreme the arc sweeps.
+  const double lo = std::min(start_phase, end_phase), hi = std::max(start_phase, end_phase);
+  std::vector<Vec2> points = {{center.x + radius * std::cos(start_phase), center.y + radius * std::sin(start_phase)},
+                              {center.x + radius * std::cos(end_phase), center.y + radius * std::sin(end_phase)}};
+  for (int k = static_cast<int>(std::floor(lo / (std::numbers::pi / 2))) - 1;
+       k <= static_cast<int>(std::ceil(hi / (std::numbers::pi / 2))) + 1; ++k) {
+    const double phi = k * (std::numbers::pi / 2);
+    if (phi < lo || phi > hi) continue;
+    points.push_back({center.x + radius * std::round(std::cos(phi)), center.y + radius * std::round(std::sin(phi))});
+  }
+  l.box_min = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  l.box_max = {-l.box_min.x, -l.box_min.y};
+  for (const Vec2 q : points) {
+    l.box_min = {std::min(l.box_min.x, q.x), std::min(l.box_min.y, q.y)};
+    l.box_max = {std::max(l.box_max.x, q.x), std::max(l.box_max.y, q.y)};
+  }
+  l.box_min = {l.box_min.x - 1e-6, l.box_min.y - 1e-6};
+  l.box_max = {l.box_max.x + 1e-6, l.box_max.y + 1e-6};
+  l.box_reach = l.width / 2 + kLaneVehicleLength;  // (an arc's 5 m extension: its chord is shorter)
   return l;
 }
 
@@ -84,7 +125,7 @@ Vec2 LanePosition(const Lane& l, double s, double r) {
   return {};
 }
 
-LaneCoords LocalCoordinates(const Lane& l, Vec2 p) {
+LaneCoords CurvedLocalCoordinates(const Lane& l, Vec2 p) {
   switch (l.shape) {
     case LaneShape::kStraight: return StraightLocal(l, p);
     case LaneShape::kSine: {
@@ -130,6 +171,43 @@ double DistanceWithHeading(const Lane& l, Vec2 p, double heading) {
   const LaneCoords c = LocalCoordinates(l, p);
   const double angle = std::abs(WrapToPi(heading - HeadingAt(l, c.s)));
   return std::abs(c.r) + std::max(c.s - l.length, 0.0) + std::max(0 - c.s, 0.0) + 1.0 * angle;
+}
+
+double LaneDistanceLowerBound(const Lane& l, Vec2 p) {
+  switch (l.shape) {
+    case LaneShape::kStraight: return Distance(l, p);
+    case LaneShape::kSine: {
+      const LaneCoords c = StraightLocal(l, p);  // s is the sine lane's own; r before the sine offset
+      const double a = std::abs(l.amplitude);
+      const double r_lb = std::abs(c.r) - a - 1e-9 * (std::abs(c.r) + a) - 1e-300;
+      return r_lb + std::max(c.s - l.length, 0.0) + std::max(0 - c.s, 0.0);
+    }
+    case LaneShape::kCircular: {
+      const Vec2 delta = Sub(p, l.center);
+      return std::abs(l.dir * (l.radius - Norm2(delta)));
+    }
+  }
+  return 0;
+}
+
+bool MaybeOnLane(const Lane& l, Vec2 p, double margin) {
+  const double reach = l.box_reach + margin;
+  if (LaneBoxDistanceSq(l, p) > reach * reach) return false;
+  const double half = l.width / 2 + margin;
+  switch (l.shape) {
+    case LaneShape::kStraight: return true;  // (cheap: the caller computes it)
+    case LaneShape::kSine: {
+      const LaneCoords c = StraightLocal(l, p);
+      if (!(-kLaneVehicleLength <= c.s && c.s < l.length + kLaneVehicleLength)) return false;
+      const double a = std::abs(l.amplitude);
+      return !(std::abs(c.r) - a - 1e-9 * (std::abs(c.r) + a) - 1e-300 > half);
+    }
+    case LaneShape::kCircular: {
+      const Vec2 delta = Sub(p, l.center);
+      return !(std::abs(l.dir * (l.radius - Norm2(delta))) > half);
+    }
+  }
+  return true;
 }
 
 }  // namespace sratrl::sim::net

@@ -16,18 +16,16 @@ int Sign(int x) { return (x > 0) - (x < 0); }
 
 }  // namespace
 
-Vec2 NetVehicle::Direction() const { return {std::cos(heading), std::sin(heading)}; }
-
-Vec2 NetVehicle::Velocity() const {
-  const Vec2 d = Direction();
-  return {speed * d.x, speed * d.y};
+void NetVehicle::SetHeading(double h) {
+  heading = h;
+  direction_ = {std::cos(h), std::sin(h)};
 }
 
 NetVehicle NetWorld::Make(ObjectKind kind, Vec2 position, double heading, double speed, double target_speed) const {
   NetVehicle v;
   v.kind = kind;
   v.position = position;
-  v.heading = heading;
+  v.SetHeading(heading);
   v.speed = speed;
   if (kind == ObjectKind::kObstacle) v.length = v.width = 2;
   v.diagonal = std::sqrt(v.length * v.length + v.width * v.width);
@@ -216,9 +214,9 @@ void NetWorld::MoveVehicle(NetVehicle& v, double dt) {
     v.crashed = true;
     v.has_impact = false;
   }
-  v.heading = next.heading;
+  v.SetHeading(next.heading);
   v.speed = next.speed;
-  v.lane_index = network_.ClosestLaneIndex(v.position, v.heading);  // on_state_update
+  v.lane_index = network_.ClosestLaneIndex(v.position, v.heading, v.lane_index);  // on_state_update
 }
 
 void NetWorld::HandleCollision(NetVehicle& a, NetVehicle& b, double dt) {
@@ -268,7 +266,7 @@ std::pair<const NetVehicle*, const NetVehicle*> NetWorld::NeighbourVehicles(cons
   const NetVehicle* rear = nullptr;
   double s_front = 0, s_rear = 0;
   const auto consider = [&](const NetVehicle& o) {
-    if (&o == &v) return;
+    if (&o == &v || !MaybeOnLane(lane, o.position, 1)) return;
     const LaneCoords c = LocalCoordinates(lane, o.position);
     if (!OnLane(lane, c, 1)) return;
     if (s <= c.s && (front == nullptr || c.s <= s_front)) {

@@ -31,25 +31,47 @@ std::string RoadNetwork::Describe(const LaneIndex& i) const {
 
 void RoadNetwork::AddLane(std::string_view from, std::string_view to, const Lane& lane) {
   const int f = Node(from), t = Node(to);
+  bool added = false;
   for (Edge& e : edges_) {
     if (e.from == f && e.to == t) {
       e.lanes.push_back(lane);
-      return;
+      added = true;
+      break;
     }
   }
-  // A new edge goes after the last edge of its from node (a Python dict of dicts keeps that order).
-  auto last_of_from = edges_.end();
-  for (auto it = edges_.begin(); it != edges_.end(); ++it) {
-    if (it->from == f) last_of_from = it + 1;
+  if (!added) {
+    // A new edge goes after the last edge of its from node (a Python dict of dicts keeps that order).
+    auto last_of_from = edges_.end();
+    for (auto it = edges_.begin(); it != edges_.end(); ++it) {
+      if (it->from == f) last_of_from = it + 1;
+    }
+    edges_.insert(last_of_from, Edge{f, t, {lane}});
   }
-  edges_.insert(last_of_from, Edge{f, t, {lane}});
+  Reindex();
 }
 
-const RoadNetwork::Edge* RoadNetwork::FindEdge(int from, int to) const {
-  for (const Edge& e : edges_) {
-    if (e.from == from && e.to == to) return &e;
+void RoadNetwork::Reindex() {
+  nodes_ = static_cast<int>(names_.size());
+  edge_of_.assign(static_cast<std::size_t>(nodes_ * nodes_), -1);
+  flat_.clear();
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
+    edge_of_[static_cast<std::size_t>(e.from * nodes_ + e.to)] = static_cast<int>(k);
+    for (std::size_t id = 0; id < e.lanes.size(); ++id) {
+      flat_.push_back({{e.from, e.to, static_cast<int>(id)}, &e.lanes[id]});
+    }
   }
-  return nullptr;
+}
+
+RoadNetwork::RoadNetwork(const RoadNetwork& o) : names_(o.names_), edges_(o.edges_) { Reindex(); }
+
+RoadNetwork& RoadNetwork::operator=(const RoadNetwork& o) {
+  if (this != &o) {
+    names_ = o.names_;
+    edges_ = o.edges_;
+    Reindex();
+  }
+  return *this;
 }
 
 const Lane& RoadNetwork::GetLane(const LaneIndex& i) const {
@@ -69,22 +91,50 @@ bool RoadNetwork::HasOutgoing(int node) const {
   return std::any_of(edges_.begin(), edges_.end(), [&](const Edge& e) { return e.from == node; });
 }
 
-LaneIndex RoadNetwork::ClosestLaneIndex(Vec2 p, double heading) const {
-  LaneIndex best;
-  double best_d = std::numeric_limits<double>::infinity();
-  bool first = true;
-  for (const Edge& e : edges_) {
-    for (std::size_t k = 0; k < e.lanes.size(); ++k) {
-      const double d = DistanceWithHeading(e.lanes[k], p, heading);
-      if (first || d < best_d || std::isnan(d)) {  // np.argmin: the first minimum, or the first NaN
-        best = {e.from, e.to, static_cast<int>(k)};
+LaneIndex RoadNetwork::ClosestLaneIndex(Vec2 p, double heading, const LaneIndex& hint) const {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(heading)) {
+    // np.argmin: the first NaN wins; evaluate every lane in order.
+    LaneIndex best;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < flat_.size(); ++k) {
+      const double d = DistanceWithHeading(*flat_[k].lane, p, heading);
+      if (k == 0 || d < best_d || std::isnan(d)) {
+        best = flat_[k].index;
         best_d = d;
-        first = false;
+        if (std::isnan(d)) return best;
       }
-      if (std::isnan(best_d)) return best;
     }
+    return best;
   }
-  return best;
+  // The minimum of (distance, graph position) is np.argmin's choice whatever the evaluation order; a lane is
+  // skipped only when an exact lower bound of its distance is above the best so far (LaneDistanceLowerBound).
+  std::size_t best_k = flat_.size();
+  double best_d = std::numeric_limits<double>::infinity();
+  const auto consider = [&](std::size_t k) {
+    const Lane& l = *flat_[k].lane;
+    if (best_k < flat_.size()) {
+      // Exact culls: the distance is at least the Euclidean distance to the lane's box, and at least the bound.
+      const double reach = best_d + 1e-6;
+      if (LaneBoxDistanceSq(l, p) > reach * reach) return;
+      if (l.shape != LaneShape::kStraight && LaneDistanceLowerBound(l, p) > best_d) return;
+    }
+    const double d = DistanceWithHeading(l, p, heading);
+    if (d < best_d || (d == best_d && k < best_k)) {
+      best_d = d;
+      best_k = k;
+    }
+  };
+  std::size_t hint_k = flat_.size();
+  if (hint.from >= 0) {
+    for (std::size_t k = 0; k < flat_.size(); ++k) {
+      if (flat_[k].index == hint) hint_k = k;
+    }
+    if (hint_k < flat_.size()) consider(hint_k);
+  }
+  for (std::size_t k = 0; k < flat_.size(); ++k) {
+    if (k != hint_k) consider(k);
+  }
+  return flat_[best_k].index;
 }
 
 LaneIndex RoadNetwork::ClosestLaneIndex(Vec2 p) const {

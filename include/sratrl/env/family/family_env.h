@@ -101,7 +101,13 @@ class FamilyEnv {
   void ClearIntersectionVehicles();
   void Frame(double dt);
   void EnforceRoadRules();
-  [[nodiscard]] bool ConflictPossible(const sim::net::NetVehicle& a, const sim::net::NetVehicle& b) const;
+  struct Pose {
+    sim::Vec2 position;
+    double heading = 0;
+  };
+  [[nodiscard]] std::array<Pose, 11> Predict(const sim::net::NetVehicle& v) const;
+  [[nodiscard]] bool ConflictPossible(const sim::net::NetVehicle& a, const std::array<Pose, 11>& pa,
+                                      const sim::net::NetVehicle& b, const std::array<Pose, 11>& pb) const;
   [[nodiscard]] std::vector<float> Observe();
   [[nodiscard]] std::vector<std::pair<std::string, double>> Rewards(int action) const;
   [[nodiscard]] double Reward(const std::vector<std::pair<std::string, double>>& terms) const;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <algorithm>
 #include <cmath>
 
 #include "sratrl/sim/collision.h"
@@ -33,6 +34,10 @@ struct Lane {
   Vec2 center;
   double radius = 0, start_phase = 0, end_phase = 0, dir = 1;
   bool clockwise = true;
+  // An axis-aligned box around the centreline (a sine lane's: around its band of +-amplitude), slightly inflated:
+  // no lane distance is below the Euclidean distance from the point to this box (the searches' exact cull).
+  Vec2 box_min, box_max;
+  double box_reach = 0;  // how far beyond the box on_lane(margin 0) can still hold: w/2 + its 5 m end allowance
 };
 
 struct LaneOptions {
@@ -59,7 +64,12 @@ struct LaneCoords {
 };
 
 [[nodiscard]] Vec2 LanePosition(const Lane& l, double s, double r);
-[[nodiscard]] LaneCoords LocalCoordinates(const Lane& l, Vec2 p);
+[[nodiscard]] LaneCoords CurvedLocalCoordinates(const Lane& l, Vec2 p);
+[[nodiscard]] inline LaneCoords LocalCoordinates(const Lane& l, Vec2 p) {
+  if (l.shape != LaneShape::kStraight) return CurvedLocalCoordinates(l, p);
+  const Vec2 delta{p.x - l.start.x, p.y - l.start.y};  // (the straight lane's, inline: the most frequent call)
+  return {Dot2(delta, l.direction), Dot2(delta, l.direction_lateral)};
+}
 /// The lane heading at s (a circular lane's is not wrapped).
 [[nodiscard]] double HeadingAt(const Lane& l, double s);
 
@@ -72,5 +82,18 @@ struct LaneCoords {
 [[nodiscard]] double Distance(const Lane& l, Vec2 p);
 /// distance + |wrap_to_pi(heading - heading_at(s))|: what the closest-lane search minimises.
 [[nodiscard]] double DistanceWithHeading(const Lane& l, Vec2 p, double heading);
+/// A value never above DistanceWithHeading(l, p, any heading), in floating point, without its trigonometry: a
+/// straight lane's distance, a circular lane's |R - |p - c||, a sine lane's straight lateral offset less the
+/// amplitude (with a relative margin for the rounding). Lets a search skip lanes exactly.
+[[nodiscard]] double LaneDistanceLowerBound(const Lane& l, Vec2 p);
+/// Squared Euclidean distance from p to the lane's box (0 inside it).
+[[nodiscard]] inline double LaneBoxDistanceSq(const Lane& l, Vec2 p) {
+  const double dx = std::max(std::max(l.box_min.x - p.x, p.x - l.box_max.x), 0.0);
+  const double dy = std::max(std::max(l.box_min.y - p.y, p.y - l.box_max.y), 0.0);
+  return dx * dx + dy * dy;
+}
+/// Whether OnLane(l, LocalCoordinates(l, p), margin) can hold, decided without trigonometry where the lateral
+/// offset or s alone rule it out (the same expressions as LocalCoordinates). True means: compute it.
+[[nodiscard]] bool MaybeOnLane(const Lane& l, Vec2 p, double margin);
 
 }  // namespace sratrl::sim::net

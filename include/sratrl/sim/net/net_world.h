@@ -24,7 +24,8 @@ struct NetVehicle {
   int uid = 0;
   ObjectKind kind = ObjectKind::kIdm;
   Vec2 position;
-  double heading = 0, speed = 0;
+  double heading = 0;  // (set it through SetHeading, which keeps Direction in step)
+  double speed = 0;
   double length = 5, width = 2, diagonal = 0;
   LaneIndex lane_index, target_lane_index;
   double target_speed = 0;
@@ -47,8 +48,13 @@ struct NetVehicle {
   int yield_timer = 0;
 
   [[nodiscard]] bool IsVehicle() const { return kind != ObjectKind::kObstacle; }
-  [[nodiscard]] Vec2 Direction() const;
-  [[nodiscard]] Vec2 Velocity() const;
+  /// (cos h, sin h), as highway-env's `direction` property computes it, cached per heading (SetHeading).
+  [[nodiscard]] Vec2 Direction() const { return direction_; }
+  [[nodiscard]] Vec2 Velocity() const { return {speed * direction_.x, speed * direction_.y}; }
+  void SetHeading(double h);
+
+ private:
+  Vec2 direction_{1, 0};
 };
 
 struct NetWorldParams {

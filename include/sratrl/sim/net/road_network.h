@@ -25,6 +25,11 @@ using Route = std::vector<LaneIndex>;
 
 class RoadNetwork {
  public:
+  RoadNetwork() = default;
+  RoadNetwork(const RoadNetwork& o);
+  RoadNetwork& operator=(const RoadNetwork& o);
+  RoadNetwork(RoadNetwork&&) noexcept = default;  // (moved vectors keep their elements: the lookups stay valid)
+  RoadNetwork& operator=(RoadNetwork&&) noexcept = default;
   /// The node's integer, interning a new name.
   int Node(std::string_view name);
   /// The node's integer, or -1 for a name the network does not hold.
@@ -40,8 +45,10 @@ class RoadNetwork {
   [[nodiscard]] int LaneCount(int from, int to) const;
   [[nodiscard]] bool HasOutgoing(int node) const;
 
-  /// argmin over every lane in graph order of DistanceWithHeading (the first wins a tie).
-  [[nodiscard]] LaneIndex ClosestLaneIndex(Vec2 p, double heading) const;
+  /// argmin over every lane in graph order of DistanceWithHeading (the first wins a tie). `hint` (a lane likely to
+  /// be the closest, e.g. the vehicle's lane before it moved) changes nothing in the result: it is evaluated first
+  /// so that lanes whose exact lower bound already exceeds it skip their trigonometry.
+  [[nodiscard]] LaneIndex ClosestLaneIndex(Vec2 p, double heading, const LaneIndex& hint = {}) const;
   /// The same without the heading term (get_closest_lane_index(position) with heading None).
   [[nodiscard]] LaneIndex ClosestLaneIndex(Vec2 p) const;
 
@@ -70,12 +77,25 @@ class RoadNetwork {
   [[nodiscard]] const std::vector<Edge>& Edges() const { return edges_; }
 
  private:
-  [[nodiscard]] const Edge* FindEdge(int from, int to) const;
+  [[nodiscard]] const Edge* FindEdge(int from, int to) const {
+    if (from < 0 || to < 0 || from >= nodes_ || to >= nodes_) return nullptr;
+    const int e = edge_of_[static_cast<std::size_t>(from * nodes_ + to)];
+    return e < 0 ? nullptr : &edges_[static_cast<std::size_t>(e)];
+  }
+  void Reindex();
   [[nodiscard]] std::pair<int, double> NextLaneGivenNextRoad(const LaneIndex& current, int next_to, int next_id,
                                                              Vec2 position) const;
 
   std::vector<std::string> names_;
   std::vector<Edge> edges_;  // graph order (see Edges)
+  // Lookups (rebuilt by AddLane): edge_of_[from * nodes_ + to] = index in edges_ or -1; every lane in graph order.
+  int nodes_ = 0;
+  std::vector<int> edge_of_;
+  struct FlatLane {
+    LaneIndex index;
+    const Lane* lane;
+  };
+  std::vector<FlatLane> flat_;
 };
 
 }  // namespace sratrl::sim::net
