@@ -190,12 +190,12 @@ double LaneDistanceLowerBound(const Lane& l, Vec2 p) {
   return 0;
 }
 
-bool MaybeOnLane(const Lane& l, Vec2 p, double margin) {
+bool CurvedMaybeOnLane(const Lane& l, Vec2 p, double margin) {
   const double reach = l.box_reach + margin;
   if (LaneBoxDistanceSq(l, p) > reach * reach) return false;
   const double half = l.width / 2 + margin;
   switch (l.shape) {
-    case LaneShape::kStraight: return true;  // (cheap: the caller computes it)
+    case LaneShape::kStraight: return true;
     case LaneShape::kSine: {
       const LaneCoords c = StraightLocal(l, p);
       if (!(-kLaneVehicleLength <= c.s && c.s < l.length + kLaneVehicleLength)) return false;

@@ -92,8 +92,12 @@ struct LaneCoords {
   const double dy = std::max(std::max(l.box_min.y - p.y, p.y - l.box_max.y), 0.0);
   return dx * dx + dy * dy;
 }
-/// Whether OnLane(l, LocalCoordinates(l, p), margin) can hold, decided without trigonometry where the lateral
-/// offset or s alone rule it out (the same expressions as LocalCoordinates). True means: compute it.
-[[nodiscard]] bool MaybeOnLane(const Lane& l, Vec2 p, double margin);
+[[nodiscard]] bool CurvedMaybeOnLane(const Lane& l, Vec2 p, double margin);
+/// Whether OnLane(l, LocalCoordinates(l, p), margin) can hold, decided without trigonometry where the box, the
+/// lateral offset or s alone rule it out (the same expressions as LocalCoordinates). True means: compute it.
+[[nodiscard]] inline bool MaybeOnLane(const Lane& l, Vec2 p, double margin) {
+  if (l.shape == LaneShape::kStraight) return true;  // (its coordinates are cheap: the caller computes them)
+  return CurvedMaybeOnLane(l, p, margin);
+}
 
 }  // namespace sratrl::sim::net
