@@ -16,6 +16,7 @@
 #include "sratrl/core/check.h"
 #include "sratrl/env/batched_env.h"
 #include "sratrl/env/config.h"
+#include "sratrl/env/family/family_env.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/registry.h"
 #include "sratrl/viz/render.h"
@@ -402,6 +403,77 @@ class PyVectorEnv {
   bool started_ = false;
 };
 
+/// merge-v0, roundabout-v0, intersection-v0 (the network simulator) with their default configs.
+class PyFamilyEnv {
+ public:
+  explicit PyFamilyEnv(sratrl::env::family::FamilyId id) : env_(sratrl::env::family::DefaultFamilyConfig(id)) {}
+
+  py::tuple Reset(std::optional<std::uint64_t> seed) {
+    const auto r = env_.Reset(seed);
+    started_ = true;
+    return py::make_tuple(Obs(r), Info(r, -1));
+  }
+  py::tuple Step(int action) {
+    if (!started_) throw py::value_error("step() before reset()");
+    if (action < 0 || action >= env_.NumActions()) {
+      throw py::value_error(fmt::format("action {} is not in [0, {})", action, env_.NumActions()));
+    }
+    const auto r = env_.Step(action);
+    return py::make_tuple(Obs(r), r.reward, r.terminated, r.truncated, Info(r, action));
+  }
+  /// Every vehicle as a dict (uid, kind, x, y, heading, speed, lane, target_lane, crashed).
+  [[nodiscard]] py::list Vehicles() const {
+    py::list out;
+    const auto& w = env_.world();
+    for (const auto& v : w.vehicles()) {
+      py::dict d;
+      d["uid"] = v.uid;
+      d["ego"] = v.uid == env_.ego_uid();
+      d["x"] = v.position.x;
+      d["y"] = v.position.y;
+      d["heading"] = v.heading;
+      d["speed"] = v.speed;
+      d["lane"] = w.network().Describe(v.lane_index);
+      d["target_lane"] = w.network().Describe(v.target_lane_index);
+      d["crashed"] = v.crashed;
+      out.append(d);
+    }
+    return out;
+  }
+  [[nodiscard]] int num_actions() const { return env_.NumActions(); }
+  [[nodiscard]] std::pair<int, int> obs_shape() const {
+    const auto& o = env_.config().observation;
+    return {o.vehicles_count, static_cast<int>(o.features.size())};
+  }
+  [[nodiscard]] int max_episode_steps() const {
+    const auto& d = env_.config().duration;
+    return d ? static_cast<int>(*d) : -1;
+  }
+  [[nodiscard]] int policy_frequency() const { return env_.config().policy_frequency; }
+
+ private:
+  py::array_t<float> Obs(const sratrl::env::family::FamilyStep& r) const {
+    const auto [rows, cols] = obs_shape();
+    py::array_t<float> a({rows, cols});
+    std::copy(r.obs.begin(), r.obs.end(), a.mutable_data());
+    return a;
+  }
+  py::dict Info(const sratrl::env::family::FamilyStep& r, int action) const {
+    py::dict info;
+    info["speed"] = r.speed;
+    info["crashed"] = r.crashed;
+    info["action"] = action < 0 ? py::object(py::none()) : py::object(py::int_(action));
+    py::dict rewards;
+    for (const auto& [name, value] : r.reward_terms) rewards[py::str(name)] = value;
+    info["rewards"] = rewards;
+    info["time"] = env_.time();
+    return info;
+  }
+
+  sratrl::env::family::FamilyEnv env_;
+  bool started_ = false;
+};
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -418,6 +490,9 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.def("scenario_names", &sratrl::env::ScenarioNames);
+  m.def("family_names", [] {
+    return std::vector<std::string>{"merge-v0", "roundabout-v0", "intersection-v0"};
+  });
   m.def("config_toml", [](const std::string& id, const py::dict& overrides) {
     return sratrl::env::ToToml(MakeConfig(id, overrides));
   });
@@ -444,6 +519,25 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("reward_range", [](const PyEnv& e) { return e.env().reward_range(); })
       .def_property_readonly("policy_frequency", [](const PyEnv& e) { return e.env().config().policy_frequency; })
       .def_property_readonly("config_toml", [](const PyEnv& e) { return sratrl::env::ToToml(e.env().config()); });
+
+  py::class_<PyFamilyEnv>(m, "FamilyEnv")
+      .def(py::init([](const std::string& id) {
+             const auto family = sratrl::env::family::FamilyIdNamed(id);
+             if (!family) throw py::key_error(fmt::format("'{}' is not merge-v0, roundabout-v0 or intersection-v0", id));
+             return std::make_unique<PyFamilyEnv>(*family);
+           }),
+           py::arg("id"))
+      .def("reset",
+           [](PyFamilyEnv& e, const py::object& seed) {
+             return e.Reset(seed.is_none() ? std::nullopt : std::optional<std::uint64_t>(SeedOf(seed)));
+           },
+           py::arg("seed") = py::none())
+      .def("step", &PyFamilyEnv::Step, py::arg("action"))
+      .def("vehicles", &PyFamilyEnv::Vehicles)
+      .def_property_readonly("num_actions", &PyFamilyEnv::num_actions)
+      .def_property_readonly("obs_shape", &PyFamilyEnv::obs_shape)
+      .def_property_readonly("max_episode_steps", &PyFamilyEnv::max_episode_steps)
+      .def_property_readonly("policy_frequency", &PyFamilyEnv::policy_frequency);
 
   py::class_<PyVectorEnv>(m, "VectorEnv")
       .def(py::init([](const std::string& id, int n, const py::object& seed, int threads, const py::dict& overrides) {

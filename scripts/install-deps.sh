@@ -13,6 +13,8 @@ PACKAGES=(
   libminizip-dev zlib1g-dev
   # Figures of `sratrl report`.
   python3 python3-matplotlib
+  # The real highway-env (../shared/vendor) beside ours in the family oracle test, and its reference recorder.
+  python3-pygame python3-pandas libblas3
   # Scene drawing (render(), videos) and the Python package with its tests; python3-torch for load_policy.
   # pugixml reads the CommonRoad XML of the NGSIM replay.
   libcairo2-dev libpugixml-dev ffmpeg python3-dev pybind11-dev python3-numpy python3-pytest python3-torch

@@ -10,18 +10,20 @@ See README.md (Python) for installing, the vector env and loading trained polici
 
 from . import _core, spaces
 from .env import ACTIONS, Env, VectorEnv, make
+from .family import FamilyEnv
 from .policy import Policy, load_policy
 from .spaces import Box, Discrete, MultiDiscrete
 
 __version__ = _core.__version__
-__all__ = ["ACTIONS", "Box", "Discrete", "Env", "VectorEnv", "config_keys", "ids", "load_policy", "make", "MultiDiscrete", "Policy",
+__all__ = ["ACTIONS", "Box", "Discrete", "Env", "FamilyEnv", "VectorEnv", "config_keys", "ids", "load_policy", "make", "MultiDiscrete", "Policy",
            "register_gymnasium",
            "spaces"]
 
 
 def ids():
-    """The registered scenario ids (highway-v0, highway-fast-v0, lanechange, source, ...)."""
-    return list(_core.scenario_names())
+    """The registered scenario ids (highway-v0, highway-fast-v0, lanechange, source, ..., merge-v0,
+    roundabout-v0, intersection-v0)."""
+    return list(_core.scenario_names()) + list(_core.family_names())
 
 
 def config_keys():

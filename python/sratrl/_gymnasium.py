@@ -30,10 +30,36 @@ class GymnasiumEnv(gymnasium.Env):
         return self._env.render()
 
 
+class GymnasiumFamilyEnv(gymnasium.Env):
+    """merge-v0, roundabout-v0, intersection-v0 with Gymnasium's own base class and spaces."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, id: str, render_mode=None, **kwargs):
+        from .family import FamilyEnv
+
+        self._env = FamilyEnv(id, render_mode=render_mode, **kwargs)
+        self.render_mode = render_mode
+        self.action_space = gymnasium.spaces.Discrete(self._env.action_space.n)
+        self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, self._env.observation_space.shape, np.float32)
+        self.metadata = self._env.metadata
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return self._env.reset(seed=seed, options=options)
+
+    def step(self, action):
+        return self._env.step(action)
+
+
 def register(namespace: str) -> list:
     out = []
     for scenario in _core.scenario_names():
         env_id = f"{namespace}/{scenario}"
         gymnasium.register(id=env_id, entry_point=GymnasiumEnv, kwargs={"id": scenario})
+        out.append(env_id)
+    for family in _core.family_names():
+        env_id = f"{namespace}/{family}"
+        gymnasium.register(id=env_id, entry_point=GymnasiumFamilyEnv, kwargs={"id": family})
         out.append(env_id)
     return out

@@ -151,7 +151,14 @@ class Env(_Closable):
 def make(id: str = "lanechange", render_mode=None, density=None, **overrides) -> Env:
     """``sratrl.make("lanechange", density="medium", duration=20)``: a registered scenario (``sratrl.ids()``)
     with config keys overridden by name (``sratrl.config_keys()``). Unknown ids and keys raise KeyError, bad
-    values ValueError, both naming the key."""
+    values ValueError, both naming the key. merge-v0, roundabout-v0 and intersection-v0 give a FamilyEnv (highway-env's
+    default config)."""
+    if id in _core.family_names():
+        from .family import FamilyEnv
+
+        if density is not None:
+            raise KeyError(f"density: {id} has no density presets")
+        return FamilyEnv(id, render_mode=render_mode, **overrides)
     return Env(id, render_mode=render_mode, density=density, **overrides)
 
 

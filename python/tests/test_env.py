@@ -59,7 +59,7 @@ def test_reset_without_seed_continues_the_stream_and_first_reset_is_random():
     assert len(firsts) > 1
 
 
-@pytest.mark.parametrize("scenario", sratrl.ids())
+@pytest.mark.parametrize("scenario", sratrl._core.scenario_names())  # (the family's info is highway-env's: test_family)
 def test_random_agent_observations_lie_in_the_space_and_info_is_complete(scenario):
     env = sratrl.make(scenario)
     env.action_space.seed(0)

@@ -117,8 +117,8 @@ NetVehicle& FamilyEnv::AddVehicle(NetVehicle v) {
   return world_->Add(std::move(v));
 }
 
-FamilyStep FamilyEnv::Reset(std::uint64_t seed) {
-  rng_ = Pcg64(seed);
+FamilyStep FamilyEnv::Reset(std::optional<std::uint64_t> seed) {
+  if (seed) rng_ = Pcg64(*seed);
   world_ = std::make_unique<NetWorld>(BuildRoad(), sim::net::NetWorldParams{});
   time_ = 0;
   env_frames_ = road_frames_ = 0;

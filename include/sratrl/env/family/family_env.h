@@ -68,8 +68,9 @@ class FamilyEnv {
  public:
   explicit FamilyEnv(FamilyConfig config);
 
-  /// reset(seed): the road, the vehicles with highway-env's draws from default_rng(seed), the first observation.
-  FamilyStep Reset(std::uint64_t seed);
+  /// reset(seed): the road, the vehicles with highway-env's draws from default_rng(seed), the first observation;
+  /// without a seed the generator's stream continues (Gymnasium's reset(seed=None)).
+  FamilyStep Reset(std::optional<std::uint64_t> seed);
   /// step(action): 15 frames with the meta-action on the first, then observation, reward, flags (and, in
   /// intersection-v0, vehicles cleared and one spawn attempt).
   FamilyStep Step(int action);
