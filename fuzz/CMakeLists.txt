@@ -1,7 +1,8 @@
 # libFuzzer harnesses for every parser of outside input (issue #15). SRATRL_BUILD_FUZZ (the `fuzz` preset: clang-16,
 # ASan + UBSan, libraries instrumented with -fsanitize=fuzzer-no-link) builds them for scripts/fuzz.sh; otherwise
 # each harness is built with replay_main.cc and CTest runs it over its regression inputs in tests/fuzz-regressions/.
-set(SRATRL_FUZZ_HARNESSES env_config override episode_json reference_json commonroad ngsim_raw run_files)
+set(SRATRL_FUZZ_HARNESSES env_config override episode_json reference_json family_reference commonroad ngsim_raw
+  run_files)
 if(SRATRL_WITH_TORCH)
   list(APPEND SRATRL_FUZZ_HARNESSES checkpoint)  # the LibTorch archives (the fuzz-torch preset)
 endif()

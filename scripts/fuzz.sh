@@ -19,7 +19,7 @@ TORCH_BUILD=${TORCH_BUILD:-build-fuzz-torch}
 SHARED=${SHARED:-../shared}
 HARNESSES=("$@")
 if ((${#HARNESSES[@]} == 0)); then
-  HARNESSES=(env_config override episode_json reference_json commonroad ngsim_raw run_files)
+  HARNESSES=(env_config override episode_json reference_json family_reference commonroad ngsim_raw run_files)
   [[ -x $TORCH_BUILD/fuzz/fuzz_checkpoint ]] && HARNESSES+=(checkpoint)
 fi
 binary() { [[ $1 == checkpoint ]] && echo "$TORCH_BUILD/fuzz/fuzz_$1" || echo "$BUILD/fuzz/fuzz_$1"; }
@@ -61,6 +61,15 @@ case["actions"], case["steps"] = case["actions"][:2], case["steps"][:3]
 case["frames"] = [f for f in case["frames"] if f["frame"] < 20]
 json.dump(case, open(sys.argv[2], "w"), separators=(",", ":"))' \
   "$SHARED/reference/highway/case_slow_d1_s0.json" "$CORPUS/reference_json/case_slow_2_steps.json"
+# The family: a merge-v0 and an intersection-v0 file cut to their first 2 steps (the reader, not the simulator).
+mkdir -p "$CORPUS/family_reference"
+for f in "$SHARED"/reference/family/merge-v0_s0_mixed.json "$SHARED"/reference/family/intersection-v0_s1_mixed.json; do
+  [[ -f $f ]] && python3 -c '
+import json, sys
+case = json.load(open(sys.argv[1]))
+case["steps"], case["frames"] = case["steps"][:2], case["frames"][:3]
+json.dump(case, open(sys.argv[2], "w"), separators=(",", ":"))' "$f" "$CORPUS/family_reference/$(basename "$f")"
+done
 # CommonRoad: the smallest real windows and a minimal valid one.
 seed commonroad "$SHARED"/data/ngsim/commonroad/USA_US101-1_2_T-1.xml "$SHARED"/data/ngsim/commonroad/USA_US101-8_2_T-1.xml
 text commonroad tiny.xml '<commonRoad commonRoadVersion="2020a" benchmarkID="tiny" timeStepSize="0.1"><lanelet id="1"><leftBound><point><x>0</x><y>2</y></point><point><x>100</x><y>2</y></point></leftBound><rightBound><point><x>0</x><y>-2</y></point><point><x>100</x><y>-2</y></point></rightBound><adjacentRight ref="2" drivingDir="same"/></lanelet><lanelet id="2"><leftBound><point><x>0</x><y>-2</y></point><point><x>100</x><y>-2</y></point></leftBound><rightBound><point><x>0</x><y>-6</y></point><point><x>100</x><y>-6</y></point></rightBound><adjacentLeft ref="1" drivingDir="same"/></lanelet><dynamicObstacle id="7"><type>car</type><shape><rectangle><length>4.5</length><width>1.8</width></rectangle></shape><initialState><position><point><x>20</x><y>0</y></point></position><orientation><exact>0</exact></orientation><time><exact>0</exact></time><velocity><exact>10</exact></velocity></initialState><trajectory><state><position><point><x>21</x><y>0</y></point></position><orientation><exact>0</exact></orientation><time><exact>1</exact></time><velocity><exact>10</exact></velocity></state></trajectory></dynamicObstacle><planningProblem id="9"><initialState><position><point><x>0</x><y>-4</y></point></position><orientation><exact>0</exact></orientation><time><exact>0</exact></time><velocity><exact>12</exact></velocity></initialState></planningProblem></commonRoad>'
@@ -93,7 +102,7 @@ printf 'harness\tseconds\texecutions\texec/s\tcoverage\tfeatures\tcorpus\tresult
 for h in "${HARNESSES[@]}"; do
   log=$BUILD/fuzz-$h.log
   max_len=8192
-  [[ $h == reference_json || $h == commonroad || $h == checkpoint ]] && max_len=262144
+  [[ $h == reference_json || $h == family_reference || $h == commonroad || $h == checkpoint ]] && max_len=262144
   extra=()  # the checkpoint harness has no coverage feedback (GCC): keep mutating its real seeds
   [[ $h == checkpoint ]] && extra=(-keep_seed=1)
   set +e

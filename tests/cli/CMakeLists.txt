@@ -38,6 +38,18 @@ sratrl_cli_test(cli_compare_highway_env 0 "^max_abs_diff=0$" $<TARGET_FILE:sratr
 # from its recorded state and from its seed, bit for bit.
 file(GLOB FAMILY_CASES ${SRATRL_SHARED_DIR}/reference/family/*.json)
 sratrl_cli_test(cli_compare_highway_env_family 0 "^max_abs_diff=0$" $<TARGET_FILE:sratrl> compare-highway-env ${FAMILY_CASES})
+# A malformed family file: one message naming the part, the documented last line not a match, exit 2.
+set(FAMILY_BAD ${PROJECT_SOURCE_DIR}/tests/fuzz-regressions/family_reference)
+sratrl_cli_test(cli_compare_family_names_a_route_to_a_missing_node 2 "route: node 'nowhere' is not in the env's road"
+  $<TARGET_FILE:sratrl> compare-highway-env ${FAMILY_BAD}/route_to_missing_node.json)
+sratrl_cli_test(cli_compare_family_names_an_unknown_lane_class 2 "lane class 'SplineLane' is not StraightLane"
+  $<TARGET_FILE:sratrl> compare-highway-env ${FAMILY_BAD}/unknown_lane_class.json)
+sratrl_cli_test(cli_compare_family_names_a_dangling_edge 2 "road lane 3: node 'zz' is not in the env's road"
+  $<TARGET_FILE:sratrl> compare-highway-env ${FAMILY_BAD}/dangling_edge.json)
+sratrl_cli_test(cli_compare_family_names_a_wrong_type 2 "'speed' is \"fast\", not a number"
+  $<TARGET_FILE:sratrl> compare-highway-env ${FAMILY_BAD}/speed_is_a_string.json)
+sratrl_cli_test(cli_compare_family_names_a_missing_field 2 "missing key 'initial'"
+  $<TARGET_FILE:sratrl> compare-highway-env ${FAMILY_BAD}/missing_initial.json)
 sratrl_cli_test(cli_compare_simd 0 "^max_abs_diff=" $<TARGET_FILE:sratrl> compare-highway-env --math simd ${REF_CASES})
 sratrl_cli_test(cli_compare_rejects_corrupt_file 2 "malformed JSON"
   $<TARGET_FILE:sratrl> compare-highway-env ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)

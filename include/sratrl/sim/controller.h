@@ -61,6 +61,7 @@ inline constexpr double kSmallAngle = 0x1p-30;
   const int last = static_cast<int>(ts.size()) - 1;
   if (last <= 0) return 0;
   const double x = (speed - ts.front()) / (ts.back() - ts.front()) * static_cast<double>(last);
+  if (std::isnan(x)) return 0;  // (a NaN speed: no index; the cast would be undefined)
   return static_cast<int>(Clip(std::nearbyint(x), 0, last));
 }
 [[nodiscard]] inline int SpeedToIndex(const EgoParams& e, double speed) { return SpeedToIndex(e.target_speeds, speed); }
