@@ -6,7 +6,9 @@
 #include "commands.h"
 #include "sratrl/core/atomic_file.h"
 #include "sratrl/core/check.h"
+#include "sratrl/core/rng.h"
 #include "sratrl/env/episode_json.h"
+#include "sratrl/env/family/family_env.h"
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/scripted_policy.h"
 #include "sratrl/rl/guidance.h"
@@ -26,7 +28,52 @@ struct RolloutOptions {
   bool latch_curve = false;
 };
 
+// merge-v0, roundabout-v0, intersection-v0 (the network simulator, highway-env's default config): the drivers
+// without a model of the road, idle (always IDLE) and random (uniform, seeded by the episode's seed).
+int RunFamily(const RolloutOptions& o, env::family::FamilyId id) {
+  const char* name = env::family::FamilyEnvName(id);
+  if (o.policy != "idle" && o.policy != "random") {
+    throw InputError(fmt::format("--policy {}: {} has the idle and random drivers (keep-right and expert plan on the "
+                                 "straight-road scenarios)", o.policy, name));
+  }
+  if (!o.json_out.empty() || o.record > 0 || o.latch_curve || !o.env.config_file.empty() || !o.env.density.empty() ||
+      !o.env.overrides.empty()) {
+    throw InputError(fmt::format("rollout --scenario {}: no --json-out, --record, --latch-curve, --config, --density "
+                                 "or --set yet (it runs highway-env's default config)", name));
+  }
+  env::family::FamilyEnv e(env::family::DefaultFamilyConfig(id));
+  fmt::print("# scenario={} policy={} episodes={} seed={}\n", name, o.policy, o.episodes, o.seed);
+  fmt::print("{:>7} {:>6} {:>5} {:>9} {:>5} {:>9} {:>9}\n", "episode", "seed", "steps", "return", "crash", "mean_v",
+             "truncated");
+  double sum_return = 0, sum_speed = 0;
+  int crashes = 0;
+  for (int ep = 0; ep < o.episodes; ++ep) {
+    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(ep);
+    Pcg64 actions(DeriveSeed(seed, 7));
+    e.Reset(seed);
+    double ret = 0, speed = 0;
+    int steps = 0;
+    env::family::FamilyStep r;
+    do {
+      r = e.Step(o.policy == "idle" ? 1 : static_cast<int>(actions.Integers(e.NumActions())));  // IDLE is 1 in each
+      ret += r.reward;
+      speed += r.speed;
+      ++steps;
+    } while (!r.terminated && !r.truncated);
+    fmt::print("{:>7} {:>6} {:>5} {:>9.4f} {:>5} {:>9.3f} {:>9}\n", ep, seed, steps, ret, r.crashed ? 1 : 0,
+               speed / steps, r.truncated ? 1 : 0);
+    sum_return += ret;
+    sum_speed += speed / steps;
+    crashes += r.crashed ? 1 : 0;
+  }
+  const double n = o.episodes;
+  fmt::print("# mean return={:.4f} crash_ratio={:.3f} mean_speed={:.3f}\n", sum_return / n, crashes / n,
+             sum_speed / n);
+  return 0;
+}
+
 int Run(const RolloutOptions& o) {
+  if (const auto id = env::family::FamilyIdNamed(o.env.scenario)) return RunFamily(o, *id);
   const env::EnvConfig config = o.env.Resolve();
   env::HighwayEnv e(config);
   const std::unique_ptr<env::ScriptedPolicy> policy = env::MakeScriptedPolicy(o.policy);

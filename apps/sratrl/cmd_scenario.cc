@@ -39,6 +39,10 @@ Command AddScenario(CLI::App& app) {
   return {cmd, [=] {
             if (list->parsed()) {
               for (const auto& s : env::Scenarios()) fmt::print("{:<16} {}\n", s.name, s.description);
+              for (const char* f : {"merge-v0", "roundabout-v0", "intersection-v0"}) {
+                fmt::print("{:<16} highway-env's {} with its default config, bit for bit (network simulator; "
+                           "rollout, bench sim, compare-highway-env, Python)\n", f, f);
+              }
             } else if (show->parsed()) {
               fmt::print("{}", env::ToToml(env->Resolve(), /*ranges=*/true));
             } else if (stats->parsed()) {

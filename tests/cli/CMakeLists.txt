@@ -292,3 +292,12 @@ sratrl_cli_test(cli_scenario_show_lists_each_keys_range 0 "lanes = 4  # number o
 # checkpoint, a casual evaluation over the recorded one, a report mixing protocols, compare's last line.
 sratrl_cli_test(cli_data_loss_refused 0 "all refused, nothing changed" ${CMAKE_CURRENT_SOURCE_DIR}/data_loss.sh
   $<TARGET_FILE:sratrl> ${CMAKE_CURRENT_BINARY_DIR}/data_loss)
+# The family at the command line: a random driver through each env, and the drivers it does not have refused.
+foreach(env merge-v0 roundabout-v0 intersection-v0)
+  sratrl_cli_test(cli_rollout_${env} 0 "# mean return=[-0-9.]+ crash_ratio" $<TARGET_FILE:sratrl> rollout
+    --scenario ${env} --policy random --episodes 3 --seed 4)
+endforeach()
+sratrl_cli_test(cli_rollout_family_refuses_the_expert 2 "merge-v0 has the idle and random drivers" $<TARGET_FILE:sratrl>
+  rollout --scenario merge-v0 --policy expert)
+sratrl_cli_test(cli_bench_sim_family 0 "\"scenario\":\"intersection-v0\"" $<TARGET_FILE:sratrl> bench sim
+  --scenario intersection-v0 --seconds 0.2 --repeats 1)
