@@ -146,7 +146,7 @@ Command AddRollout(CLI::App& app) {
   auto o = std::make_shared<RolloutOptions>();
   CLI::App* cmd = app.add_subcommand("rollout", "run a scripted policy and print per-episode metrics");
   o->env.Register(cmd, "lanechange");
-  cmd->add_option("--policy", o->policy, "idle | random | keep-right | expert (docs/scenarios.md)")
+  cmd->add_option("--policy", o->policy, "idle | random | keep-right | expert | expert-cautious (docs/scenarios.md)")
       ->check(CLI::IsMember(env::ScriptedPolicyNames()))
       ->capture_default_str();
   cmd->add_option("--episodes", o->episodes, "episodes (episode k uses seed S + k)")

@@ -20,7 +20,7 @@ void EnvOptions::Register(CLI::App* cmd, const std::string& default_scenario) {
   scenario_option =
       cmd->add_option("--scenario", scenario, "registered scenario (see `sratrl scenario list`)")->capture_default_str();
   cmd->add_option("--config", config_file, "TOML env config file (overrides the scenario preset)");
-  cmd->add_option("--density", density, "traffic density preset: low, medium or high");
+  cmd->add_option("--density", density, "traffic density preset: low, medium or high (custom: keep the spacing_ds / spacing_zeta given)");
   cmd->add_option("--set", overrides, "override one config key: --set key=value (repeatable)");
 }
 
