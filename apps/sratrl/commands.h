@@ -47,10 +47,11 @@ struct EnvOptions {
 [[nodiscard]] std::vector<std::pair<std::string, env::RecordedEpisode>> LoadLabelledEpisodes(
     const std::vector<std::string>& files, const std::vector<std::string>& labels);
 
-/// Refuses NaN (CLI11's Range lets it through: every comparison with NaN is false).
+/// Refuses NaN (CLI11's Range lets it through: every comparison with NaN is false) and hexadecimal floats.
 [[nodiscard]] CLI::Validator NotNan();
 /// Decimal digits only: CLI11 2.1 reads integers with strtoll's base 0 and leading blanks, so "0x10" was 16 and
-/// " 5" was 5, while "1e3" got a range message. No integer flag takes a negative value.
+/// " 5" was 5, while "1e3" got a range message; a leading zero ("0700", octal 448) is refused too. No integer flag
+/// takes a negative value.
 [[nodiscard]] CLI::Validator WholeNumber();
 /// CLI::Range that also refuses NaN; the bounds' type is the option's (integer bounds print as integers, and an
 /// integer range first asks for a whole number, reporting only the first failure).

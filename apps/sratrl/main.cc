@@ -61,15 +61,28 @@ CLI::Validator NotNan() {
       [](std::string& in) -> std::string {
         double v = 0;
         if (CLI::detail::lexical_cast(in, v) && std::isnan(v)) return "NaN is not a value";
+        if (in.find_first_of("xX") != std::string::npos) {
+          return fmt::format("'{}' is a hexadecimal number: write it in decimal", in);
+        }
         return {};
       },
       "");
 }
 
+// CLI11 2.1 converts integers with strtoll's base 0, so "0700" is octal 448 and "010" is 8: refused.
+std::string LeadingZero(const std::string& in) {
+  if (in.size() < 2 || in[0] != '0') return {};
+  const std::size_t first = in.find_first_not_of('0');
+  return fmt::format("'{}' has a leading zero (it would be read as octal): write {}", in,
+                     first == std::string::npos ? "0" : in.substr(first));
+}
+
 CLI::Validator WholeNumber() {
   return CLI::Validator(
       [](std::string& in) -> std::string {
-        if (!in.empty() && std::all_of(in.begin(), in.end(), [](char c) { return c >= '0' && c <= '9'; })) return {};
+        if (!in.empty() && std::all_of(in.begin(), in.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+          return LeadingZero(in);
+        }
         std::string hint;
         double v = 0;
         if (CLI::detail::lexical_cast(in, v) && std::isfinite(v) && v >= 0 && v == std::floor(v) && v < 1e15 &&
@@ -102,7 +115,7 @@ CLI::Validator SeedValue() {
         if (in.empty() || ec != std::errc() || end != in.data() + in.size()) {
           return "'" + in + "' is not a seed (a whole number from 0 to 2^64 - 1)";
         }
-        return {};
+        return LeadingZero(in);
       },
       "SEED");
 }

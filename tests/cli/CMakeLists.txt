@@ -301,3 +301,10 @@ sratrl_cli_test(cli_rollout_family_refuses_the_expert 2 "merge-v0 has the idle a
   rollout --scenario merge-v0 --policy expert)
 sratrl_cli_test(cli_bench_sim_family 0 "\"scenario\":\"intersection-v0\"" $<TARGET_FILE:sratrl> bench sim
   --scenario intersection-v0 --seconds 0.2 --repeats 1)
+# Numbers CLI11 would read otherwise than written: a leading zero (octal), a hexadecimal float.
+sratrl_cli_test(cli_refuses_a_leading_zero 105 "'0700' has a leading zero \\(it would be read as octal\\): write 700"
+  $<TARGET_FILE:sratrl> rollout --policy idle --episodes 0700)
+sratrl_cli_test(cli_refuses_a_seed_with_a_leading_zero 105 "'010' has a leading zero" $<TARGET_FILE:sratrl> rollout
+  --policy idle --seed 010)
+sratrl_cli_test(cli_refuses_a_hexadecimal_float 105 "'0x1p0' is a hexadecimal number" $<TARGET_FILE:sratrl> bench sim
+  --seconds 0x1p0)
