@@ -46,6 +46,7 @@ std::string TeacherOf(const std::string& run) {
 }
 
 int RunBound(const BoundCliOptions& o) {
+  RefuseDuplicates("--seeds", o.seeds);
   rl::FrozenPolicy student(o.run);
   const std::string teacher_dir = o.teacher.empty() ? TeacherOf(o.run) : o.teacher;
   rl::FrozenPolicy teacher(teacher_dir);

@@ -40,6 +40,7 @@ nlohmann::json Point(const std::string& driver, const double* caution, const std
 }
 
 int Run(const CalibrateOptions& o) {
+  RefuseDuplicates("--caution", o.cautions);
   const env::EnvConfig config = o.env.Resolve();
   std::vector<std::uint64_t> seeds;
   for (int k = 0; k < o.episodes; ++k) seeds.push_back(o.seed + static_cast<std::uint64_t>(k));

@@ -185,6 +185,11 @@ int RunReplayEval(const EvalOptions& o, const rl::EvalPolicy& policy, const env:
 
 int RunEval(const EvalOptions& o) {
   if (o.run.empty() == o.policy.empty()) throw InputError("give exactly one of --run and --policy");
+  RefuseDuplicates("--seeds", o.seeds);
+  if (!o.policy.empty() && o.sample) {
+    throw InputError("--sample samples a trained policy's actions: a scripted --policy has none to sample");
+  }
+  if (!o.record_dir.empty() && o.record == 0) throw InputError("--record-dir names the folder of --record N: give both");
   const bool greedy = !o.sample;
   std::unique_ptr<rl::FrozenPolicy> trained;
   env::EnvConfig env = env::ScenarioDefaults(o.scenario.empty() ? "lanechange" : o.scenario);

@@ -51,6 +51,10 @@ experiments::ReportOptions ReportOptionsFor(const std::string& command_line) {
 
 experiments::Budget ResolveBudget(const ReproduceOptions& o) {
   experiments::Budget b = experiments::BudgetByName(o.budget);
+  RefuseDuplicates("--seeds", o.seeds);
+  RefuseDuplicates("--ablation-seeds", o.ablation_seeds);
+  RefuseDuplicates("--eval-seeds", o.eval_seeds);
+  RefuseDuplicates("--methods", o.methods);
   if (!o.seeds.empty()) b.main_seeds = o.seeds;
   if (!o.ablation_seeds.empty()) b.ablation_seeds = o.ablation_seeds;
   if (!o.eval_seeds.empty()) b.eval_seeds = o.eval_seeds;

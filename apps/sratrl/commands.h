@@ -2,12 +2,14 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 #include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <type_traits>
 #include <vector>
 
+#include "sratrl/core/check.h"
 #include "sratrl/env/config.h"
 #include "sratrl/env/episode_json.h"
 
@@ -73,6 +75,16 @@ template <typename T>
 /// option is forgotten): integers are WholeNumbers, no number is NaN, no value
 /// is empty.
 void CheckOptionValues(CLI::App* app);
+/// A list option given a value twice (`--methods sratrl,sratrl` ran the job twice, `--seeds 0,0` evaluated one seed
+/// twice as if two): refused naming the flag and the value.
+template <typename T>
+void RefuseDuplicates(const char* flag, const std::vector<T>& values) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (values[i] == values[j]) throw InputError(fmt::format("{}: {} is given twice", flag, values[i]));
+    }
+  }
+}
 /// A seed: decimal digits that fit in 64 bits (CLI11 2.1 wraps "-1" and truncates "1e23" into unsigned options).
 [[nodiscard]] CLI::Validator SeedValue();
 

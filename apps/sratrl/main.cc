@@ -40,6 +40,11 @@ env::EnvConfig EnvOptions::Resolve() const {
                                    scenario));
     }
   }
+  for (const auto& kv : overrides) {
+    if (!density.empty() && kv.rfind("density=", 0) == 0) {
+      throw InputError(fmt::format("--density {} and --set {}: give the density once", density, kv));
+    }
+  }
   if (!density.empty()) env::ApplyDensityPreset(&c, density);
   for (const auto& kv : overrides) env::ApplyOverride(&c, kv);
   env::Validate(c);

@@ -308,3 +308,8 @@ sratrl_cli_test(cli_refuses_a_seed_with_a_leading_zero 105 "'010' has a leading 
   --policy idle --seed 010)
 sratrl_cli_test(cli_refuses_a_hexadecimal_float 105 "'0x1p0' is a hexadecimal number" $<TARGET_FILE:sratrl> bench sim
   --seconds 0x1p0)
+# A list given a value twice.
+sratrl_cli_test(cli_refuses_a_duplicate_in_a_list 2 "--caution: 2 is given twice" $<TARGET_FILE:sratrl> calibrate
+  --episodes 1 --caution 1,2,2)
+sratrl_cli_test(cli_refuses_density_twice 2 "--density high and --set density=low: give the density once"
+  $<TARGET_FILE:sratrl> rollout --density high --set density=low)
