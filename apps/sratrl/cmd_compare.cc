@@ -70,7 +70,7 @@ Command AddCompare(CLI::App& app) {
       ->check(CLI::IsMember({"exact", "simd"}))
       ->capture_default_str();
   cmd->add_option("--tolerance", o->tolerance, "largest accepted absolute difference, in [0, 1]")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_flag("--verbose", o->verbose, "print every field, not only those above the tolerance");
   return {cmd, [o] { return Run(*o); }};

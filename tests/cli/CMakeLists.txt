@@ -269,9 +269,11 @@ if(SRATRL_WITH_TORCH)
     $<TARGET_FILE:sratrl> train ${TINY_TRAIN} --steps 100 --resume)
   set_tests_properties(cli_train_resume_records_the_new_plan cli_train_resume_refuses_to_cut_a_run PROPERTIES
                        DEPENDS cli_train_resume)
+  # A kill in the first epoch leaves train.json, config.toml and timing.csv: actor.pt, metrics.csv and episodes.csv
+  # come after the first checkpoint (a folder holding them without a checkpoint is a finished run: cli_data_loss).
   set(FIRST_EPOCH ${CMAKE_CURRENT_BINARY_DIR}/stopped_in_first_epoch)
   sratrl_cli_test(cli_train_resume_before_the_first_checkpoint_starts_afresh 0 "starting it afresh"
-    bash -c "rm -rf '${FIRST_EPOCH}' && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --out '${FIRST_EPOCH}' >/dev/null && rm '${FIRST_EPOCH}/checkpoint.pt' '${FIRST_EPOCH}/metrics.csv' && exec '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --out '${FIRST_EPOCH}' --resume")
+    bash -c "rm -rf '${FIRST_EPOCH}' && '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --out '${FIRST_EPOCH}' >/dev/null && rm '${FIRST_EPOCH}/checkpoint.pt' '${FIRST_EPOCH}/metrics.csv' '${FIRST_EPOCH}/actor.pt' '${FIRST_EPOCH}/episodes.csv' && exec '$<TARGET_FILE:sratrl>' ${MISMATCH_ARGS} --steps 100 --out '${FIRST_EPOCH}' --resume")
 endif()
 if(SRATRL_WITH_TORCH)
   # The teacher is recorded by its content: replacing its files under a student refuses the student's resume.
