@@ -17,6 +17,8 @@
 #include "sratrl/env/batched_env.h"
 #include "sratrl/env/config.h"
 #include "sratrl/env/family/family_env.h"
+
+#include <nlohmann/json.hpp>
 #include "sratrl/env/highway_env.h"
 #include "sratrl/env/registry.h"
 #include "sratrl/viz/render.h"
@@ -406,7 +408,10 @@ class PyVectorEnv {
 /// merge-v0, roundabout-v0, intersection-v0 (the network simulator) with their default configs.
 class PyFamilyEnv {
  public:
-  explicit PyFamilyEnv(sratrl::env::family::FamilyId id) : env_(sratrl::env::family::DefaultFamilyConfig(id)) {}
+  PyFamilyEnv(sratrl::env::family::FamilyId id, const std::string& config_json) : env_(id, ParseDict(config_json)) {}
+
+  void Configure(const std::string& config_json) { env_.Configure(ParseDict(config_json)); }
+  [[nodiscard]] std::string ConfigJson() const { return env_.dict().dump(); }
 
   py::tuple Reset(std::optional<std::uint64_t> seed) {
     const auto r = env_.Reset(seed);
@@ -470,6 +475,14 @@ class PyFamilyEnv {
     return info;
   }
 
+  static nlohmann::json ParseDict(const std::string& text) {
+    try {
+      return nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      throw py::value_error(fmt::format("config: not JSON-serialisable ({})", e.what()));
+    }
+  }
+
   sratrl::env::family::FamilyEnv env_;
   bool started_ = false;
 };
@@ -490,6 +503,11 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.def("scenario_names", &sratrl::env::ScenarioNames);
+  m.def("family_default_config", [](const std::string& id) {
+    const auto family = sratrl::env::family::FamilyIdNamed(id);
+    if (!family) throw py::key_error(fmt::format("'{}' is not merge-v0, roundabout-v0 or intersection-v0", id));
+    return sratrl::env::family::DefaultFamilyDict(*family).dump();
+  });
   m.def("family_names", [] {
     return std::vector<std::string>{"merge-v0", "roundabout-v0", "intersection-v0"};
   });
@@ -521,12 +539,14 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("config_toml", [](const PyEnv& e) { return sratrl::env::ToToml(e.env().config()); });
 
   py::class_<PyFamilyEnv>(m, "FamilyEnv")
-      .def(py::init([](const std::string& id) {
+      .def(py::init([](const std::string& id, const std::string& config_json) {
              const auto family = sratrl::env::family::FamilyIdNamed(id);
              if (!family) throw py::key_error(fmt::format("'{}' is not merge-v0, roundabout-v0 or intersection-v0", id));
-             return std::make_unique<PyFamilyEnv>(*family);
+             return std::make_unique<PyFamilyEnv>(*family, config_json);
            }),
-           py::arg("id"))
+           py::arg("id"), py::arg("config_json") = "null")
+      .def("configure", &PyFamilyEnv::Configure, py::arg("config_json"))
+      .def_property_readonly("config_json", &PyFamilyEnv::ConfigJson)
       .def("reset",
            [](PyFamilyEnv& e, const py::object& seed) {
              return e.Reset(seed.is_none() ? std::nullopt : std::optional<std::uint64_t>(SeedOf(seed)));

@@ -26,7 +26,7 @@ sratrl_target_options(sratrl_ngsim)
 
 add_library(sratrl_env env/config.cc env/registry.cc env/highway_env.cc env/batched_env.cc env/episode_json.cc
   env/scripted_policy.cc env/replay.cc env/task_measure.cc env/parallel_chunks.cc
-  env/family/roads.cc env/family/family_env.cc env/family/family_reference.cc)
+  env/family/roads.cc env/family/family_config.cc env/family/family_env.cc env/family/family_reference.cc)
 add_library(sratrl::env ALIAS sratrl_env)
 target_link_libraries(sratrl_env PUBLIC sratrl_sim sratrl_ngsim PRIVATE fmt::fmt PkgConfig::TOMLPP TBB::tbb
   nlohmann_json::nlohmann_json)

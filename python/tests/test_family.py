@@ -45,18 +45,35 @@ def _glibc_mode_env():
     return env
 
 
-@pytest.mark.parametrize("env_id", FAMILY)
-def test_the_real_highway_env_steps_the_same_on_unrecorded_seeds(env_id):
+# highway-env config dicts other than the defaults, given to both (highway-env's configure() is a shallow update).
+CONFIGS = {
+    "merge-v0": {"observation": {"type": "Kinematics", "vehicles_count": 7, "absolute": True}, "collision_reward": -2,
+                 "lane_change_reward": -0.2, "reward_speed_range": [22, 28]},
+    "roundabout-v0": {"action": {"type": "DiscreteMetaAction", "target_speeds": [0, 5, 10, 15]},
+                      "incoming_vehicle_destination": 1, "duration": 8, "normalize_reward": False,
+                      "simulation_frequency": 10},
+    "intersection-v0": {"spawn_probability": 0.3, "initial_vehicle_count": 6, "destination": "o2", "duration": 9,
+                        "observation": {"type": "Kinematics", "vehicles_count": 8,
+                                        "features": ["presence", "x", "y", "cos_h", "sin_h"],
+                                        "features_range": {"x": [-50, 50], "y": [-50, 50], "vx": [-10, 10],
+                                                           "vy": [-10, 10]}}},
+}
+
+
+@pytest.mark.parametrize("env_id,configured", [(e, c) for e in FAMILY for c in (False, True)])
+def test_the_real_highway_env_steps_the_same_on_unrecorded_seeds(env_id, configured):
     vendor = SHARED / "vendor"
     if not (vendor / "highway-env-1.12.1").is_dir():
         pytest.skip("../shared/vendor has no highway-env")
     seeds = [101, 2026]  # no reference file holds these
+    config = CONFIGS[env_id] if configured else None
     script = Path(__file__).resolve().parents[2] / "tests/oracle/highway_env_family.py"
-    run = subprocess.run(["/usr/bin/python3", str(script), env_id, *map(str, seeds), "--vendor", str(vendor)],
+    run = subprocess.run(["/usr/bin/python3", str(script), env_id, *map(str, seeds), "--vendor", str(vendor),
+                          "--config", json.dumps(config)],
                          capture_output=True, text=True, env=_glibc_mode_env(), timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     episodes = json.loads(run.stdout)
-    env = sratrl.make(env_id)
+    env = sratrl.make(env_id, config=config)
     steps = 0
     for ep in episodes:
         obs, _ = env.reset(seed=ep["seed"])
@@ -89,9 +106,38 @@ def test_the_same_seed_gives_the_same_episode_and_no_seed_continues_the_stream()
     assert not np.array_equal(first, third)
 
 
+def test_highway_envs_configure_and_config_dict():
+    env = sratrl.make("intersection-v0")
+    assert env.config["duration"] == 13 and env.config["observation"]["vehicles_count"] == 15
+    env.configure({"duration": 5, "observation": {"type": "Kinematics", "vehicles_count": 4}})
+    assert env.config["duration"] == 5
+    assert env.config["observation"] == {"type": "Kinematics", "vehicles_count": 4}  # replaced whole, as highway-env
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (4, 5) and env.observation_space.shape == (4, 5)
+    steps = 0
+    while True:
+        obs, _, terminated, truncated, _ = env.step(1)
+        steps += 1
+        if terminated or truncated:
+            break
+    assert steps <= 5
+    env.reset(seed=0, options={"config": {"duration": 2}})
+    assert env.config["duration"] == 2
+
+
 def test_bad_input_is_refused_by_name():
     with pytest.raises(KeyError, match="lanes_count"):
         sratrl.make("merge-v0", lanes_count=3)
+    with pytest.raises(KeyError, match="duration"):
+        sratrl.make("merge-v0", duration=10)  # merge-v0's config has no duration: it ends by position
+    with pytest.raises(ValueError, match="OccupancyGrid"):
+        sratrl.make("roundabout-v0", observation={"type": "OccupancyGrid"})
+    with pytest.raises(ValueError, match="'observation': type null"):
+        sratrl.make("roundabout-v0", observation={"vehicles_count": 3})  # configure() replaces the dict: no type
+    with pytest.raises(ValueError, match="spawn_probability"):
+        sratrl.make("intersection-v0", spawn_probability=1.5)
+    with pytest.raises(ValueError, match="target_speeds"):
+        sratrl.make("merge-v0", action={"type": "DiscreteMetaAction", "target_speeds": [30, 20]})
     with pytest.raises(ValueError, match="render_mode"):
         sratrl.make("merge-v0", render_mode="rgb_array")
     env = sratrl.make("intersection-v0")

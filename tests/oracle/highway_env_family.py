@@ -4,7 +4,7 @@ printed as JSON (obs as float32 values, reward, flags, info's reward terms). Run
 the reference BLAS) so that C++ can match it bit for bit; one env per process (intersection-v0 changes
 IDMVehicle's class attributes).
 
-Usage: highway_env_family.py ENV SEED [SEED ...] --vendor DIR [--steps N]
+Usage: highway_env_family.py ENV SEED [SEED ...] --vendor DIR [--steps N] [--config JSON]
 """
 import argparse
 import json
@@ -17,6 +17,7 @@ def main():
     p.add_argument("seeds", type=int, nargs="+")
     p.add_argument("--vendor", required=True)
     p.add_argument("--steps", type=int, default=20)
+    p.add_argument("--config", default="null", help="a config dict for gym.make(ENV, config=...)")
     a = p.parse_args()
     sys.path[:0] = [f"{a.vendor}/gymnasium-1.4.0", f"{a.vendor}/highway-env-1.12.1", f"{a.vendor}/stubs"]
     import gymnasium as gym
@@ -24,7 +25,7 @@ def main():
     import numpy as np
 
     out = []
-    env = gym.make(a.env)
+    env = gym.make(a.env, config=json.loads(a.config))
     for seed in a.seeds:
         actions = np.random.default_rng(10_000 + seed)  # the test's action stream, not the env's
         obs, _ = env.reset(seed=seed)

@@ -41,47 +41,17 @@ std::optional<FamilyId> FamilyIdNamed(const std::string& name) {
   return std::nullopt;
 }
 
-FamilyConfig DefaultFamilyConfig(FamilyId id) {
-  FamilyConfig c;
-  c.id = id;
-  switch (id) {
-    case FamilyId::kMerge: break;  // the struct's defaults are merge-v0's
-    case FamilyId::kRoundabout:
-      c.observation.absolute = true;
-      c.observation.features_range = {{{-100, 100}, {-100, 100}, {-15, 15}, {-15, 15}}};
-      c.target_speeds = {0, 8, 16};
-      c.collision_reward = -1;
-      c.high_speed_reward = 0.2;
-      c.right_lane_reward = 0;
-      c.lane_change_reward = -0.05;
-      c.duration = 11;
-      c.normalize_reward = true;
-      break;
-    case FamilyId::kIntersection:
-      c.observation.vehicles_count = 15;
-      c.observation.features = {Feature::kPresence, Feature::kX,    Feature::kY,   Feature::kVx,
-                                Feature::kVy,       Feature::kCosH, Feature::kSinH};
-      c.observation.features_range = {{{-100, 100}, {-100, 100}, {-20, 20}, {-20, 20}}};
-      c.observation.absolute = true;
-      c.longitudinal = true;
-      c.lateral = false;
-      c.target_speeds = {0, 4.5, 9};
-      c.duration = 13;
-      c.destination = "o1";
-      c.initial_vehicle_count = 10;
-      c.spawn_probability = 0.6;
-      c.collision_reward = -5;
-      c.high_speed_reward = 1;
-      c.arrived_reward = 1;
-      c.reward_speed_range = {7.0, 9.0};
-      c.normalize_reward = false;
-      c.offroad_terminal = false;
-      break;
-  }
-  return c;
+FamilyEnv::FamilyEnv(FamilyConfig config) : config_(std::move(config)), dict_(DefaultFamilyDict(config_.id)) {
+  SetActions();
+  world_ = std::make_unique<NetWorld>(BuildRoad(), sim::net::NetWorldParams{});
 }
 
-FamilyEnv::FamilyEnv(FamilyConfig config) : config_(std::move(config)) {
+FamilyEnv::FamilyEnv(FamilyId id, const nlohmann::json& delta)
+    : FamilyEnv(FamilyConfigFromDict(id, ConfigureFamilyDict(id, DefaultFamilyDict(id), delta))) {
+  dict_ = ConfigureFamilyDict(id, DefaultFamilyDict(id), delta);
+}
+
+void FamilyEnv::SetActions() {
   if (config_.longitudinal && config_.lateral) {
     actions_ = {Meta::kLaneLeft, Meta::kIdle, Meta::kLaneRight, Meta::kFaster, Meta::kSlower};
   } else if (config_.longitudinal) {
@@ -91,7 +61,11 @@ FamilyEnv::FamilyEnv(FamilyConfig config) : config_(std::move(config)) {
   } else {
     throw std::invalid_argument("At least longitudinal or lateral actions must be included");
   }
-  world_ = std::make_unique<NetWorld>(BuildRoad(), sim::net::NetWorldParams{});
+}
+
+void FamilyEnv::Configure(const nlohmann::json& delta) {
+  nlohmann::json next = ConfigureFamilyDict(config_.id, pending_ ? pending_->second : dict_, delta);
+  pending_ = std::make_pair(FamilyConfigFromDict(config_.id, next), std::move(next));
 }
 
 sim::net::RoadNetwork FamilyEnv::BuildRoad() const {
@@ -118,6 +92,12 @@ NetVehicle& FamilyEnv::AddVehicle(NetVehicle v) {
 }
 
 FamilyStep FamilyEnv::Reset(std::optional<std::uint64_t> seed) {
+  if (pending_) {  // configure() takes effect at the reset, as highway-env's spaces and types do
+    config_ = std::move(pending_->first);
+    dict_ = std::move(pending_->second);
+    pending_.reset();
+    SetActions();
+  }
   if (seed) rng_ = Pcg64(*seed);
   world_ = std::make_unique<NetWorld>(BuildRoad(), sim::net::NetWorldParams{});
   time_ = 0;

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "sratrl/core/rng.h"
 #include "sratrl/sim/net/net_world.h"
 
@@ -53,6 +55,15 @@ struct FamilyConfig {
   bool offroad_terminal = false;
 };
 
+/// The env's default_config() as highway-env 1.12.1 has it (rendering keys included): its config dict.
+[[nodiscard]] nlohmann::json DefaultFamilyDict(FamilyId id);
+/// highway-env's configure(delta) on `dict`: each top-level key replaces its value (so an "observation" or "action"
+/// dict replaces the whole dict and must name its type). A key the env's default config lacks is refused by name;
+/// the result is checked (FamilyConfigFromDict) before it is returned.
+[[nodiscard]] nlohmann::json ConfigureFamilyDict(FamilyId id, const nlohmann::json& dict, const nlohmann::json& delta);
+/// The typed config of a config dict; InputError naming the key for a value not modelled or out of range (rendering
+/// keys are accepted and unused).
+[[nodiscard]] FamilyConfig FamilyConfigFromDict(FamilyId id, const nlohmann::json& dict);
 [[nodiscard]] FamilyConfig DefaultFamilyConfig(FamilyId id);
 
 struct FamilyStep {
@@ -67,6 +78,12 @@ struct FamilyStep {
 class FamilyEnv {
  public:
   explicit FamilyEnv(FamilyConfig config);
+  /// gymnasium.make(id, config=delta): the default dict configured with `delta`.
+  FamilyEnv(FamilyId id, const nlohmann::json& delta);
+  /// configure(delta), effective at the next Reset.
+  void Configure(const nlohmann::json& delta);
+  /// The config dict as highway-env's env.config (with a pending configure() applied).
+  [[nodiscard]] const nlohmann::json& dict() const { return pending_ ? pending_->second : dict_; }
 
   /// reset(seed): the road, the vehicles with highway-env's draws from default_rng(seed), the first observation;
   /// without a seed the generator's stream continues (Gymnasium's reset(seed=None)).
@@ -93,6 +110,7 @@ class FamilyEnv {
   void SetFrameObserver(std::function<void(long)> observer) { frame_observer_ = std::move(observer); }
 
  private:
+  void SetActions();
   void MakeVehicles();
   void MakeMergeVehicles();
   void MakeRoundaboutVehicles();
@@ -120,6 +138,8 @@ class FamilyEnv {
   sim::net::NetVehicle& AddVehicle(sim::net::NetVehicle v);
 
   FamilyConfig config_;
+  nlohmann::json dict_;
+  std::optional<std::pair<FamilyConfig, nlohmann::json>> pending_;
   std::vector<sim::net::Meta> actions_;
   std::unique_ptr<sim::net::NetWorld> world_;
   Pcg64 rng_{0};
