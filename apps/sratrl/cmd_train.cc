@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <regex>
 #include <sstream>
 #include <nlohmann/json.hpp>
 
@@ -67,6 +68,12 @@ void ApplyTrainConfig(CLI::App* cmd, const std::string& path) {
     }
     if (opt->count() > 0) continue;  // the command line wins
     if (item.inputs.empty() || (item.inputs.size() == 1 && item.inputs[0].empty())) continue;
+    // CLI11 reads `steps = "1000"` as 1000: a number written as a TOML string is refused, as the env config does.
+    const std::string type = opt->get_type_name();
+    if ((type.rfind("INT", 0) == 0 || type.rfind("UINT", 0) == 0 || type.rfind("FLOAT", 0) == 0) &&
+        std::regex_search(text, std::regex("(^|\\n)[ \\t]*" + item.name + "[ \\t]*=[ \\t]*[\"']"))) {  // (names are [a-z0-9-])
+      throw InputError(fmt::format("--train-config {}: '{}' is a string, not a number (write it without quotes)", path, key));
+    }
     // A default value sets nothing (so a --show-config file of one method can start another).
     if (item.inputs.size() == 1 && (item.inputs[0] == opt->get_default_str() ||
                                     (opt->get_expected_min() == 0 && item.inputs[0] == "false"))) {
@@ -164,6 +171,9 @@ int Run(TrainOptions o, const CLI::App& cmd) {
   o.train.sac.rho_on_cost_critic = !o.no_rho_cost;
   TuneAllocator();
   if (o.hidden > 0) o.train.sac.hidden = o.ppo.hidden = {o.hidden, o.hidden};
+  if (o.hidden_sizes.size() > 16) {
+    throw InputError(fmt::format("--hidden-sizes: {} layers (at most 16)", o.hidden_sizes.size()));
+  }
   if (!o.hidden_sizes.empty()) o.train.sac.hidden = o.ppo.hidden = o.hidden_sizes;
   o.train.sac.gamma = o.ppo.gamma = o.gamma;
   o.train.sac.grad_clip = o.ppo.grad_clip = o.grad_clip;

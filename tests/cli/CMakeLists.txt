@@ -315,3 +315,10 @@ sratrl_cli_test(cli_refuses_a_duplicate_in_a_list 2 "--caution: 2 is given twice
   --episodes 1 --caution 1,2,2)
 sratrl_cli_test(cli_refuses_density_twice 2 "--density high and --set density=low: give the density once"
   $<TARGET_FILE:sratrl> rollout --density high --set density=low)
+if(SRATRL_WITH_TORCH)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/string_steps.toml "steps = \"1000\"\n")
+  sratrl_cli_test(cli_train_config_refuses_a_number_as_a_string 2 "'steps' is a string, not a number"
+    $<TARGET_FILE:sratrl> train --train-config ${CMAKE_CURRENT_BINARY_DIR}/string_steps.toml --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_train_refuses_a_deep_network 2 "--hidden-sizes: 17 layers \\(at most 16\\)" $<TARGET_FILE:sratrl>
+    train --hidden-sizes 8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+endif()
