@@ -280,8 +280,17 @@ std::optional<Row> ReadRow(const std::string& line, const Layout& layout, std::i
   r.width = number(kWidth).value_or(NAN) * kFeet;
   r.v_class = static_cast<int>(integer(kClass, false));
   r.vel = number(kVel).value_or(NAN);
+  // A column that is there must hold a value the replay can use (an empty or NaN speed was a NaN state).
+  if (index[kVel] >= 0 && !(r.vel >= 0 && r.vel <= 300)) {
+    throw InputError(fmt::format("{}: line {}: column 'v_Vel' is {}, not a speed in [0, 300] ft/s", name, line_no,
+                                 cells[static_cast<std::size_t>(index[kVel])]));
+  }
   r.acc = number(kAcc).value_or(NAN);
-  r.lane = static_cast<int>(integer(kLane, false));
+  r.lane = static_cast<int>(integer(kLane, index[kLane] >= 0));
+  if (index[kLane] >= 0 && (r.lane < 1 || r.lane > 8)) {
+    throw InputError(fmt::format("{}: line {}: column 'Lane_ID' is {}, not one of US-101's lanes 1 to 8", name,
+                                 line_no, r.lane));
+  }
   r.preceding = static_cast<int>(integer(kPreceding, false));
   r.following = static_cast<int>(integer(kFollowing, false));
   if (!(r.length > 0) && index[kLength] >= 0) {

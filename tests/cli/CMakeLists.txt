@@ -322,3 +322,15 @@ if(SRATRL_WITH_TORCH)
   sratrl_cli_test(cli_train_refuses_a_deep_network 2 "--hidden-sizes: 17 layers \\(at most 16\\)" $<TARGET_FILE:sratrl>
     train --hidden-sizes 8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8 --out ${CMAKE_CURRENT_BINARY_DIR}/never)
 endif()
+# Raw NGSIM rows whose speed is NaN or whose lane is not one of US-101's: refused with the line and the column.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/ngsim_nan_speed.csv
+  "vehicle_id,global_time,local_x,local_y,v_vel,v_acc,v_length,v_width,lane_id,preceding,space_headway,time_headway,location\n9,1118847854800,4.801,123.182,5.07,-1.88,13.0,5.9,1,5,26.0,5.13,us-101\n9,1118847854900,4.798,123.662,nan,0.45,13.0,5.9,1,5,25.52,5.12,us-101\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/ngsim_lane_12.csv
+  "vehicle_id,global_time,local_x,local_y,v_vel,v_acc,v_length,v_width,lane_id,preceding,space_headway,time_headway,location\n9,1118847854800,4.801,123.182,5.07,-1.88,13.0,5.9,12,5,26.0,5.13,us-101\n")
+if(SRATRL_WITH_TORCH)
+  sratrl_cli_test(cli_ngsim_raw_refuses_a_nan_speed 2 "line 3: column 'v_Vel' is nan, not a speed" $<TARGET_FILE:sratrl>
+    eval --policy idle --ngsim ${CMAKE_CURRENT_BINARY_DIR}/ngsim_nan_speed.csv --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+  sratrl_cli_test(cli_ngsim_raw_refuses_an_unknown_lane 2 "column 'Lane_ID' is 12, not one of US-101's lanes"
+    $<TARGET_FILE:sratrl> eval --policy idle --ngsim ${CMAKE_CURRENT_BINARY_DIR}/ngsim_lane_12.csv
+    --out ${CMAKE_CURRENT_BINARY_DIR}/never)
+endif()
