@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -72,6 +73,18 @@ Measure RunBatched(const env::EnvConfig& c, int envs, int threads, double second
   }
 }
 
+// `repeats` measurements: their rates and mean vehicle counts, each printed as a progress line.
+void Repeat(int repeats, const std::function<Measure()>& measure, std::vector<double>& rates,
+            std::vector<double>& vehicles) {
+  for (int r = 0; r < repeats; ++r) {
+    const Measure m = measure();
+    rates.push_back(m.steps / m.elapsed);
+    vehicles.push_back(m.vehicle_steps / m.steps);
+    fmt::print("# repeat {}: {:.0f} env steps/s ({:.1f} vehicles on average, {:.2f} s)\n", r + 1, rates.back(),
+               vehicles.back(), m.elapsed);
+  }
+}
+
 // The highway-env family (network simulator): one env, random actions, resets included.
 Measure RunFamily(env::family::FamilyId id, double seconds, std::uint64_t seed) {
   env::family::FamilyEnv e(env::family::DefaultFamilyConfig(id));
@@ -100,13 +113,7 @@ int RunFamilyBench(const BenchSimOptions& o, env::family::FamilyId id) {
                                  env::family::FamilyEnvName(id)));
   }
   std::vector<double> rates, vehicles;
-  for (int r = 0; r < o.repeats; ++r) {
-    const Measure m = RunFamily(id, o.seconds, o.seed);
-    rates.push_back(m.steps / m.elapsed);
-    vehicles.push_back(m.vehicle_steps / m.steps);
-    fmt::print("# repeat {}: {:.0f} env steps/s ({:.1f} vehicles on average, {:.2f} s)\n", r + 1, rates.back(),
-               vehicles.back(), m.elapsed);
-  }
+  Repeat(o.repeats, [&] { return RunFamily(id, o.seconds, o.seed); }, rates, vehicles);
   std::vector<double> sorted = rates;
   std::sort(sorted.begin(), sorted.end());
   const env::family::FamilyConfig c = env::family::DefaultFamilyConfig(id);
@@ -137,14 +144,10 @@ int Run(const BenchSimOptions& o) {
   env::Validate(c);
   const int envs = o.envs > 0 ? o.envs : (o.threads == 1 ? 1 : 8 * o.threads);
   std::vector<double> rates, vehicles;
-  for (int r = 0; r < o.repeats; ++r) {
-    const Measure m = (o.threads == 1 && envs == 1) ? RunSingle(c, o.seconds, o.seed)
-                                                    : RunBatched(c, envs, o.threads, o.seconds, o.seed);
-    rates.push_back(m.steps / m.elapsed);
-    vehicles.push_back(m.vehicle_steps / m.steps);
-    fmt::print("# repeat {}: {:.0f} env steps/s ({:.1f} vehicles on average, {:.2f} s)\n", r + 1, rates.back(),
-               vehicles.back(), m.elapsed);
-  }
+  Repeat(o.repeats, [&] {
+    return (o.threads == 1 && envs == 1) ? RunSingle(c, o.seconds, o.seed)
+                                         : RunBatched(c, envs, o.threads, o.seconds, o.seed);
+  }, rates, vehicles);
   std::vector<double> sorted = rates;
   std::sort(sorted.begin(), sorted.end());
   const double median = sorted[sorted.size() / 2];

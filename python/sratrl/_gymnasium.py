@@ -30,8 +30,8 @@ class GymnasiumEnv(gymnasium.Env):
         return self._env.render()
 
 
-class GymnasiumFamilyEnv(gymnasium.Env):
-    """merge-v0, roundabout-v0, intersection-v0 with Gymnasium's own base class and spaces."""
+class GymnasiumFamilyEnv(GymnasiumEnv):
+    """merge-v0, roundabout-v0, intersection-v0 with Gymnasium's own base class and spaces (highway-env's Box)."""
 
     metadata = {"render_modes": []}
 
@@ -40,16 +40,20 @@ class GymnasiumFamilyEnv(gymnasium.Env):
 
         self._env = FamilyEnv(id, render_mode=render_mode, **kwargs)
         self.render_mode = render_mode
+        self._spaces()
+
+    def _spaces(self):
         self.action_space = gymnasium.spaces.Discrete(self._env.action_space.n)
         self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, self._env.observation_space.shape, np.float32)
         self.metadata = self._env.metadata
 
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        return self._env.reset(seed=seed, options=options)
+        out = super().reset(seed=seed, options=options)
+        self._spaces()  # (a configure() takes effect at the reset, spaces included)
+        return out
 
-    def step(self, action):
-        return self._env.step(action)
+    def render(self):
+        return None
 
 
 def register(namespace: str) -> list:

@@ -12,12 +12,13 @@ import secrets
 import numpy as np
 
 from . import _core
+from .env import _Closable
 from .spaces import Box, Discrete
 
 FAMILY_IDS = tuple(_core.family_names())
 
 
-class FamilyEnv:
+class FamilyEnv(_Closable):
     """``reset(seed, options) -> (obs, info)``, ``step(a) -> (obs, reward, terminated, truncated, info)``.
 
     ``info`` has highway-env's ``speed``, ``crashed``, ``action`` and ``rewards`` (the reward's terms), and ``time``.
@@ -99,15 +100,6 @@ class FamilyEnv:
     def vehicles(self) -> list:
         """Every vehicle now as a dict: uid, ego, x, y, heading, speed, lane, target_lane, crashed."""
         return self._env.vehicles()
-
-    def close(self):
-        pass
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
     def __repr__(self) -> str:
         return f"<sratrl.FamilyEnv {self.id}>"

@@ -23,8 +23,16 @@ LaneCoords StraightLocal(const Lane& l, Vec2 p) {
   return {Dot2(delta, l.direction), Dot2(delta, l.direction_lateral)};
 }
 
+void SetOptions(Lane& l, const LaneOptions& o) {
+  l.width = o.width;
+  l.line_types = o.line_types;
+  l.forbidden = o.forbidden;
+  l.speed_limit = o.speed_limit;
+  l.priority = o.priority;
+}
+
 // Box of the given points, inflated by 1e-6 m (far above the rounding of any coordinate here, ~1e-13 m).
-void SetBox(Lane& l, std::initializer_list<Vec2> points, double reach) {
+void SetBox(Lane& l, const std::vector<Vec2>& points, double reach) {
   l.box_min = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   l.box_max = {-l.box_min.x, -l.box_min.y};
   for (const Vec2 q : points) {
@@ -43,11 +51,7 @@ double Norm2(Vec2 v) { return std::sqrt(Dot2(v, v)); }
 Lane StraightLane(Vec2 start, Vec2 end, const LaneOptions& o) {
   Lane l;
   l.shape = LaneShape::kStraight;
-  l.width = o.width;
-  l.line_types = o.line_types;
-  l.forbidden = o.forbidden;
-  l.speed_limit = o.speed_limit;
-  l.priority = o.priority;
+  SetOptions(l, o);
   l.start = start;
   l.end = end;
   l.heading = std::atan2(end.y - start.y, end.x - start.x);
@@ -78,11 +82,7 @@ Lane CircularLane(Vec2 center, double radius, double start_phase, double end_pha
                   const LaneOptions& o) {
   Lane l;
   l.shape = LaneShape::kCircular;
-  l.width = o.width;
-  l.line_types = o.line_types;
-  l.forbidden = o.forbidden;
-  l.speed_limit = o.speed_limit;
-  l.priority = o.priority;
+  SetOptions(l, o);
   l.center = center;
   l.radius = radius;
   l.start_phase = start_phase;
@@ -100,15 +100,7 @@ Lane CircularLane(Vec2 center, double radius, double start_phase, double end_pha
     if (phi < lo || phi > hi) continue;
     points.push_back({center.x + radius * std::round(std::cos(phi)), center.y + radius * std::round(std::sin(phi))});
   }
-  l.box_min = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  l.box_max = {-l.box_min.x, -l.box_min.y};
-  for (const Vec2 q : points) {
-    l.box_min = {std::min(l.box_min.x, q.x), std::min(l.box_min.y, q.y)};
-    l.box_max = {std::max(l.box_max.x, q.x), std::max(l.box_max.y, q.y)};
-  }
-  l.box_min = {l.box_min.x - 1e-6, l.box_min.y - 1e-6};
-  l.box_max = {l.box_max.x + 1e-6, l.box_max.y + 1e-6};
-  l.box_reach = l.width / 2 + kLaneVehicleLength;  // (an arc's 5 m extension: its chord is shorter)
+  SetBox(l, points, l.width / 2 + kLaneVehicleLength);  // (an arc's 5 m extension: its chord is shorter)
   return l;
 }
 
