@@ -29,7 +29,7 @@ ln -s real.json "$W/link.json"
 # Crashes of the last probe: a video path that is a folder; a trace into a folder or a missing folder.
 mkdir "$W/video.mp4"
 refused 2 "'$W/video.mp4'.*a folder" "$B" render "$W/real.json" --out "$W/video.mp4"
-if "$B" train --help >/dev/null 2>&1; then  # (train, eval and bench sac exist only with LibTorch)
+if "$B" --help 2>&1 | grep -q "^  train "; then  # (train, eval and bench sac exist only with LibTorch)
   small=(--hidden 8 --batch 4 --seconds 0.01 --repeats 1 --engine torch)
   refused 2 "'$W/folder.json'.*a folder" "$B" bench sac "${small[@]}" --trace "$W/folder.json"
   "$B" bench sac "${small[@]}" --trace "$W/new/trace.json" >/dev/null || fail "bench sac --trace into a new folder"
