@@ -248,7 +248,6 @@ class FamilyComparison {
 
   void CompareVehicles(const FamilyEnv& env, const json& rows, const std::string& where, bool after_step) {
     const auto& net = env.world().network();
-    std::size_t present = 0;
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const json& r = rows[k];
       const std::string vw = fmt::format("{} vehicle {}", where, k);
@@ -256,7 +255,6 @@ class FamilyComparison {
       const NetVehicle* v = Find(env, uid);
       d_.AddBool("vehicles.present", true, v != nullptr, uid);
       if (v == nullptr) continue;
-      ++present;
       d_.Add("vehicles.x", Number(r, "x", vw), v->position.x, uid);
       d_.Add("vehicles.y", Number(r, "y", vw), v->position.y, uid);
       d_.Add("vehicles.heading", Number(r, "heading", vw), v->heading, uid);
@@ -279,7 +277,6 @@ class FamilyComparison {
       }
     }
     d_.Add("vehicles.count", static_cast<double>(rows.size()), static_cast<double>(env.world().vehicles().size()));
-    (void)present;
   }
 
   // A frame row is [index in road.vehicles, x, y, heading, speed, crashed] (the recorder's frames use the index).
