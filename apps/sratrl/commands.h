@@ -85,6 +85,8 @@ void RefuseDuplicates(const char* flag, const std::vector<T>& values) {
     }
   }
 }
+/// Refuses an empty item in a comma-separated option value (`--caution 1,,2`: CLI11 drops it silently).
+void RefuseEmptyListItems(const CLI::App& app, int argc, char** argv);
 /// A seed: decimal digits that fit in 64 bits (CLI11 2.1 wraps "-1" and truncates "1e23" into unsigned options).
 [[nodiscard]] CLI::Validator SeedValue();
 

@@ -125,6 +125,36 @@ CLI::Validator SeedValue() {
       "SEED");
 }
 
+namespace {
+
+// The option `name` of the subcommand that was parsed (searching down from `app`), or null.
+const CLI::Option* ParsedOption(const CLI::App* app, const std::string& name) {
+  for (const CLI::App* sub : app->get_subcommands({})) {
+    if (!sub->parsed()) continue;
+    if (const CLI::Option* o = ParsedOption(sub, name)) return o;
+    if (const CLI::Option* o = sub->get_option_no_throw(name)) return o;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+void RefuseEmptyListItems(const CLI::App& app, int argc, char** argv) {
+  // CLI11 drops the empty items of a comma-separated value, so `--caution 1,,2` was read as 1,2.
+  for (int i = 1; i < argc; ++i) {
+    const std::string t = argv[i];
+    if (t.rfind("--", 0) != 0) continue;
+    const std::size_t eq = t.find('=');
+    const std::string name = t.substr(0, eq);
+    const CLI::Option* o = ParsedOption(&app, name);
+    if (o == nullptr || o->get_delimiter() != ',') continue;
+    const std::string value = eq != std::string::npos ? t.substr(eq + 1) : (i + 1 < argc ? argv[i + 1] : "");
+    if (value.find(",,") != std::string::npos || (value.size() > 1 && (value.front() == ',' || value.back() == ','))) {
+      throw InputError(fmt::format("{} {}: an empty item in the comma-separated list", name, value));
+    }
+  }
+}
+
 }  // namespace sratrl::cli
 
 int main(int argc, char** argv) {
@@ -150,6 +180,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
+    sratrl::cli::RefuseEmptyListItems(app, argc, argv);
     for (const auto& c : commands) {
       if (c.app->parsed()) return c.run();
     }

@@ -334,3 +334,5 @@ if(SRATRL_WITH_TORCH)
     $<TARGET_FILE:sratrl> eval --policy idle --ngsim ${CMAKE_CURRENT_BINARY_DIR}/ngsim_lane_12.csv
     --out ${CMAKE_CURRENT_BINARY_DIR}/never)
 endif()
+sratrl_cli_test(cli_refuses_an_empty_list_item 2 "--caution 1,,2: an empty item in the comma-separated list"
+  $<TARGET_FILE:sratrl> calibrate --episodes 1 --caution 1,,2)
