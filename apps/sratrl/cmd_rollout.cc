@@ -26,6 +26,7 @@ struct RolloutOptions {
   int record = 0;
   std::string record_dir = "episodes";
   bool latch_curve = false;
+  CLI::Option* record_dir_option = nullptr;  // to tell a given --record-dir from its default
 };
 
 // merge-v0, roundabout-v0, intersection-v0 (the network simulator, highway-env's default config): the drivers
@@ -73,6 +74,9 @@ int RunFamily(const RolloutOptions& o, env::family::FamilyId id) {
 }
 
 int Run(const RolloutOptions& o) {
+  if (o.record_dir_option != nullptr && o.record_dir_option->count() > 0 && o.record == 0) {
+    throw InputError("--record-dir names the folder of --record N: give both");
+  }
   if (const auto id = env::family::FamilyIdNamed(o.env.scenario)) return RunFamily(o, *id);
   const env::EnvConfig config = o.env.Resolve();
   env::HighwayEnv e(config);
@@ -157,7 +161,7 @@ Command AddRollout(CLI::App& app) {
   cmd->add_option("--record-episode", o->record_episode, "which episode --json-out records")->capture_default_str();
   cmd->add_option("--record", o->record, "also record the first N episodes as DIR/episode_SEED.json")
       ->check(Range(0, 1000000));
-  cmd->add_option("--record-dir", o->record_dir, "folder of --record")->capture_default_str();
+  o->record_dir_option = cmd->add_option("--record-dir", o->record_dir, "folder of --record")->capture_default_str();
   cmd->add_flag("--latch-curve", o->latch_curve,
                 "also print the intervention rate SRATRL's latch would give this driver at tau = 0, 0.1, ..., 0.9");
   return {cmd, [o] { return Run(*o); }};

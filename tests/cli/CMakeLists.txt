@@ -336,3 +336,5 @@ if(SRATRL_WITH_TORCH)
 endif()
 sratrl_cli_test(cli_refuses_an_empty_list_item 2 "--caution 1,,2: an empty item in the comma-separated list"
   $<TARGET_FILE:sratrl> calibrate --episodes 1 --caution 1,,2)
+sratrl_cli_test(cli_rollout_refuses_a_record_dir_without_record 2 "--record-dir names the folder of --record N"
+  $<TARGET_FILE:sratrl> rollout --episodes 1 --record-dir ${CMAKE_CURRENT_BINARY_DIR}/never)
