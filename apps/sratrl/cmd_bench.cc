@@ -87,7 +87,7 @@ void Repeat(int repeats, const std::function<Measure()>& measure, std::vector<do
 
 // The highway-env family (network simulator): one env, random actions, resets included.
 Measure RunFamily(env::family::FamilyId id, double seconds, std::uint64_t seed) {
-  env::family::FamilyEnv e(env::family::DefaultFamilyConfig(id));
+  env::family::FamilyEnv e(id);
   Pcg64 rng(DeriveSeed(seed, 1));
   std::uint64_t episode = 0;
   e.Reset(seed);

@@ -42,7 +42,7 @@ int RunFamily(const RolloutOptions& o, env::family::FamilyId id) {
     throw InputError(fmt::format("rollout --scenario {}: no --json-out, --record, --latch-curve, --config, --density "
                                  "or --set yet (it runs highway-env's default config)", name));
   }
-  env::family::FamilyEnv e(env::family::DefaultFamilyConfig(id));
+  env::family::FamilyEnv e(id);
   fmt::print("# scenario={} policy={} episodes={} seed={}\n", name, o.policy, o.episodes, o.seed);
   fmt::print("{:>7} {:>6} {:>5} {:>9} {:>5} {:>9} {:>9}\n", "episode", "seed", "steps", "return", "crash", "mean_v",
              "truncated");

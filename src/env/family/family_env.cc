@@ -41,14 +41,11 @@ std::optional<FamilyId> FamilyIdNamed(const std::string& name) {
   return std::nullopt;
 }
 
-FamilyEnv::FamilyEnv(FamilyConfig config) : config_(std::move(config)), dict_(DefaultFamilyDict(config_.id)) {
+FamilyEnv::FamilyEnv(FamilyId id, const nlohmann::json& delta)
+    : dict_(ConfigureFamilyDict(id, DefaultFamilyDict(id), delta)) {
+  config_ = FamilyConfigFromDict(id, dict_);
   SetActions();
   world_ = std::make_unique<NetWorld>(BuildRoad(), sim::net::NetWorldParams{});
-}
-
-FamilyEnv::FamilyEnv(FamilyId id, const nlohmann::json& delta)
-    : FamilyEnv(FamilyConfigFromDict(id, ConfigureFamilyDict(id, DefaultFamilyDict(id), delta))) {
-  dict_ = ConfigureFamilyDict(id, DefaultFamilyDict(id), delta);
 }
 
 void FamilyEnv::SetActions() {
@@ -161,7 +158,7 @@ void FamilyEnv::MakeRoundaboutVehicles() {
   const auto destination = [&]() -> const char* { return kDestinations[static_cast<std::size_t>(rng_.Integers(3))]; };
   const auto add = [&](const char* from, const char* to, int id, double s_mean, bool incoming) {
     const double s = s_mean + rng_.StandardNormal() * position_deviation;
-    const double v = (incoming ? 16 : 16.0) + rng_.StandardNormal() * speed_deviation;
+    const double v = 16.0 + rng_.StandardNormal() * speed_deviation;
     NetVehicle car = w.MakeOnLane(ObjectKind::kIdm, {net.FindNode(from), net.FindNode(to), id}, s, v);
     if (incoming && config_.incoming_vehicle_destination.has_value()) {
       w.PlanRouteTo(car, kDestinations[static_cast<std::size_t>(*config_.incoming_vehicle_destination)]);

@@ -143,7 +143,7 @@ class FamilyComparison {
     const std::string env_id = Get<std::string>(doc_, "env_id", "family");
     const auto id = FamilyIdNamed(env_id);
     if (!id) throw InputError(fmt::format("family: env_id '{}' is not merge-v0, roundabout-v0 or intersection-v0", env_id));
-    FamilyEnv env(DefaultFamilyConfig(*id));
+    FamilyEnv env(*id);
     CompareRoad(env.BuildRoad());
     const json& initial = At(doc_, "initial", "family");
     FamilyStep first = from_seed_ ? env.Reset(Get<std::uint64_t>(doc_, "seed", "family")) : Restore(env, initial);

@@ -137,24 +137,6 @@ LaneIndex RoadNetwork::ClosestLaneIndex(Vec2 p, double heading, const LaneIndex&
   return flat_[best_k].index;
 }
 
-LaneIndex RoadNetwork::ClosestLaneIndex(Vec2 p) const {
-  LaneIndex best;
-  double best_d = std::numeric_limits<double>::infinity();
-  bool first = true;
-  for (const Edge& e : edges_) {
-    for (std::size_t k = 0; k < e.lanes.size(); ++k) {
-      const double d = Distance(e.lanes[k], p);
-      if (first || d < best_d || std::isnan(d)) {
-        best = {e.from, e.to, static_cast<int>(k)};
-        best_d = d;
-        first = false;
-      }
-      if (std::isnan(best_d)) return best;
-    }
-  }
-  return best;
-}
-
 std::pair<int, double> RoadNetwork::NextLaneGivenNextRoad(const LaneIndex& current, int next_to, int next_id,
                                                           Vec2 position) const {
   const int n_next = LaneCount(current.to, next_to);

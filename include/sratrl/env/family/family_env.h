@@ -77,9 +77,8 @@ struct FamilyStep {
 
 class FamilyEnv {
  public:
-  explicit FamilyEnv(FamilyConfig config);
-  /// gymnasium.make(id, config=delta): the default dict configured with `delta`.
-  FamilyEnv(FamilyId id, const nlohmann::json& delta);
+  /// gymnasium.make(id, config=delta): the default dict configured with `delta` (none: the defaults).
+  explicit FamilyEnv(FamilyId id, const nlohmann::json& delta = nullptr);
   /// configure(delta), effective at the next Reset.
   void Configure(const nlohmann::json& delta);
   /// The config dict as highway-env's env.config (with a pending configure() applied).

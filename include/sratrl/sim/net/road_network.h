@@ -49,8 +49,6 @@ class RoadNetwork {
   /// be the closest, e.g. the vehicle's lane before it moved) changes nothing in the result: it is evaluated first
   /// so that lanes whose exact lower bound already exceeds it skip their trigonometry.
   [[nodiscard]] LaneIndex ClosestLaneIndex(Vec2 p, double heading, const LaneIndex& hint = {}) const;
-  /// The same without the heading term (get_closest_lane_index(position) with heading None).
-  [[nodiscard]] LaneIndex ClosestLaneIndex(Vec2 p) const;
 
   /// next_lane(current, route, position): pops the route's head when it is on the current edge; follows the route
   /// when its head starts where this edge ends, else takes the outgoing edge whose best lane is nearest to the
